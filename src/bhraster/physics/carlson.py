@@ -1,0 +1,50 @@
+"""Carlson's symmetric elliptic integral R_F and the Legendre forms built on it.
+
+All functions are numba-compiled scalar kernels (float64).  Reference: B. C. Carlson,
+"Numerical computation of real or complex elliptic integrals", Numer. Algorithms 10 (1995),
+and DLMF §19.16, §19.36 (duplication algorithm).
+"""
+
+import math
+
+import numba as nb
+
+_RF_TOL = 2.5e-3  # (3 r)^(1/6) for r ~ 1e-16 (Carlson 1995): relative error of the 5th-order series < 1e-16
+
+
+@nb.njit(cache=True, fastmath=False)
+def rf(x, y, z):
+    """Carlson R_F(x, y, z) = 1/2 ∫_0^∞ dt / sqrt((t+x)(t+y)(t+z)), for x, y, z ≥ 0, at most one 0."""
+    for _ in range(60):
+        sx = math.sqrt(x)
+        sy = math.sqrt(y)
+        sz = math.sqrt(z)
+        lam = sx * (sy + sz) + sy * sz
+        x = 0.25 * (x + lam)
+        y = 0.25 * (y + lam)
+        z = 0.25 * (z + lam)
+        mu = (x + y + z) / 3.0
+        dx = 1.0 - x / mu
+        dy = 1.0 - y / mu
+        dz = 1.0 - z / mu
+        if max(abs(dx), abs(dy), abs(dz)) < _RF_TOL:
+            break
+    e2 = dx * dy - dz * dz
+    e3 = dx * dy * dz
+    return (1.0 + (e2 / 24.0 - 0.1 - 3.0 * e3 / 44.0) * e2 + e3 / 14.0) / math.sqrt(mu)
+
+
+@nb.njit(cache=True)
+def ell_f(sin_t, cos_t, k2, kp2):
+    """Incomplete elliptic integral of the first kind F(θ, k) for θ ∈ [0, π/2].
+
+    Takes sin θ, cos θ (each given accurately by the caller), k² and k'² = 1 − k² (also given
+    accurately, so that Δ² = k'² + k² cos² θ suffers no cancellation near k → 1, θ → π/2).
+    """
+    return sin_t * rf(cos_t * cos_t, kp2 + k2 * cos_t * cos_t, 1.0)
+
+
+@nb.njit(cache=True)
+def ell_k(kp2):
+    """Complete elliptic integral of the first kind K(k) = R_F(0, k'², 1)."""
+    return rf(0.0, kp2, 1.0)

@@ -1,0 +1,141 @@
+"""Table coordinates: the map (p, φ, v) → [0, 1]³ of every image order, and the smooth residuals
+that the tables hold instead of the raw ray quantities.
+
+Why these choices (measured; see ../shared/notes/interpolation.md and `bhraster tables report`):
+
+* Radii enter through x(r) = ln(4R(r) − 1) rescaled to [0, 1], where R = (√r + √(r − 1))²/4 is the
+  isotropic radius, in which the optical metric is conformally flat: the grid crowds towards the horizon,
+  where everything bends fastest, and is logarithmic far away.
+* The angle enters through s(φ) = c_lin·x + c_0·√x + c_1·(1 − √(1 − x)), x = φ/π, which packs
+  grid lines towards φ = 0 and φ = π (the P = V corner and the Einstein ring).
+* ψ itself jumps at P = V (from 0° or 180° to ~90° within |p − v|).  Order 0 therefore stores
+  ψ − ψ_R, where ψ_R is the chord angle of the optical metric, which carries the jump; likewise
+  γ − γ_R.  The spatial metric is conformally flat in isotropic coordinates, so near P = V the
+  affine length and the angular-diameter distance are proportional to the isotropic chord D_R
+  whatever the direction: order 0 stores length/D_R and ln(μ D_R²/D_E²·w(φ)), with D_E the
+  Euclidean chord and w(φ) vanishing where Einstein rings make μ infinite.  Orders ≥ 1 hug the
+  shadow's edge and store ψ − ψ_c(v), length − (p + v) and ln(μ w(φ)).  Time is stored as t/length − 1 (→ dt/dλ − 1 at P = V).
+
+Every function takes numpy arrays and a dtype, so `solve --method table` evaluates exactly the
+formulas that lookup.wgsl evaluates on the GPU, in float32.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import R_MAX, R_MIN
+
+
+def isotropic_radius(r):
+    """R(r) = (√r + √(r − 1))² / 4: isotropic radius, r = R (1 + 1/(4R))² (r > 1)."""
+    return (np.sqrt(r) + np.sqrt(r - 1)) ** 2 * 0.25
+
+
+def _log_rm1(r):
+    """ln(4R − 1) with 4R − 1 = 2√(r − 1)(√(r − 1) + √r), free of cancellation near the horizon."""
+    q = np.sqrt(r - 1)
+    return np.log(2 * q * (q + np.sqrt(r)))
+
+
+RADIAL_LO = float(_log_rm1(np.float64(R_MIN)))
+RADIAL_HI = float(_log_rm1(np.float64(R_MAX)))
+
+
+@dataclass(frozen=True)
+class AngleMap:
+    """s(φ) = c_lin x + c0 √x + c1 (1 − √(1 − x)) + a sin(2πx)/(2π) − e sin(πx)/π, x = φ/π.
+
+    c_lin = 1 − c0 − c1.  The analytic terms grade the grid without spoiling functions that are
+    linear in φ at the ends (a: denser at both ends, e: denser towards φ = π); the square roots give
+    a much stronger packing at the ends, for structure that does need it.
+    """
+
+    c0: float
+    c1: float
+    a: float = 0.0
+    e: float = 0.0
+
+    def forward(self, phi, dtype=np.float64):
+        x = np.clip(np.asarray(phi, dtype=dtype) * dtype(1.0 / np.pi), 0, 1).astype(dtype)
+        one = dtype(1.0)
+        clin = dtype(1.0 - self.c0 - self.c1)
+        s = clin * x + dtype(self.c0) * np.sqrt(x) + dtype(self.c1) * (one - np.sqrt(one - x))
+        s = s + dtype(self.a / (2 * np.pi)) * np.sin(dtype(2 * np.pi) * x) \
+            - dtype(self.e / np.pi) * np.sin(dtype(np.pi) * x)
+        return s.astype(dtype)
+
+    def inverse(self, s):
+        """φ(s) by bisection (float64), for placing grid nodes."""
+        s = np.asarray(s, dtype=np.float64)
+        lo = np.zeros_like(s)
+        hi = np.full_like(s, np.pi)
+        for _ in range(64):
+            mid = 0.5 * (lo + hi)
+            below = self.forward(mid) < s
+            lo = np.where(below, mid, lo)
+            hi = np.where(below, hi, mid)
+        return 0.5 * (lo + hi)
+
+
+def radial_forward(r, dtype=np.float64):
+    """x(r) ∈ [0, 1] for r ∈ [R_MIN, R_MAX]."""
+    r = np.asarray(r, dtype=dtype)
+    one = dtype(1.0)
+    q = np.sqrt(r - one)
+    lr = np.log(dtype(2.0) * q * (q + np.sqrt(r)))
+    return ((lr - dtype(RADIAL_LO)) * dtype(1.0 / (RADIAL_HI - RADIAL_LO))).astype(dtype)
+
+
+def radial_inverse(x):
+    """r(x), float64: 4R − 1 = Q = e^{x'}, r = (Q + 2)² / (4(Q + 1))."""
+    big_r = 1.0 + np.exp(RADIAL_LO + np.asarray(x, dtype=np.float64) * (RADIAL_HI - RADIAL_LO))
+    return (big_r + 1.0) ** 2 / (4.0 * big_r)
+
+
+def chord_angles(p, phi, v, dtype=np.float64):
+    """(ψ_R, γ_R): angles at V and at P of the straight chord P–V in the optical metric's
+    isotropic coordinates (exact for a flat optical metric; carries the P = V jump)."""
+    p = np.asarray(p, dtype=dtype)
+    v = np.asarray(v, dtype=dtype)
+    phi = np.asarray(phi, dtype=dtype)
+    rp = isotropic_radius(p).astype(dtype)
+    rv = isotropic_radius(v).astype(dtype)
+    sp = np.maximum(np.sin(phi), dtype(0.0))  # sin(π) rounds below 0 in float32
+    cp = np.cos(phi)
+    psi_r = np.arctan2(rp * sp, rv - rp * cp)
+    gam_r = np.arctan2(rv * sp, rv * cp - rp)
+    return psi_r.astype(dtype), gam_r.astype(dtype)
+
+
+def chord_lengths(p, phi, v, dtype=np.float64):
+    """(D_E, D_R): Euclidean |P − V| and the same chord in isotropic coordinates."""
+    p = np.asarray(p, dtype=dtype)
+    v = np.asarray(v, dtype=dtype)
+    sh = np.sin(dtype(0.5) * np.asarray(phi, dtype=dtype))
+    rp = isotropic_radius(p).astype(dtype)
+    rv = isotropic_radius(v).astype(dtype)
+    de = np.sqrt((p - v) * (p - v) + dtype(4.0) * p * v * sh * sh)
+    dr = np.sqrt((rp - rv) * (rp - rv) + dtype(4.0) * rp * rv * sh * sh)
+    return de.astype(dtype), dr.astype(dtype)
+
+
+B_CRIT = 1.5 * np.sqrt(3.0)
+
+
+def shadow_angle(v, dtype=np.float64):
+    """ψ_c(v): angular radius of the shadow seen by a static viewer at v,
+    sin ψ_c = (3√3/2)(1/v)√(1 − 1/v), with ψ_c > 90° inside the photon sphere."""
+    v = np.asarray(v, dtype=dtype)
+    s = np.minimum(dtype(B_CRIT) * np.sqrt(dtype(1.0) - dtype(1.0) / v) / v, dtype(1.0))
+    a = np.arcsin(s)
+    return np.where(v >= dtype(1.5), a, dtype(np.pi) - a).astype(dtype)
+
+
+def ring_weight(phi, order, dtype=np.float64):
+    """w(φ) with zeros where image order k forms an Einstein ring: k = 0: (π − φ)/π; k ≥ 1: also φ/π."""
+    x = np.asarray(phi, dtype=dtype) * dtype(1.0 / np.pi)
+    w = dtype(1.0) - x
+    if order >= 1:
+        w = w * x
+    return w.astype(dtype)

@@ -1,0 +1,111 @@
+"""Accuracy of the tables against the exact solver: our version of the paper's Tables 1 and 2."""
+
+import sys
+
+import numpy as np
+
+from .. import R_MAX, R_MIN
+from ..physics import solve_rays
+from .interp import lookup
+
+
+def test_points(n, seed=0, stress_fraction=0.1):
+    """(p, φ, v) float64: log-uniform radii and uniform φ over the whole domain, plus a share of
+    stress points (P ≈ V, near the horizon and the photon sphere, φ near 0 and π)."""
+    rng = np.random.default_rng(seed)
+    lo, hi = np.log(R_MIN), np.log(R_MAX)
+    p = np.exp(rng.uniform(lo, hi, n))
+    v = np.exp(rng.uniform(lo, hi, n))
+    phi = rng.uniform(0.0, np.pi, n)
+    m = int(n * stress_fraction)
+    if m:
+        kind = rng.integers(0, 5, m)
+        i = np.arange(m)
+        # P ≈ V: nearby radii, small angles
+        sel = kind == 0
+        v[i[sel]] = p[i[sel]] * np.exp(rng.normal(0, 1e-2, sel.sum()))
+        phi[i[sel]] = np.abs(rng.normal(0, 1e-2, sel.sum()))
+        sel = kind == 1  # near the horizon
+        p[i[sel]] = R_MIN + rng.exponential(0.02, sel.sum())
+        sel = kind == 2  # near the photon sphere
+        p[i[sel]] = 1.5 + rng.normal(0, 0.01, sel.sum())
+        v[i[sel]] = np.where(rng.random(sel.sum()) < 0.5, 1.5 + rng.normal(0, 0.01, sel.sum()),
+                             v[i[sel]])
+        sel = kind == 3  # φ near the axis
+        phi[i[sel]] = np.where(rng.random(sel.sum()) < 0.5, 0, np.pi) + \
+            np.where(rng.random(sel.sum()) < 0.5, 1, -1) * rng.exponential(1e-3, sel.sum())
+        sel = kind == 4  # p = v exactly
+        v[i[sel]] = p[i[sel]]
+    p = np.clip(p, R_MIN, R_MAX)
+    v = np.clip(v, R_MIN, R_MAX)
+    phi = np.clip(phi, 0.0, np.pi)
+    return p, phi, v
+
+
+def _stats(err):
+    err = err[np.isfinite(err)]
+    if err.size == 0:
+        return {"max": float("nan"), "mean": float("nan"), "mean_3sigma": float("nan"), "n": 0}
+    mean = float(err.mean())
+    return {"max": float(err.max()), "mean": mean, "mean_3sigma": mean + 3 * float(err.std()),
+            "n": int(err.size)}
+
+
+def order_errors(table, p, phi, v, chunk=1 << 19, worst=False, progress=None):
+    """Error statistics of one order table on the given points.
+
+    psi, gamma: |Δ| in degrees; length, time: relative; magnification: relative, on points away
+    from the Einstein rings (ring weight w(φ) > 1e-3, where μ stays below ~10³ for the primaries).
+    """
+    k = table.spec.order
+    errs = {q: [] for q in ("psi", "gamma", "length", "time", "magnification")}
+    worst_pts = []
+    for i in range(0, p.size, chunk):
+        sl = slice(i, i + chunk)
+        ex = solve_rays(p[sl], phi[sl], v[sl], k)
+        tb = lookup(table, p[sl], phi[sl], v[sl])
+        dpsi = np.degrees(np.abs(tb["psi"].astype(np.float64) - ex.psi))
+        errs["psi"].append(dpsi)
+        errs["gamma"].append(np.degrees(np.abs(tb["gamma"] - ex.gamma)))
+        # lengths and times: relative above 1, absolute below (P ≈ V, at the camera)
+        errs["length"].append(np.abs(tb["length"] - ex.length) / np.maximum(ex.length, 1.0))
+        errs["time"].append(np.abs(tb["time"] - ex.time) / np.maximum(ex.time, 1.0))
+        ph = phi[sl]
+        away = (np.pi - ph > 1e-3) & ((k == 0) | (ph > 1e-3))
+        errs["magnification"].append(np.where(away, np.abs(tb["magnification"] /
+                                                           ex.magnification - 1), np.nan))
+        if progress is not None:
+            progress.update(min(chunk, p.size - i))
+        if worst:
+            j = int(np.nanargmax(dpsi))
+            worst_pts.append((float(dpsi[j]), float(p[sl][j]), float(np.degrees(phi[sl][j])),
+                              float(v[sl][j])))
+    out = {q: _stats(np.concatenate(e)) for q, e in errs.items()}
+    if worst:
+        out["worst_psi"] = max(worst_pts)
+    return out
+
+
+def report(tables, n=4_000_000, seed=0, progress=False):
+    """{order: {quantity: stats}} for every order of a TableSet, plus memory and build time."""
+    p, phi, v = test_points(n, seed)
+    res = {"points": int(n), "orders": {}}
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=n * len(tables.orders), unit="ray", unit_scale=True, desc="report",
+                   leave=False, file=sys.stderr)
+    for k in tables.orders:
+        t = tables[k]
+        e = order_errors(t, p, phi, v, worst=True, progress=bar)
+        e["memory_mb"] = (t.psi.nbytes + t.aux.nbytes) / 2**20
+        e["psi_grid"] = list(t.spec.psi_shape)
+        e["aux_grid"] = list(t.spec.aux_shape)
+        res["orders"][str(k)] = e
+    if bar is not None:
+        bar.close()
+    res["memory_mb"] = tables.nbytes() / 2**20
+    if tables.meta:
+        res["build_seconds"] = tables.meta.get("build_seconds")
+    return res

@@ -1,0 +1,89 @@
+"""What a table set is made of: per image order, the ψ grid, the auxiliary grid and the angle map."""
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass
+
+from .coords import AngleMap
+
+#: Bump when the file layout, the residual definitions or the solver's numbers change.
+FORMAT_VERSION = 1
+
+
+@dataclass(frozen=True)
+class OrderSpec:
+    """Grids of one image order. Shapes are (n_p, n_phi, n_v): texture width, height, depth."""
+
+    order: int
+    psi_shape: tuple
+    aux_shape: tuple
+    angle_c0: float
+    angle_c1: float
+    angle_a: float = 0.0
+    angle_e: float = 0.0
+
+    @property
+    def angle_map(self) -> AngleMap:
+        return AngleMap(self.angle_c0, self.angle_c1, self.angle_a, self.angle_e)
+
+    def nbytes(self) -> int:
+        n_psi = self.psi_shape[0] * self.psi_shape[1] * self.psi_shape[2]
+        n_aux = self.aux_shape[0] * self.aux_shape[1] * self.aux_shape[2]
+        return 4 * n_psi + 16 * n_aux
+
+
+@dataclass(frozen=True)
+class TableSpec:
+    """A set of order tables; `key()` names its cache file."""
+
+    name: str
+    orders: tuple  # of OrderSpec
+
+    def key(self) -> str:
+        blob = json.dumps({"v": FORMAT_VERSION, "orders": [asdict(o) for o in self.orders]},
+                          sort_keys=True)
+        return f"{self.name}-{hashlib.sha256(blob.encode()).hexdigest()[:16]}"
+
+    def nbytes(self) -> int:
+        return sum(o.nbytes() for o in self.orders)
+
+    def order(self, k: int) -> OrderSpec:
+        for o in self.orders:
+            if o.order == k:
+                return o
+        raise KeyError(k)
+
+
+def _o(k, psi, aux, c0, c1, a=0.0, e=0.0):
+    return OrderSpec(k, tuple(psi), tuple(aux), c0, c1, a, e)
+
+
+# Presets.  "default": the renderer's tables (orders 0, 1; ≤ 32 MB); "test": tiny and quick, for the
+# test-suite; "full": all four orders.  Grid sizes and angle maps were chosen with
+# `bhraster tables report` (see the README for the measured errors).
+PRESETS = {
+    "default": [
+        _o(0, (160, 160, 160), (64, 64, 64), 0.30, 0.20),
+        _o(1, (96, 112, 96), (48, 48, 48), 0.05, 0.35),
+    ],
+    "test": [
+        _o(0, (48, 48, 48), (24, 24, 24), 0.30, 0.20),
+        _o(1, (32, 32, 32), (16, 16, 16), 0.05, 0.35),
+    ],
+    "orders23": [
+        _o(2, (64, 64, 64), (32, 32, 32), 0.05, 0.35),
+        _o(3, (64, 64, 64), (32, 32, 32), 0.05, 0.35),
+    ],
+}
+
+
+def preset(size: str, orders=(0, 1)) -> TableSpec:
+    """TableSpec of a named size restricted to the given orders (orders 2, 3 from "orders23")."""
+    pool = {o.order: o for o in PRESETS["orders23"]}
+    if size not in PRESETS:
+        raise ValueError(f"unknown table size {size!r} (known: {', '.join(PRESETS)})")
+    pool.update({o.order: o for o in PRESETS[size]})
+    missing = [k for k in orders if k not in pool]
+    if missing:
+        raise ValueError(f"no table preset for image orders {missing} (available: 0-3)")
+    return TableSpec(size, tuple(pool[k] for k in sorted(set(orders))))
