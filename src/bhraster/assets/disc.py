@@ -1,0 +1,115 @@
+"""Thin accretion disc in the equatorial plane (part of the paper's Fig. 17; Table 3 scene 7,
+23,200 triangles).
+
+Fig. 17 camera: horizontal field of view 60 deg, viewer at ``v = 10`` (a viewer a little above the
+plane, e.g. ``(10 cos 10deg, 0, 10 sin 10deg)``, sees the disc's far side lensed over the hole;
+``figures.FIGURES["fig17"]`` uses that viewer and ``r_out = 8`` so that the whole disc lies inside
+the viewer's radius - with the default ``r_out = 15`` the viewer hovers over the disc).
+
+Geometry: an annulus in the x-y plane (z = 0) from ``r_in = 3`` (the ISCO) to ``r_out`` (default
+15), ``n_r`` radial intervals (geometric spacing, finer near the hole) times ``n_phi`` azimuthal
+intervals, two triangles per cell: ``2 n_r n_phi`` triangles; the default 58 x 200 gives exactly
+23,200. Vertices: ``(n_r + 1) n_phi`` (rings wrap without a seam). Normals +z, triangles CCW seen
+from +z; the disc is meant to be drawn two-sided.
+
+Temperature: Novikov-Thorne / Page-Thorne (1974) thin disc around a Schwarzschild hole, local
+effective temperature ``T(r) = T_peak (F(r) / F_max)^(1/4)``, with :func:`page_thorne_flux`.
+``F`` is zero at the ISCO (zero-torque inner boundary) and peaks at r = 4.775 r_s (9.55 M).
+``T_peak`` defaults to 10,000 K. This is the temperature in the rest frame of the orbiting gas;
+the renderer applies the Doppler and gravitational shifts.
+
+Velocity: gas on circular geodesics. Its 3-velocity measured by the local static observer is
+``beta(r) phi_hat`` with ``beta(r) = sqrt(M / (r - 2M)) = 1 / sqrt(2 (r - 1))`` for r_s = 2M = 1
+(beta = 1/2 at the ISCO, 1 at the photon sphere r = 1.5), ``phi_hat = (-sin phi, cos phi, 0)``
+(counter-clockwise seen from +z; ``direction=-1`` reverses it). Returned per vertex as
+``TriMesh.velocity_static`` (units of c). The Lorentz factor is ``1 / sqrt(1 - beta^2)``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._types import TriMesh
+
+R_ISCO = 3.0
+_M = 0.5  # mass in units of the Schwarzschild radius (r_s = 2M = 1)
+
+
+def page_thorne_flux(r, mdot: float = 1.0) -> np.ndarray:
+    """Page-Thorne flux F(r) emitted from each face of a thin disc around a Schwarzschild hole,
+    in units G = c = 1 with r_s = 2M = 1 (so M = 1/2, r_isco = 3); zero for r <= 3.
+
+    With x = sqrt(r/M) and x0 = sqrt(6) (the ISCO):
+
+        F = 3 mdot / (8 pi M^2) * 1 / (x^4 (x^3 - 3x))
+            * [ x - x0 - (sqrt3/2) ln((x - sqrt3)/(x0 - sqrt3)) + (sqrt3/2) ln((x + sqrt3)/(x0 + sqrt3)) ]
+
+    (Page & Thorne 1974 eq. 15n with a = 0; the roots of x^3 - 3x are 0, +-sqrt3). Far out it tends
+    to the Newtonian 3 G M mdot / (8 pi r^3) (1 - sqrt(r_in / r))."""
+    r = np.asarray(r, dtype=np.float64)
+    x = np.sqrt(np.maximum(r, R_ISCO) / _M)
+    x0 = np.sqrt(R_ISCO / _M)
+    s3 = np.sqrt(3.0)
+    br = (x - x0 - 0.5 * s3 * np.log((x - s3) / (x0 - s3))
+          + 0.5 * s3 * np.log((x + s3) / (x0 + s3)))
+    f = 3.0 * mdot / (8.0 * np.pi * _M ** 2) * br / (x ** 4 * (x ** 3 - 3.0 * x))
+    return np.where(r > R_ISCO, np.maximum(f, 0.0), 0.0)
+
+
+def _peak_radius() -> float:
+    from scipy.optimize import minimize_scalar
+
+    res = minimize_scalar(lambda r: -page_thorne_flux(r), bounds=(3.0, 20.0), method="bounded",
+                          options={"xatol": 1e-10})
+    return float(res.x)
+
+
+#: Radius of the flux (and temperature) maximum, in Schwarzschild radii (~4.775; 9.55 M).
+R_PEAK = _peak_radius()
+F_MAX = float(page_thorne_flux(R_PEAK))
+
+
+def disc_temperature(r, t_peak: float = 10000.0) -> np.ndarray:
+    """Local effective temperature T = t_peak (F(r)/F_max)^(1/4) in kelvin (0 for r <= 3)."""
+    return t_peak * (page_thorne_flux(r) / F_MAX) ** 0.25
+
+
+def keplerian_beta(r) -> np.ndarray:
+    """Speed (units of c) of a circular geodesic at radius r, measured by the local static observer:
+    1 / sqrt(2 (r - 1)) for r_s = 1 (inf for r <= 1; > 1 inside the photon sphere: no orbit)."""
+    r = np.asarray(r, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(r > 1.0, 1.0 / np.sqrt(2.0 * (r - 1.0)), np.inf)
+
+
+def accretion_disc(r_in: float = R_ISCO, r_out: float = 15.0, n_r: int = 58, n_phi: int = 200,
+                   t_peak: float = 10000.0, direction: int = 1, z: float = 0.0,
+                   spacing: str = "geometric") -> TriMesh:
+    """The disc mesh: ``2 n_r n_phi`` triangles (default 23,200) with per-vertex ``temperature``
+    (kelvin, gas rest frame) and ``velocity_static`` (units of c). ``uvs`` = (normalised radius
+    (r - r_in)/(r_out - r_in), phi / 2 pi) - discontinuous across phi = 0 (no seam duplicates);
+    use them only for smooth effects. ``spacing``: "geometric" (default) or "linear" in r."""
+    if r_in < 1.5:
+        raise ValueError("no circular orbits inside the photon sphere r = 1.5")
+    if spacing == "geometric":
+        rr = np.geomspace(r_in, r_out, n_r + 1)
+    else:
+        rr = np.linspace(r_in, r_out, n_r + 1)
+    ph = np.arange(n_phi) * (2.0 * np.pi / n_phi)
+    R, PH = np.meshgrid(rr, ph, indexing="ij")  # (n_r+1, n_phi)
+    pos = np.stack([R * np.cos(PH), R * np.sin(PH), np.full_like(R, z)], -1).reshape(-1, 3)
+    i, j = np.meshgrid(np.arange(n_r), np.arange(n_phi), indexing="ij")
+    jn = (j + 1) % n_phi
+    a = (i * n_phi + j).ravel()
+    b = ((i + 1) * n_phi + j).ravel()
+    c = ((i + 1) * n_phi + jn).ravel()
+    d = (i * n_phi + jn).ravel()
+    idx = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+    beta = keplerian_beta(R).ravel()
+    sgn = 1.0 if direction >= 0 else -1.0
+    vel = sgn * beta[:, None] * np.stack([-np.sin(PH).ravel(), np.cos(PH).ravel(),
+                                          np.zeros(R.size)], 1)
+    temp = disc_temperature(R.ravel(), t_peak)
+    uv = np.stack([((R - r_in) / (r_out - r_in)).ravel(), (PH / (2 * np.pi)).ravel()], 1)
+    nrm = np.tile([0.0, 0.0, 1.0], (len(pos), 1))
+    return TriMesh(pos, idx, nrm, uvs=uv, temperature=temp, velocity_static=vel, emissive=True)
