@@ -8,6 +8,7 @@ whose 8-bit weights would add 45–85 % to the error).
 
 import numpy as np
 
+from .. import R_MAX, R_MIN
 from .coords import radial_forward
 from .residuals import decode_aux, decode_psi
 
@@ -56,12 +57,13 @@ def lookup(table, p, phi, v):
     phi = np.asarray(phi, dtype=F32).ravel()
     v = np.asarray(v, dtype=F32).ravel()
     spec = table.spec
+    bad = ~((p >= F32(R_MIN)) & (p <= F32(R_MAX)) & (v >= F32(R_MIN)) & (v <= F32(R_MAX)))
+    p = np.clip(p, F32(R_MIN), F32(R_MAX))  # as lookup.wgsl: clamp, evaluate, flag invalid
+    v = np.clip(v, F32(R_MIN), F32(R_MAX))
     cx, cy, cz = table_coords(p, phi, v, spec.angle_map)
     psi = decode_psi(trilinear(table.psi, cx, cy, cz), p, phi, v, spec.order)
     res = decode_aux(trilinear(table.aux, cx, cy, cz), p, phi, v, spec.order)
     res["psi"] = psi
-    from .. import R_MAX, R_MIN
-    bad = ~((p >= F32(R_MIN)) & (p <= F32(R_MAX)) & (v >= F32(R_MIN)) & (v <= F32(R_MAX)))
     for k in res:
         res[k] = np.where(bad, F32(np.nan), res[k])
     return res

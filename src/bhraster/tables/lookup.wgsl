@@ -92,9 +92,13 @@ fn ray_lookup(m: TableMap, psi_tex: texture_3d<f32>, aux_tex: texture_3d<f32>,
     let sc = min(2.598076211353316 * sqrt(1.0 - 1.0 / vc) / vc, 1.0);
     let psi_c = select(BH_PI - asin(sc), asin(sc), vc >= 1.5);
     out.psi = psi_res + psi_c;
-    out.gamma = aux.x;
+    let sg = min(2.598076211353316 * sqrt(1.0 - 1.0 / pc) / pc, 1.0);
+    out.gamma = aux.x + (BH_PI - select(BH_PI - asin(sg), asin(sg), pc >= 1.5));
     out.length = aux.y + (pc + vc);
-    out.magnification = exp(aux.z) / w;
+    let sh = sin(0.5 * phi);
+    let de = sqrt((pc - vc) * (pc - vc) + 4.0 * pc * vc * sh * sh);
+    let q = de / (pc * vc);
+    out.magnification = exp(aux.z) * (q * q) / w;
   }
   out.delay = out.length * aux.w;
   return out;

@@ -9,7 +9,7 @@ from ..physics import solve_rays
 from .interp import lookup
 
 
-def test_points(n, seed=0, stress_fraction=0.1):
+def sample_points(n, seed=0, stress_fraction=0.1):
     """(p, φ, v) float64: log-uniform radii and uniform φ over the whole domain, plus a share of
     stress points (P ≈ V, near the horizon and the photon sphere, φ near 0 and π)."""
     rng = np.random.default_rng(seed)
@@ -88,7 +88,7 @@ def order_errors(table, p, phi, v, chunk=1 << 19, worst=False, progress=None):
 
 def report(tables, n=4_000_000, seed=0, progress=False):
     """{order: {quantity: stats}} for every order of a TableSet, plus memory and build time."""
-    p, phi, v = test_points(n, seed)
+    p, phi, v = sample_points(n, seed)
     res = {"points": int(n), "orders": {}}
     bar = None
     if progress:

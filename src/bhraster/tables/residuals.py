@@ -19,7 +19,10 @@ def decode_psi(stored, p, phi, v, order, dtype=np.float32):
 
 
 def encode_aux(sol, p, phi, v, order):
-    """(N, 4) float64: γ residual, length residual, log magnification residual, t/length − 1."""
+    """(N, 4) float64: γ residual, length residual, log magnification residual, t/length − 1.
+
+    Orders ≥ 1 run close to the critical ray: γ ≈ π − ψ_c(p) (the shadow's edge seen from P) and
+    μ ∝ D_E²/(p v)² · 1/w(φ), so these are divided out."""
     out = np.empty(np.shape(p) + (4,), dtype=np.float64)
     w = ring_weight(phi, order)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -29,9 +32,11 @@ def encode_aux(sol, p, phi, v, order):
             out[..., 1] = sol.length / dr
             out[..., 2] = np.log(sol.magnification * w * (dr / de) ** 2)
         else:
-            out[..., 0] = sol.gamma
+            de, _ = chord_lengths(p, phi, v)
+            pv = np.asarray(p) * np.asarray(v)
+            out[..., 0] = sol.gamma - (np.pi - shadow_angle(p))
             out[..., 1] = sol.length - (np.asarray(p) + np.asarray(v))
-            out[..., 2] = np.log(sol.magnification * w)
+            out[..., 2] = np.log(sol.magnification * w * (pv / de) ** 2)
         out[..., 3] = sol.time / sol.length - 1.0
     return out
 
@@ -47,9 +52,11 @@ def decode_aux(stored, p, phi, v, order, dtype=np.float32):
             length = stored[..., 1] * dr
             mag = np.exp(stored[..., 2]) * (de / dr) ** 2 / w
         else:
-            gamma = stored[..., 0]
+            de, _ = chord_lengths(p, phi, v, dtype)
+            pv = np.asarray(p, dtype=dtype) * np.asarray(v, dtype=dtype)
+            gamma = stored[..., 0] + (dtype(np.pi) - shadow_angle(p, dtype))
             length = stored[..., 1] + (np.asarray(p, dtype=dtype) + np.asarray(v, dtype=dtype))
-            mag = np.exp(stored[..., 2]) / w
+            mag = np.exp(stored[..., 2]) * ((de / pv) * (de / pv)) / w
     time = length + length * stored[..., 3]  # lookup.wgsl: delay = length · stored
     return {"gamma": gamma.astype(dtype), "length": length.astype(dtype),
             "magnification": mag.astype(dtype), "time": time.astype(dtype)}

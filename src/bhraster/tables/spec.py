@@ -6,8 +6,22 @@ from dataclasses import asdict, dataclass
 
 from .coords import AngleMap
 
-#: Bump when the file layout, the residual definitions or the solver's numbers change.
+#: Bump when the file layout changes.  The cache key also hashes the source of everything that
+#: determines the numbers (solver, coordinate maps, residuals), so a code change never reuses
+#: stale tables.
 FORMAT_VERSION = 1
+_KEY_SOURCES = ("physics/carlson.py", "physics/orbits.py", "physics/solver.py",
+                "tables/coords.py", "tables/residuals.py", "tables/build.py")
+
+
+def _source_digest() -> str:
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    for rel in _KEY_SOURCES:
+        h.update((root / rel).read_bytes())
+    return h.hexdigest()[:16]
 
 
 @dataclass(frozen=True)
@@ -40,8 +54,8 @@ class TableSpec:
     orders: tuple  # of OrderSpec
 
     def key(self) -> str:
-        blob = json.dumps({"v": FORMAT_VERSION, "orders": [asdict(o) for o in self.orders]},
-                          sort_keys=True)
+        blob = json.dumps({"v": FORMAT_VERSION, "src": _source_digest(),
+                           "orders": [asdict(o) for o in self.orders]}, sort_keys=True)
         return f"{self.name}-{hashlib.sha256(blob.encode()).hexdigest()[:16]}"
 
     def nbytes(self) -> int:
@@ -63,16 +77,16 @@ def _o(k, psi, aux, c0, c1, a=0.0, e=0.0):
 # `bhraster tables report` (see the README for the measured errors).
 PRESETS = {
     "default": [
-        _o(0, (160, 160, 160), (64, 64, 64), 0.30, 0.20),
-        _o(1, (96, 112, 96), (48, 48, 48), 0.05, 0.35),
+        _o(0, (150, 170, 160), (64, 64, 64), 0.0, 0.0, 0.6, 0.0),
+        _o(1, (126, 126, 126), (48, 48, 48), 0.0, 0.0, 0.5, 0.0),
     ],
     "test": [
-        _o(0, (48, 48, 48), (24, 24, 24), 0.30, 0.20),
-        _o(1, (32, 32, 32), (16, 16, 16), 0.05, 0.35),
+        _o(0, (48, 48, 48), (24, 24, 24), 0.0, 0.0, 0.6, 0.0),
+        _o(1, (32, 32, 32), (16, 16, 16), 0.0, 0.0, 0.5, 0.0),
     ],
     "orders23": [
-        _o(2, (64, 64, 64), (32, 32, 32), 0.05, 0.35),
-        _o(3, (64, 64, 64), (32, 32, 32), 0.05, 0.35),
+        _o(2, (64, 64, 64), (32, 32, 32), 0.0, 0.0, 0.5, 0.0),
+        _o(3, (64, 64, 64), (32, 32, 32), 0.0, 0.0, 0.5, 0.0),
     ],
 }
 

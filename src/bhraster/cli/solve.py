@@ -1,0 +1,129 @@
+"""`bhraster solve [--method exact|table]`: light rays for CSV rows on standard input (BRIEF contract).
+
+Input header `p,phi_deg,v,order`; output header adds psi_deg, gamma_deg, length, time, redshift,
+magnification.  A ray that does not exist (radii outside 1.01…500) gives empty fields.  Malformed
+input: exit status 2, one line on standard error naming the row and the problem, nothing on
+standard output (all input is validated before anything is written).
+"""
+
+import csv
+import io
+import math
+import sys
+
+import numpy as np
+
+from ..errors import InputError
+
+IN_HEADER = ["p", "phi_deg", "v", "order"]
+OUT_HEADER = IN_HEADER + ["psi_deg", "gamma_deg", "length", "time", "redshift", "magnification"]
+
+
+def add_parser(sub):
+    p = sub.add_parser("solve", help="solve light rays for CSV rows p,phi_deg,v,order on stdin",
+                       description=__doc__.split("\n\n")[0])
+    p.add_argument("--method", choices=("exact", "table"), default="exact",
+                   help="exact: the closed-form solver (default); table: the renderer's tables and "
+                        "float32 interpolation, exactly as the GPU computes them")
+    p.add_argument("--table-size", default="default", help=argparse_hidden())
+    p.set_defaults(func=run)
+    return p
+
+
+def argparse_hidden():
+    import argparse
+
+    return argparse.SUPPRESS
+
+
+def parse_rows(text):
+    """(raw rows, p, phi_rad, v, order) from CSV text; InputError naming row and problem."""
+    reader = csv.reader(io.StringIO(text))
+    try:
+        header = next(reader)
+    except StopIteration:
+        raise InputError("row 1: empty input, expected the header p,phi_deg,v,order") from None
+    if [h.strip() for h in header] != IN_HEADER:
+        raise InputError(f"row 1: header must be p,phi_deg,v,order, got {','.join(header)!r}")
+    raw, vals = [], []
+    for lineno, row in enumerate(reader, start=2):
+        if not row or all(not c.strip() for c in row):
+            continue
+        if len(row) != 4:
+            raise InputError(f"row {lineno}: expected 4 fields (p,phi_deg,v,order), got {len(row)}")
+        cells = [c.strip() for c in row]
+        try:
+            p, phi, v = (float(c) for c in cells[:3])
+        except ValueError:
+            raise InputError(f"row {lineno}: p, phi_deg and v must be numbers, got "
+                             f"{','.join(cells[:3])!r}") from None
+        for name, x in (("p", p), ("phi_deg", phi), ("v", v)):
+            if not math.isfinite(x):
+                raise InputError(f"row {lineno}: {name} is not a finite number ({x})")
+        if not 0.0 <= phi <= 180.0:
+            raise InputError(f"row {lineno}: phi_deg must lie in [0, 180], got {phi}")
+        try:
+            order = int(cells[3])
+        except ValueError:
+            raise InputError(f"row {lineno}: order must be an integer 0-3, got {cells[3]!r}") from None
+        if order not in (0, 1, 2, 3):
+            raise InputError(f"row {lineno}: order must be 0, 1, 2 or 3, got {order}")
+        raw.append(cells)
+        vals.append((p, math.radians(phi), v, order))
+    arr = np.array(vals, dtype=np.float64).reshape(-1, 4)
+    return raw, arr[:, 0], arr[:, 1], arr[:, 2], arr[:, 3].astype(np.int64)
+
+
+def _fmt(x):
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return ""
+    return repr(float(x))
+
+
+def compute(p, phi, v, order, method, table_size="default"):
+    """(N, 6) float64 columns psi_deg, gamma_deg, length, time, redshift, magnification."""
+    from .. import R_MAX, R_MIN
+    from ..physics import redshift
+
+    out = np.full((p.size, 6), np.nan)
+    if p.size == 0:
+        return out
+    inside = (p >= R_MIN) & (p <= R_MAX) & (v >= R_MIN) & (v <= R_MAX)
+    if method == "exact":
+        from ..physics import solve_rays
+
+        s = solve_rays(p, phi, v, order)
+        cols = [np.degrees(s.psi), np.degrees(s.gamma), s.length, s.time, s.redshift,
+                s.magnification]
+        for i, c in enumerate(cols):
+            out[:, i] = c
+    else:
+        from ..tables import get_tables
+        from ..tables.interp import lookup
+
+        ts = get_tables(orders=tuple(sorted(set(int(k) for k in order))), size=table_size)
+        for k in ts.orders:
+            sel = order == k
+            r = lookup(ts[k], p[sel], phi[sel], v[sel])
+            out[sel, 0] = np.degrees(r["psi"].astype(np.float64))
+            out[sel, 1] = np.degrees(r["gamma"].astype(np.float64))
+            out[sel, 2] = r["length"]
+            out[sel, 3] = r["time"]
+            out[sel, 5] = r["magnification"]
+        with np.errstate(invalid="ignore"):
+            out[:, 4] = redshift(p.astype(np.float32), v.astype(np.float32)).astype(np.float32)
+    out[~inside] = np.nan
+    return out
+
+
+def run(args):
+    text = sys.stdin.read()
+    raw, p, phi, v, order = parse_rows(text)
+    out = compute(p, phi, v, order, args.method, args.table_size)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(OUT_HEADER)
+    for cells, row in zip(raw, out):
+        w.writerow(cells + [_fmt(x) for x in row])
+    sys.stdout.write(buf.getvalue())
+    return 0
