@@ -12,7 +12,7 @@ import numba as nb
 _RF_TOL = 2.5e-3  # (3 r)^(1/6) for r ~ 1e-16 (Carlson 1995): relative error of the 5th-order series < 1e-16
 
 
-@nb.njit(cache=True, fastmath=False)
+@nb.njit(cache=True, error_model="numpy")
 def rf(x, y, z):
     """Carlson R_F(x, y, z) = 1/2 ∫_0^∞ dt / sqrt((t+x)(t+y)(t+z)), for x, y, z ≥ 0, at most one 0."""
     for _ in range(60):
@@ -34,7 +34,7 @@ def rf(x, y, z):
     return (1.0 + (e2 / 24.0 - 0.1 - 3.0 * e3 / 44.0) * e2 + e3 / 14.0) / math.sqrt(mu)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def ell_f(sin_t, cos_t, k2, kp2):
     """Incomplete elliptic integral of the first kind F(θ, k) for θ ∈ [0, π/2].
 
@@ -44,7 +44,7 @@ def ell_f(sin_t, cos_t, k2, kp2):
     return sin_t * rf(cos_t * cos_t, kp2 + k2 * cos_t * cos_t, 1.0)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def ell_k(kp2):
     """Complete elliptic integral of the first kind K(k) = R_F(0, k'², 1)."""
     return rf(0.0, kp2, 1.0)

@@ -32,7 +32,7 @@ _GL_X, _GL_W = np.polynomial.legendre.leggauss(_GL_N)
 _PANEL_TAU = 0.85  # panel length in τ; 8 nodes per panel give ~1e-13 relative
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def cubic_roots(b, delta):
     """Roots of G(u) = u³ − u² + 1/b² for impact parameter b, given δ = b − b_c accurately.
 
@@ -62,7 +62,18 @@ def cubic_roots(b, delta):
         return 1, u0, m, m, m, n
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
+def photon_sphere_offset(b, delta):
+    """u1 − 2/3 (three real roots) or u0 + 1/3 (complex pair), free of cancellation near b_c."""
+    if delta > 0.0:
+        t = 2.0 * math.atan2(math.sqrt(delta * (b + B_CRIT)), B_CRIT) / 3.0
+        return -(4.0 / 3.0) * math.sin(math.pi / 3.0 + 0.5 * t) * math.sin(0.5 * t)
+    xh = 2.0 * math.asinh(math.sqrt(-delta * (b + B_CRIT)) / b) / 3.0
+    sh = math.sinh(0.5 * xh)
+    return -(4.0 / 3.0) * sh * sh
+
+
+@nb.njit(cache=True, error_model="numpy")
 def real_modulus(b, delta):
     """(g, k², k'²) of the three-real-root case: g = 2/√(u2−u0), k² = (u1−u0)/(u2−u0)."""
     half = math.atan2(math.sqrt(delta * (b + B_CRIT)), B_CRIT)
@@ -74,43 +85,84 @@ def real_modulus(b, delta):
     return 2.0 / math.sqrt(d20), d10 / d20, d21 / d20, d21, d10, d20
 
 
-@nb.njit(cache=True)
-def complex_modulus(u0):
-    """(g, k², k'², A) of the complex-root case: A² = (m−u0)² + n² = u0(3u0 − 2), g = 1/√A."""
+@nb.njit(cache=True, error_model="numpy")
+def complex_modulus(b, delta):
+    """(g, k², k'², A, u0) of the complex-root case (δ = b − b_c < 0).
+
+    A² = (m − u0)² + n² = u0(3u0 − 2), g = 1/√A, k² = ½ + (1 − 3u0)/(4A).  k'² is formed without
+    cancellation, k'² = (3u0 + 1)(u0 − 1)/(4A(2A + 1 − 3u0)) with 3u0 + 1 = −4 sinh²(χ'/6), so it
+    stays accurate for rays just below the critical impact parameter.
+    """
+    xh = 2.0 * math.asinh(math.sqrt(-delta * (b + B_CRIT)) / b) / 3.0  # χ'/3
+    sh = math.sinh(0.5 * xh)
+    u0 = 1.0 / 3.0 - (2.0 / 3.0) * math.cosh(xh)
     a = math.sqrt(u0 * (3.0 * u0 - 2.0))
-    q = (1.0 - 3.0 * u0) / (4.0 * a)
-    k2 = 0.5 + q
-    kp2 = 0.5 - q
-    if kp2 < 0.0:
-        kp2 = 0.0
-    return 1.0 / math.sqrt(a), k2, kp2, a
+    kp2 = (4.0 * sh * sh) * (1.0 - u0) / (4.0 * a * (2.0 * a + 1.0 - 3.0 * u0))
+    k2 = 1.0 - kp2
+    return 1.0 / math.sqrt(a), k2, kp2, a, u0
 
 
-@nb.njit(cache=True)
-def amp_region1(u, u0, u1, d10):
-    """(sin θ, cos θ) of the Jacobi amplitude in region I: sin²θ = (u − u0)/(u1 − u0)."""
-    s2 = (u - u0) / d10
-    c2 = (u1 - u) / d10
-    if c2 < 0.0:
-        c2 = 0.0
-    if s2 > 1.0:
-        s2 = 1.0
-    return math.sqrt(s2), math.sqrt(c2)
+@nb.njit(cache=True, error_model="numpy")
+def amp_region1(gap, d10):
+    """(sin θ, cos θ) of the Jacobi amplitude in region I from gap = u1 − u ≥ 0:
+    sin²θ = (u − u0)/(u1 − u0) = 1 − gap/d10, cos²θ = gap/d10."""
+    c2 = min(max(gap / d10, 0.0), 1.0)
+    return math.sqrt(1.0 - c2), math.sqrt(c2)
 
 
-@nb.njit(cache=True)
-def amp_region2(u, u1, u2, d21):
-    """(sin θ, cos θ) in region II: sin²θ = (u − u2)/(u − u1), cos²θ = (u2 − u1)/(u − u1)."""
-    s2 = (u - u2) / (u - u1)
-    c2 = d21 / (u - u1)
-    if s2 < 0.0:
-        s2 = 0.0
-    if c2 > 1.0:
-        c2 = 1.0
-    return math.sqrt(s2), math.sqrt(c2)
+@nb.njit(cache=True, error_model="numpy")
+def amp_region2(gap, d21):
+    """(sin θ, cos θ) in region II from gap = u − u2 ≥ 0: sin²θ = gap/(gap + d21)."""
+    gap = max(gap, 0.0)
+    return math.sqrt(gap / (gap + d21)), math.sqrt(d21 / (gap + d21))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
+def turning_gap(uj, gj, outside):
+    """Distance in u from the endpoint u_j to the nearby turning point, given G(u_j) = g_j ≥ 0
+    accurately: the small root t of G(u_j ± t) = 0 (+: periapsis above u_j in region I;
+    −: apoapsis below u_j in region II), from the stable quadratic formula and two Newton steps
+    on the exact cubic.  Returns −1 when no turning point is near."""
+    g1 = uj * (3.0 * uj - 2.0)
+    g2 = 3.0 * uj - 1.0
+    sg = -1.0 if outside else 1.0  # G(u_j + sg·(−t))... written as h(t) = g_j + a1 t + g2 t² + a3 t³
+    a1 = -sg * g1
+    a3 = -sg
+    disc = a1 * a1 - 4.0 * g2 * gj
+    if disc < 0.0 or a1 >= 0.0:
+        return -1.0
+    t = 2.0 * gj / (-a1 + math.sqrt(disc))
+    for _ in range(2):
+        h = gj + t * (a1 + t * (g2 + t * a3))
+        dh = a1 + t * (2.0 * g2 + 3.0 * t * a3)
+        if dh != 0.0:
+            t -= h / dh
+    return t
+
+
+@nb.njit(cache=True, error_model="numpy")
+def endpoint_gaps(b, ut, outside, up, uv, junction, cj2):
+    """(gap_p, gap_v): distances in u from P and V to the turning point u_t (u1 outside the photon
+    sphere, u2 inside).  The endpoint at the junction uses cj2 = 1 − (b/b_t)² = b² G(u_j), known
+    accurately from the root parameter, so the gaps stay exact when the turning point sits next
+    to P or V (P ≈ V, or the ray grazing its own end point)."""
+    sg = 1.0 if outside else -1.0
+    gp = sg * (ut - up)
+    gv = sg * (ut - uv)
+    if junction >= 0:
+        uj = up if junction == 0 else uv
+        t = turning_gap(uj, cj2 / (b * b), outside)
+        if t >= 0.0 and t < 1e-2:
+            if junction == 0:
+                gp = t
+                gv = t + sg * (up - uv)
+            else:
+                gv = t
+                gp = t + sg * (uv - up)
+    return max(gp, 0.0), max(gv, 0.0)
+
+
+@nb.njit(cache=True, error_model="numpy")
 def f_complex(u, u0, a, k2, kp2, kk):
     """F(θ, k) in the complex case, cos θ = (A − w)/(A + w), w = u − u0, θ ∈ [0, π)."""
     w = u - u0
@@ -121,7 +173,7 @@ def f_complex(u, u0, a, k2, kp2, kk):
     return 2.0 * kk - ell_f(st, -ct, k2, kp2)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def gauss_legendre_nodes():
     return _GL_X, _GL_W
 
@@ -137,9 +189,9 @@ LEG_PERI = 1
 LEG_APO = 2
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def ray_case(up, uv):
-    """(case, b_t, junction) for endpoints u_p = 1/p, u_v = 1/v.
+    """(case, b_t, junction, b_t − b_c) for endpoints u_p = 1/p, u_v = 1/v.
 
     b_t is the impact parameter at which the direct rays turn into rays with a turning point: the
     turning point then sits at the "junction" endpoint (0: at P, 1: at V): the smaller radius when
@@ -148,7 +200,7 @@ def ray_case(up, uv):
     outp = up <= 2.0 / 3.0
     outv = uv <= 2.0 / 3.0
     if outp != outv:
-        return CASE_STRADDLE, B_CRIT, -1
+        return CASE_STRADDLE, B_CRIT, -1, 0.0
     if outp:
         uj = max(up, uv)
         case = CASE_OUTSIDE
@@ -158,33 +210,37 @@ def ray_case(up, uv):
         case = CASE_INSIDE
         junction = 0 if up <= uv else 1
     bt = 1.0 / (uj * math.sqrt(1.0 - uj))
-    if bt < B_CRIT:
-        bt = B_CRIT
-    return case, bt, junction
+    # b_t − b_c without cancellation: b_t² − b_c² = (2r − 3)²(r + 3)/(4(r − 1)), r = 1/u_j
+    rj = 1.0 / uj
+    dbt = (2.0 * rj - 3.0) ** 2 * (rj + 3.0) / (4.0 * (rj - 1.0) * (bt + B_CRIT))
+    return case, B_CRIT + dbt, junction, dbt
 
 
-@nb.njit(cache=True)
-def sweep(b, delta, leg, case, up, uv):
-    """Azimuth swept by the ray of impact parameter b (δ = b − b_c) between u_p and u_v."""
+@nb.njit(cache=True, error_model="numpy")
+def sweep(b, delta, leg, case, up, uv, junction, cj2):
+    """Azimuth swept by the ray of impact parameter b (δ = b − b_c) between u_p and u_v.
+
+    junction, cj2: see endpoint_gaps (junction = −1 when unknown)."""
     if b <= 0.0:
         return 0.0
     if delta < 0.0:  # complex pair: direct rays only
-        _, u0, m, _, _, n = cubic_roots(b, delta)
-        g, k2, kp2, a = complex_modulus(u0)
+        g, k2, kp2, a, u0 = complex_modulus(b, delta)
         kk = ell_k(kp2)
         return g * abs(f_complex(up, u0, a, k2, kp2, kk) - f_complex(uv, u0, a, k2, kp2, kk))
     _, u0, u1, u2, _, _ = cubic_roots(b, delta)
     g, k2, kp2, d21, d10, d20 = real_modulus(b, delta)
-    if case == CASE_OUTSIDE:  # region I (rounding may put an endpoint a hair beyond u1)
-        sp, cp = amp_region1(up, u0, u1, d10)
-        sv, cv = amp_region1(uv, u0, u1, d10)
+    if case == CASE_OUTSIDE:  # region I
+        gp, gv = endpoint_gaps(b, u1, True, up, uv, junction, cj2)
+        sp, cp = amp_region1(gp, d10)
+        sv, cv = amp_region1(gv, d10)
         fp = ell_f(sp, cp, k2, kp2)
         fv = ell_f(sv, cv, k2, kp2)
         if leg == LEG_PERI:
             return g * (2.0 * ell_k(kp2) - fp - fv)
         return g * abs(fp - fv)
-    sp, cp = amp_region2(up, u1, u2, d21)
-    sv, cv = amp_region2(uv, u1, u2, d21)
+    gp, gv = endpoint_gaps(b, u2, False, up, uv, junction, cj2)
+    sp, cp = amp_region2(gp, d21)
+    sv, cv = amp_region2(gv, d21)
     fp = ell_f(sp, cp, k2, kp2)
     fv = ell_f(sv, cv, k2, kp2)
     if leg == LEG_APO:

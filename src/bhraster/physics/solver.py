@@ -19,6 +19,8 @@ from .orbits import (
     CASE_INSIDE,
     CASE_OUTSIDE,
     CASE_STRADDLE,
+    endpoint_gaps,
+    photon_sphere_offset,
     LEG_APO,
     LEG_DIRECT,
     LEG_PERI,
@@ -41,8 +43,8 @@ N_OUT = 6  # psi, gamma, length, time, magnification, b
 # Impact parameter along the one-parameter family of rays through V that reach radius p.
 # Each leg is parametrised so that the azimuth is close to linear in the parameter at both ends.
 # --------------------------------------------------------------------------------------------
-@nb.njit(cache=True)
-def leg_b(x, leg, case, bt):
+@nb.njit(cache=True, error_model="numpy")
+def leg_b(x, leg, case, bt, dbt):
     """(b, δ = b − b_c, 1 − b/b_t) at parameter x of a leg.
 
     direct legs of CASE_OUTSIDE/INSIDE: x = s ∈ [0, 1], b = b_t (1 − s²) (s = 1: radial ray);
@@ -55,34 +57,35 @@ def leg_b(x, leg, case, bt):
     if leg == LEG_DIRECT:
         s2 = x * x
         b = bt * (1.0 - s2)
-        return b, (bt - B_CRIT) - bt * s2, s2
+        return b, dbt - bt * s2, s2
     sech = 1.0 / math.cosh(x)
     th = math.tanh(x)
-    d = (bt - B_CRIT) * sech * sech
-    return B_CRIT + d, d, (bt - B_CRIT) * th * th / bt
+    d = dbt * sech * sech
+    return B_CRIT + d, d, dbt * th * th / bt
 
 
-@nb.njit(cache=True)
-def leg_sweep(x, leg, case, bt, up, uv):
-    b, d, _ = leg_b(x, leg, case, bt)
-    return sweep(b, d, leg, case, up, uv)
+@nb.njit(cache=True, error_model="numpy")
+def leg_sweep(x, leg, case, bt, dbt, up, uv, junction):
+    b, d, om = leg_b(x, leg, case, bt, dbt)
+    return sweep(b, d, leg, case, up, uv, junction, om * (2.0 - om))
 
 
-@nb.njit(cache=True)
-def find_root(target, lo, flo, hi, fhi, leg, case, bt, up, uv):
+@nb.njit(cache=True, error_model="numpy")
+def find_root(target, lo, flo, hi, fhi, leg, case, bt, dbt, up, uv, junction):
     """Anderson–Björck bracketed root of sweep(x) − target on [lo, hi] (flo, fhi of opposite sign)."""
     if flo == 0.0:
         return lo
     if fhi == 0.0:
         return hi
+    ftol = 1e-15 * max(1.0, target)
     side = 0
     x = lo
     for _ in range(200):
         x = (lo * fhi - hi * flo) / (fhi - flo)
         if not (x > min(lo, hi) and x < max(lo, hi)):
             x = 0.5 * (lo + hi)
-        fx = leg_sweep(x, leg, case, bt, up, uv) - target
-        if fx == 0.0:
+        fx = leg_sweep(x, leg, case, bt, dbt, up, uv, junction) - target
+        if abs(fx) <= ftol:  # the azimuth is matched to a few ulps
             return x
         if (fx > 0.0) == (fhi > 0.0):
             m = 1.0 - fx / fhi
@@ -104,25 +107,31 @@ def find_root(target, lo, flo, hi, fhi, leg, case, bt, up, uv):
 # --------------------------------------------------------------------------------------------
 # Smooth quadrature along the ray: ∫ h(u) du/√G in the variable τ, ϑ = k' sinh τ (module doc).
 # --------------------------------------------------------------------------------------------
-@nb.njit(cache=True)
-def _node_state(region, s, c, u0, u1, u2, d21, d10, a, m, n):
-    """(u, G) at amplitude ϑ (sin ϑ = s, cos ϑ = c) of a region's map."""
+@nb.njit(cache=True, error_model="numpy")
+def _node_state(region, s, c, u0, u1, u2, d21, d10, a, m, n, eref):
+    """(u, G, u − 2/3) at amplitude ϑ (sin ϑ = s, cos ϑ = c) of a region's map.
+
+    eref: u1 − 2/3 in regions I and II, u0 + 1/3 in the complex case (photon_sphere_offset)."""
     if region == 0:
         u = u1 - d10 * s * s
         gg = (d10 * c * c) * (d10 * s * s) * (d21 + d10 * s * s)
+        e = eref - d10 * s * s
     elif region == 1:
         u = u1 + d21 / (s * s)
         gg = (d10 + d21 / (s * s)) * (d21 / (s * s)) * (d21 * c * c / (s * s))
+        e = eref + d21 / (s * s)
     else:
         w = a * (1.0 + s) / (1.0 - s)
         u = u0 + w
         gg = w * ((u - m) * (u - m) + n * n)
-    return u, gg
+        am1 = (3.0 * u0 + 1.0) * (u0 - 1.0) / (a + 1.0)  # A − 1
+        e = eref + (am1 + s * (a + 1.0)) / (1.0 - s)  # (u0 + 1/3) + (w − 1)
+    return u, gg, e
 
 
-@nb.njit(cache=True)
-def quad_segment(region, th0, th1, b, g, k2, kp2, u0, u1, u2, d21, d10, a, m, n, acc):
-    """Accumulate into acc[0..3] the integrals of (1, u, b(1−u)/(1+b√G), b u/(1+b√G)) du/√G
+@nb.njit(cache=True, error_model="numpy")
+def quad_segment(region, th0, th1, b, g, k2, kp2, u0, u1, u2, d21, d10, a, m, n, eref, acc):
+    """Accumulate into acc[0..3] the integrals of (1, u − 2/3, b(1−u)/(1+b√G), b u/(1+b√G)) du/√G
     over ϑ ∈ [th0, th1] (either order) of one monotone piece of the ray."""
     kp = math.sqrt(kp2)
     t0 = math.asinh(th0 / kp)
@@ -143,68 +152,73 @@ def quad_segment(region, th0, th1, b, g, k2, kp2, u0, u1, u2, d21, d10, a, m, n,
             c = math.cos(th)
             delta_amp = math.sqrt(kp2 + k2 * s * s)
             wgt = 0.5 * h * _GL_W[j] * g * kp * math.cosh(tau) / delta_amp
-            u, gg = _node_state(region, s, c, u0, u1, u2, d21, d10, a, m, n)
+            u, gg, e = _node_state(region, s, c, u0, u1, u2, d21, d10, a, m, n, eref)
             bsg = b * math.sqrt(max(gg, 0.0))
             acc[0] += wgt
-            acc[1] += wgt * u
+            acc[1] += wgt * e
             acc[2] += wgt * b * (1.0 - u) / (1.0 + bsg)
             acc[3] += wgt * b * u / (1.0 + bsg)
 
 
-@nb.njit(cache=True)
-def _theta_region1(u, u0, u1, d10):
-    return math.atan2(math.sqrt(max(u1 - u, 0.0) / d10), math.sqrt(max(u - u0, 0.0) / d10))
+@nb.njit(cache=True, error_model="numpy")
+def _theta_region1(gap, d10):
+    """ϑ = π/2 − θ in region I from gap = u1 − u: sin ϑ = √(gap/d10)."""
+    return math.atan2(math.sqrt(gap / d10), math.sqrt(max(d10 - gap, 0.0) / d10))
 
 
-@nb.njit(cache=True)
-def _theta_region2(u, u1, u2, d21):
-    return math.atan2(math.sqrt(d21 / (u - u1)), math.sqrt(max(u - u2, 0.0) / (u - u1)))
+@nb.njit(cache=True, error_model="numpy")
+def _theta_region2(gap, d21):
+    """ϑ in region II from gap = u − u2: sin ϑ = √(d21/(gap + d21))."""
+    return math.atan2(math.sqrt(d21 / (gap + d21)), math.sqrt(gap / (gap + d21)))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _theta_complex(u, u0, a):
     w = u - u0
     return math.atan2(w - a, 2.0 * math.sqrt(a * w))
 
 
-@nb.njit(cache=True)
-def ray_integrals(b, delta, leg, case, up, uv, acc):
-    """acc ← (Φ, Ψ = ∫u du/√G, λ − flat part, t − λ − log parts) summed over the ray's pieces."""
+@nb.njit(cache=True, error_model="numpy")
+def ray_integrals(b, delta, leg, case, up, uv, junction, cj2, acc):
+    """acc ← (Φ, Ψ_e = ∫(u − 2/3) du/√G, λ − flat part, t − λ − log parts) over the ray's pieces."""
     acc[0] = 0.0
     acc[1] = 0.0
     acc[2] = 0.0
     acc[3] = 0.0
     if delta < 0.0:
-        _, u0, m, _, _, n = cubic_roots(b, delta)
-        g, k2, kp2, a = complex_modulus(u0)
+        _, _, m, _, _, n = cubic_roots(b, delta)
+        g, k2, kp2, a, u0 = complex_modulus(b, delta)
         quad_segment(2, _theta_complex(up, u0, a), _theta_complex(uv, u0, a), b, g, k2, kp2,
-                     u0, m, m, 0.0, 0.0, a, m, n, acc)
+                     u0, m, m, 0.0, 0.0, a, m, n, photon_sphere_offset(b, delta), acc)
         return
     _, u0, u1, u2, _, _ = cubic_roots(b, delta)
     g, k2, kp2, d21, d10, d20 = real_modulus(b, delta)
+    eref = photon_sphere_offset(b, delta)
     if case == CASE_OUTSIDE:
-        tp = _theta_region1(up, u0, u1, d10)
-        tv = _theta_region1(uv, u0, u1, d10)
+        gp, gv = endpoint_gaps(b, u1, True, up, uv, junction, cj2)
+        tp = _theta_region1(gp, d10)
+        tv = _theta_region1(gv, d10)
         if leg == LEG_PERI:
-            quad_segment(0, 0.0, tp, b, g, k2, kp2, u0, u1, u2, d21, d10, 0.0, 0.0, 0.0, acc)
-            quad_segment(0, 0.0, tv, b, g, k2, kp2, u0, u1, u2, d21, d10, 0.0, 0.0, 0.0, acc)
+            quad_segment(0, 0.0, tp, b, g, k2, kp2, u0, u1, u2, d21, d10, 0.0, 0.0, 0.0, eref, acc)
+            quad_segment(0, 0.0, tv, b, g, k2, kp2, u0, u1, u2, d21, d10, 0.0, 0.0, 0.0, eref, acc)
         else:
-            quad_segment(0, tp, tv, b, g, k2, kp2, u0, u1, u2, d21, d10, 0.0, 0.0, 0.0, acc)
+            quad_segment(0, tp, tv, b, g, k2, kp2, u0, u1, u2, d21, d10, 0.0, 0.0, 0.0, eref, acc)
         return
-    tp = _theta_region2(up, u1, u2, d21)
-    tv = _theta_region2(uv, u1, u2, d21)
+    gp, gv = endpoint_gaps(b, u2, False, up, uv, junction, cj2)
+    tp = _theta_region2(gp, d21)
+    tv = _theta_region2(gv, d21)
     half = 0.5 * math.pi
     if leg == LEG_APO:
-        quad_segment(1, tp, half, b, g, k2, kp2, u0, u1, u2, d21, d10, 0.0, 0.0, 0.0, acc)
-        quad_segment(1, tv, half, b, g, k2, kp2, u0, u1, u2, d21, d10, 0.0, 0.0, 0.0, acc)
+        quad_segment(1, tp, half, b, g, k2, kp2, u0, u1, u2, d21, d10, 0.0, 0.0, 0.0, eref, acc)
+        quad_segment(1, tv, half, b, g, k2, kp2, u0, u1, u2, d21, d10, 0.0, 0.0, 0.0, eref, acc)
     else:
-        quad_segment(1, tp, tv, b, g, k2, kp2, u0, u1, u2, d21, d10, 0.0, 0.0, 0.0, acc)
+        quad_segment(1, tp, tv, b, g, k2, kp2, u0, u1, u2, d21, d10, 0.0, 0.0, 0.0, eref, acc)
 
 
 # --------------------------------------------------------------------------------------------
 # One boundary value problem.
 # --------------------------------------------------------------------------------------------
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _target_sweep(phi, order):
     if order == 0:
         return phi
@@ -215,23 +229,16 @@ def _target_sweep(phi, order):
     return 4.0 * math.pi - phi
 
 
-@nb.njit(cache=True)
-def _flat_logs(ua, ub):
-    """Analytic parts of a monotone piece from u_a to u_b: (|Δr|, |Δ ln u| + |Δ ln(1 − u)|)."""
-    lo = min(ua, ub)
-    hi = max(ua, ub)
-    return 1.0 / lo - 1.0 / hi, math.log(hi / lo) + math.log((1.0 - lo) / (1.0 - hi))
+@nb.njit(cache=True, error_model="numpy")
+def _flat_logs_gap(u, gap, outside):
+    """Analytic parts of the piece from u to the turning point u ± gap (+ outside the photon
+    sphere): (|Δr|, |Δ ln u| + |Δ ln(1 − u)|), written in the gap to stay exact for short pieces."""
+    if outside:
+        return gap / (u * (u + gap)), math.log1p(gap / u) - math.log1p(-gap / (1.0 - u))
+    return gap / (u * (u - gap)), -math.log1p(-gap / u) + math.log1p(gap / (1.0 - u))
 
 
-@nb.njit(cache=True)
-def _boundary_a(u, c, a2):
-    """A(u) = a0 + a1 u + a2 u² of the reduction ∫G^{-3/2} = [A G^{-1/2}] + α∫G^{-1/2} + β∫uG^{-1/2}."""
-    a1 = 4.5 * a2 * c - a2
-    a0 = -1.5 * a2 * c
-    return a0 + a1 * u + a2 * u * u
-
-
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def solve_one(p, phi, v, order, out, full):
     """Fill out[0:6] = (ψ, γ, length, time, magnification, b) for one ray; NaN if none.
 
@@ -246,7 +253,7 @@ def solve_one(p, phi, v, order, out, full):
     up = 1.0 / p
     uv = 1.0 / v
     target = _target_sweep(phi, order)
-    case, bt, junction = ray_case(up, uv)
+    case, bt, junction, dbt = ray_case(up, uv)
     sh = math.sin(0.5 * phi)
     dist = math.sqrt((p - v) * (p - v) + 4.0 * p * v * sh * sh)  # |P − V|, accurate for P ≈ V
     sgn_dir = 1.0 if p < v else -1.0  # direct rays: outward at V and at P iff p < v
@@ -260,18 +267,29 @@ def solve_one(p, phi, v, order, out, full):
         out[5] = 0.0
         return
 
+    if case != CASE_STRADDLE and up == uv and dbt <= 0.0:
+        # p = v = 3/2: the only ray is the circular photon orbit (ψ = γ = 90°)
+        b = B_CRIT
+        out[0] = 0.5 * math.pi
+        out[1] = 0.5 * math.pi
+        out[2] = target * p * p / b
+        out[3] = out[2] / (1.0 - up)
+        out[4] = 0.0
+        out[5] = b
+        return
+
     # --- choose the leg and bracket the parameter x ---
     if case == CASE_STRADDLE:
         leg = LEG_DIRECT
         lo, flo = 0.0, -target
-        hi = 1.0
-        fhi = leg_sweep(hi, leg, case, bt, up, uv) - target
+        hi = max(1.0, 0.5 * target + 0.5)  # Φ ≈ 2y + const once the ray winds
+        fhi = leg_sweep(hi, leg, case, bt, dbt, up, uv, junction) - target
         while fhi < 0.0:
             lo, flo = hi, fhi
-            hi *= 2.0
-            fhi = leg_sweep(hi, leg, case, bt, up, uv) - target
+            hi += 1.0 + 0.5 * (-fhi)
+            fhi = leg_sweep(hi, leg, case, bt, dbt, up, uv, junction) - target
     else:
-        phit = leg_sweep(0.0, LEG_DIRECT, case, bt, up, uv)
+        phit = leg_sweep(0.0, LEG_DIRECT, case, bt, dbt, up, uv, junction)
         if target <= phit:
             leg = LEG_DIRECT  # x = s: s = 0 → Φ_t, s = 1 → 0 (decreasing)
             lo, flo = 1.0, -target
@@ -279,24 +297,35 @@ def solve_one(p, phi, v, order, out, full):
         else:
             leg = LEG_PERI if case == CASE_OUTSIDE else LEG_APO
             lo, flo = 0.0, phit - target
-            hi = 1.0
-            fhi = leg_sweep(hi, leg, case, bt, up, uv) - target
+            hi = max(0.5, 0.5 * (target - phit) + 0.5)  # Φ ≈ Φ_t + 2y far along the leg
+            fhi = leg_sweep(hi, leg, case, bt, dbt, up, uv, junction) - target
             while fhi < 0.0:
                 lo, flo = hi, fhi
-                hi *= 2.0
-                fhi = leg_sweep(hi, leg, case, bt, up, uv) - target
-    x = find_root(target, lo, flo, hi, fhi, leg, case, bt, up, uv)
-    b, delta, oneminus = leg_b(x, leg, case, bt)
+                hi += 1.0 + 0.5 * (-fhi)
+                fhi = leg_sweep(hi, leg, case, bt, dbt, up, uv, junction) - target
+    x = find_root(target, lo, flo, hi, fhi, leg, case, bt, dbt, up, uv, junction)
+    b, delta, oneminus = leg_b(x, leg, case, bt, dbt)
 
-    # --- directions at V and at P:  sin = b u √(1−u), cos² = 1 − b²u²(1−u) ---
-    def_cos2_p = 1.0 - b * b * up * up * (1.0 - up)
-    def_cos2_v = 1.0 - b * b * uv * uv * (1.0 - uv)
-    if case != CASE_STRADDLE:  # the junction endpoint: 1 − (b/b_t)² = x(2 − x), x = 1 − b/b_t
-        acc_cos2 = oneminus * (2.0 - oneminus)
-        if junction == 0:
-            def_cos2_p = acc_cos2
-        else:
-            def_cos2_v = acc_cos2
+    # --- directions at V and at P:  sin = b u √(1−u), cos² = b² G(u) ---
+    dc = delta * (b + B_CRIT) / (b * b * B_CRIT * B_CRIT)  # 4/27 − c, accurate
+    if case == CASE_STRADDLE:
+        # G(u) = (u − 2/3)²(u + 1/3) − (4/27 − c): a sum of positive terms here
+        ep = (3.0 - 2.0 * p) / (3.0 * p)
+        ev = (3.0 - 2.0 * v) / (3.0 * v)
+        def_cos2_p = b * b * (ep * ep * (up + 1.0 / 3.0) - dc)
+        def_cos2_v = b * b * (ev * ev * (uv + 1.0 / 3.0) - dc)
+    else:
+        # at the junction 1 − (b/b_t)² = x(2 − x), x = 1 − b/b_t; at the other end the exact
+        # difference G(u_o) − G(u_j) = −(u_o − u_j)[(u_o + u_j) − (u_o² + u_o u_j + u_j²)]
+        cj2 = oneminus * (2.0 - oneminus)
+        uj = up if junction == 0 else uv
+        uo = uv if junction == 0 else up
+        rj = p if junction == 0 else v
+        ro = v if junction == 0 else p
+        duo = (rj - ro) / (rj * ro)  # u_o − u_j
+        co2 = cj2 - b * b * duo * ((uo + uj) - (uo * uo + uo * uj + uj * uj))
+        def_cos2_p = cj2 if junction == 0 else co2
+        def_cos2_v = co2 if junction == 0 else cj2
     cos_p = math.sqrt(max(def_cos2_p, 0.0))
     cos_v = math.sqrt(max(def_cos2_v, 0.0))
     if leg == LEG_DIRECT:
@@ -318,14 +347,17 @@ def solve_one(p, phi, v, order, out, full):
 
     # --- length and time by quadrature, plus the analytic flat and logarithmic parts ---
     acc = np.zeros(4)
-    ray_integrals(b, delta, leg, case, up, uv, acc)
+    ray_integrals(b, delta, leg, case, up, uv, junction, oneminus * (2.0 - oneminus), acc)
     if leg == LEG_DIRECT:
-        fl, lg = _flat_logs(up, uv)
+        fl = abs(p - v)
+        lg = abs(math.log1p((p - v) / (v - 1.0)))  # |ln((p − 1)/(v − 1))|
     else:
         _, u0, u1, u2, _, _ = cubic_roots(b, delta)
-        ut = u1 if leg == LEG_PERI else u2
-        fl1, lg1 = _flat_logs(up, ut)
-        fl2, lg2 = _flat_logs(uv, ut)
+        outside = leg == LEG_PERI
+        gp, gv = endpoint_gaps(b, u1 if outside else u2, outside, up, uv, junction,
+                               oneminus * (2.0 - oneminus))
+        fl1, lg1 = _flat_logs_gap(up, gp, outside)
+        fl2, lg2 = _flat_logs_gap(uv, gv, outside)
         fl = fl1 + fl2
         lg = lg1 + lg2
     length = fl + acc[2]
@@ -333,16 +365,17 @@ def solve_one(p, phi, v, order, out, full):
     out[3] = length + lg + acc[3]
 
     # --- magnification: μ = D² b² u_v² (1 − u_v) / (p² sin φ |M|), M = √G_p √G_v ∂Φ/∂c·(−2) ---
+    # M / a2 with A(u)/a2 = (u − 2/3)(u + 1/3) + (3/2)(4/27 − c)(1 − 3u) and
+    # (αΦ + βΨ)/a2 = −Ψ_e/2 − (9/4)(4/27 − c)Φ, every piece free of cancellation near b_c.
     sphi = math.sin(phi)
     c = 1.0 / (b * b)
-    dc = delta * (b + B_CRIT) / (b * b * B_CRIT * B_CRIT)  # 4/27 − c
     a2 = -4.0 / (27.0 * c * dc)
-    alpha = 2.25 * a2 * c
-    beta = -0.5 * a2
     sgp = cos_p / b  # √G(u_p)
     sgv = cos_v / b
-    ap = _boundary_a(up, c, a2)
-    av = _boundary_a(uv, c, a2)
+    ep = (3.0 - 2.0 * p) / (3.0 * p)
+    ev = (3.0 - 2.0 * v) / (3.0 * v)
+    ap = ep * (up + 1.0 / 3.0) + 1.5 * dc * (1.0 - 3.0 * up)
+    av = ev * (uv + 1.0 / 3.0) + 1.5 * dc * (1.0 - 3.0 * uv)
     if leg == LEG_DIRECT:
         if up > uv:
             bnd = ap * sgv - av * sgp
@@ -352,14 +385,14 @@ def solve_one(p, phi, v, order, out, full):
         bnd = -ap * sgv - av * sgp
     else:
         bnd = ap * sgv + av * sgp
-    mm = bnd + sgp * sgv * (alpha * acc[0] + beta * acc[1])
+    mm = a2 * (bnd + sgp * sgv * (-0.5 * acc[1] - 2.25 * dc * acc[0]))
     if sphi == 0.0 or mm == 0.0:
         out[4] = math.inf
     else:
         out[4] = dist * dist * b * b * uv * uv * (1.0 - uv) / (p * p * sphi * abs(mm))
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, error_model="numpy")
 def solve_many(p, phi, v, order, out, full):
     """Vectorised solve_one over 1-D arrays; out has shape (n, 6)."""
     for i in nb.prange(p.shape[0]):

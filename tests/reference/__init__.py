@@ -1,0 +1,1 @@
+"""Independent reference implementations used by the physics tests (not part of bhraster)."""
