@@ -105,7 +105,7 @@ def bench_tables(args):
 
 def bench_scenes(args):
     try:
-        from ..scenes.bench import run_table3
+        from ..paper.bench import run_table3
     except ImportError:
         print("bhraster: error: the scene benchmark is not available in this build", file=sys.stderr)
         return 2

@@ -6,7 +6,7 @@ import sys
 
 from ..errors import InputError
 
-_SUBCOMMANDS = ("render", "solve", "tables", "bench")
+_SUBCOMMANDS = ("render", "solve", "tables", "bench", "gallery")
 
 
 def build_parser() -> argparse.ArgumentParser:

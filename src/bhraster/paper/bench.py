@@ -1,0 +1,78 @@
+"""The paper's Table 3 on this machine: `bhraster bench [--json]`.
+
+For every scene: primitives, frames per second and million primitives per second in black-hole mode
+(orders 0 and 1), the same scene in flat space (straight rays, one image), their frame-time ratio,
+and the subdivision statistics (primitives in → out).  The viewer moves slowly around the hole
+(0.5° of azimuth per frame, as in the paper); warm-up frames are excluded; medians are reported.
+Every frame is complete: projection, subdivision, raster and the read-back of the image.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import sys
+
+from .scenes import PAPER_SCENES, PAPER_TABLE3
+
+TABLE3_ORDER = ("stars", "teapot-lines", "lattice", "teapot", "earth", "galaxy", "disc",
+                "shuttle", "train", "fig17")
+
+
+def measure(names, width, height, frames, warmup=2, progress=True):
+    from ..render import gpu
+    from ..render.bench import frame_times
+    from ..render.renderer import Renderer
+
+    bh = Renderer(flat=False)
+    flat = Renderer(flat=True)
+    rows = []
+    for name in names:
+        scene, cam = PAPER_SCENES[name](width, height)
+        n = scene.n_primitives
+        if progress:
+            print(f"bench: {name} ({n:,} primitives)…", file=sys.stderr, flush=True)
+        t_bh = frame_times((scene, cam), frames, renderer=bh, warmup=warmup)
+        st = bh.last_stats
+        t_fl = frame_times((scene, cam), frames, renderer=flat, warmup=warmup)
+        med_bh = statistics.median(t_bh)
+        med_fl = statistics.median(t_fl)
+        paper = PAPER_TABLE3.get(name)
+        rows.append({
+            "scene": name, "primitives": n, "fps": 1.0 / med_bh, "mpps": n / med_bh / 1e6,
+            "flat_fps": 1.0 / med_fl, "ratio": med_bh / med_fl,
+            "frame_ms": med_bh * 1e3, "flat_frame_ms": med_fl * 1e3,
+            "primitives_in": st.primitives_in, "primitives_out": st.primitives_out,
+            "subdivision_levels": st.levels, "budget_hits": st.budget_hits,
+            "frames": frames, "paper_pc2_fps": paper[1] if paper else None,
+        })
+    return {"device": gpu.adapter_description(), "width": width, "height": height,
+            "scenes": rows}
+
+
+def print_table(res, out=sys.stdout):
+    print(f"Table 3 on {res['device']}, {res['width']}×{res['height']}, medians over "
+          f"{res['scenes'][0]['frames'] if res['scenes'] else 0} frames", file=out)
+    print(f"{'scene':<13} {'primitives':>10} {'fps':>8} {'Mpps':>7} {'flat fps':>9} {'ratio':>6} "
+          f"{'prims in → out':>20} {'paper fps':>9}", file=out)
+    for r in res["scenes"]:
+        paper = f"{r['paper_pc2_fps']:.1f}" if r["paper_pc2_fps"] else "-"
+        io = f"{r['primitives_in']:,} → {r['primitives_out']:,}"
+        print(f"{r['scene']:<13} {r['primitives']:>10,} {r['fps']:8.2f} {r['mpps']:7.3f} "
+              f"{r['flat_fps']:9.2f} {r['ratio']:6.2f} {io:>20} {paper:>9}", file=out)
+
+
+def run_table3(args):
+    names = TABLE3_ORDER if not args.scenes else tuple(s.strip() for s in args.scenes.split(","))
+    unknown = [n for n in names if n not in PAPER_SCENES]
+    if unknown:
+        print(f"bhraster: error: unknown scenes {', '.join(unknown)} (known: "
+              f"{', '.join(PAPER_SCENES)})", file=sys.stderr)
+        return 2
+    res = measure(names, args.width, args.height, args.frames, progress=not args.json)
+    if args.json:
+        print(json.dumps(res))
+    else:
+        print_table(res)
+        print(json.dumps(res))
+    return 0

@@ -1,0 +1,190 @@
+"""Built-in scenes reproducing the paper's figures: `bhraster render NAME`.
+
+Each builder returns (Scene, Camera); cameras follow the figure captions (bhraster.assets.figures),
+geometry comes from bhraster.assets.  Names: stars (Fig. 8), teapot-lines (Fig. 11), teapot (Table 3
+#4), lattice (Fig. 12), triangle (Fig. 14), earth (Fig. 15), shuttle (Fig. 16), disc, galaxy, train
+(parts of Fig. 17) and fig17 (all of Fig. 17 with the star field).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from ..scene import Camera, DirectionalLight, Lines, Material, Mesh, Points, Scene
+
+#: The paper's light: a parallel light at infinity (§2.1); ours comes from the upper left behind
+#: the viewer.
+SUN = (-0.55, -0.45, -0.70)
+
+
+@lru_cache(maxsize=8)
+def _texture(path):
+    from PIL import Image
+
+    with Image.open(path) as im:
+        return np.asarray(im.convert("RGB"), dtype=np.uint8)
+
+
+def to_points(ps, size_px=None) -> Points:
+    """Star catalogue → point sprites. Brightness 10^(−0.4 (V − V_min)) is compressed perceptually:
+    sprite size 1.2 + 3 b^0.25 px and intensity b^0.35 (the magnification multiplies both)."""
+    b = np.asarray(ps.brightness, dtype=np.float64)
+    size = size_px if size_px is not None else float(np.median(1.2 + 3.0 * b ** 0.25))
+    return Points(ps.positions, temperature=ps.temperature, size_px=size,
+                  brightness=np.clip(b ** 0.35 * 3.0, 0.0, 4.0))
+
+
+def to_lines(ls, width_px=1.0) -> Lines:
+    return Lines(ls.positions, ls.segments, temperature=ls.temperature, width_px=width_px)
+
+
+def to_mesh(tm, **material) -> Mesh:
+    texture = _texture(str(tm.texture)) if tm.texture is not None else None
+    uvs = None
+    if tm.uvs is not None:
+        uvs = np.array(tm.uvs, dtype=np.float64)
+        uvs[:, 1] = 1.0 - uvs[:, 1]  # assets: v = 1 at the image top; Mesh: v = 0 at the top row
+    material.setdefault("emissive", bool(getattr(tm, "emissive", False)))
+    mat = Material(temperature=material.pop("temperature", 6500.0 if texture is None else None),
+                   texture=texture, **material)
+    return Mesh(tm.positions, tm.indices, material=mat, normals=tm.normals, uvs=uvs,
+                temperatures=tm.temperature, colors=tm.colors,
+                velocities=getattr(tm, "velocity_static", None))
+
+
+def _camera(fig, width, height):
+    c = fig.camera
+    return Camera(c["position"], c["look_at"], c["up"], c["fov_deg"], width, height)
+
+
+def _scene(objs, orders=(0, 1), lights=True):
+    s = Scene(orders=orders, subdivision_px=1.0, background=(0.0, 0.0, 0.0))
+    s.add(*objs)
+    if lights:
+        s.add(DirectionalLight(direction=SUN))
+    return s
+
+
+def _fig(name):
+    from ..assets.figures import FIGURES
+
+    return FIGURES[name]
+
+
+def stars(width=1280, height=720):
+    from ..assets.stars import star_field
+
+    return _scene([to_points(star_field())], lights=False), _camera(_fig("fig8"), width, height)
+
+
+def teapot_lines(width=1280, height=720):
+    from ..assets.teapot import teapot_wireframe
+
+    return _scene([to_lines(teapot_wireframe())], lights=False), _camera(_fig("fig11"), width, height)
+
+
+def teapot(width=1280, height=720):
+    from ..assets.teapot import teapot_mesh
+
+    return (_scene([to_mesh(teapot_mesh(), temperature=5500.0)]),
+            _camera(_fig("teapot"), width, height))
+
+
+def lattice(width=1280, height=720):
+    from ..assets.lattice import xy_lattice
+
+    return _scene([to_lines(xy_lattice())], lights=False), _camera(_fig("fig12"), width, height)
+
+
+def triangle(width=1280, height=720):
+    from ..assets.shapes import big_triangle
+
+    mesh = to_mesh(big_triangle(), temperature=4500.0, emissive=True)
+    return _scene([mesh], lights=False), _camera(_fig("fig14"), width, height)
+
+
+#: Fig. 15: the Earth (radius 5) at p_o = 20, 10° off the axis behind the hole, so that its direct
+#: image sits beside the shadow and its secondary image hugs the other side.
+EARTH_CENTER = (20.0 * np.cos(np.radians(170.0)), 20.0 * np.sin(np.radians(170.0)), 0.5)
+#: Fig. 16: the shuttle at p_o = 5, 135° from the viewer's direction, inside the 38° field of view.
+SHUTTLE_CENTER = (5.0 * np.cos(np.radians(135.0)), 5.0 * np.sin(np.radians(135.0)), 0.0)
+
+
+def earth(width=1280, height=720):
+    from ..assets.shapes import uv_sphere
+
+    return _scene([to_mesh(uv_sphere(center=EARTH_CENTER))]), _camera(_fig("fig15"), width, height)
+
+
+def shuttle(width=1280, height=720):
+    from ..assets.shuttle import space_shuttle
+
+    m = to_mesh(space_shuttle(center=SHUTTLE_CENTER), temperature=None)
+    return _scene([m]), _camera(_fig("fig16"), width, height)
+
+
+def disc(width=1280, height=720):
+    from ..assets.disc import accretion_disc
+
+    m = to_mesh(accretion_disc(r_out=8.0), temperature=None, emissive=True)
+    return _scene([m], lights=False), _camera(_fig("fig17"), width, height)
+
+
+def galaxy(width=1280, height=720):
+    from ..assets.galaxy import galaxy_billboard
+
+    m = to_mesh(galaxy_billboard(), emissive=True)
+    return _scene([m], lights=False), _camera(_fig("fig17"), width, height)
+
+
+def train(width=1280, height=720):
+    from ..assets.figures import FIG17_TRAIN_CENTER
+    from ..assets.train import space_train
+
+    m = to_mesh(space_train(center=FIG17_TRAIN_CENTER), temperature=None)
+    return _scene([m]), _camera(_fig("fig17"), width, height)
+
+
+def fig17(width=1280, height=720):
+    from ..assets.disc import accretion_disc
+    from ..assets.figures import FIG17_TRAIN_CENTER
+    from ..assets.galaxy import galaxy_billboard
+    from ..assets.stars import star_field
+    from ..assets.train import space_train
+
+    objs = [to_points(star_field()),
+            to_mesh(galaxy_billboard(), emissive=True),
+            to_mesh(accretion_disc(r_out=8.0), temperature=None, emissive=True),
+            to_mesh(space_train(center=FIG17_TRAIN_CENTER), temperature=None)]
+    return _scene(objs), _camera(_fig("fig17"), width, height)
+
+
+#: name → builder(width, height) → (Scene, Camera), in the order of the paper's Table 3.
+PAPER_SCENES = {
+    "stars": stars,
+    "teapot-lines": teapot_lines,
+    "lattice": lattice,
+    "teapot": teapot,
+    "earth": earth,
+    "galaxy": galaxy,
+    "disc": disc,
+    "shuttle": shuttle,
+    "train": train,
+    "fig17": fig17,
+    "triangle": triangle,
+}
+
+#: The paper's Table 3 (PC2: MacBook Pro 2014, GT 750M; 1280×720): primitives and fps.
+PAPER_TABLE3 = {
+    "stars": (9110, 221.2), "teapot-lines": (928, 98.5), "lattice": (1300, 44.0),
+    "teapot": (3136, 133.1), "earth": (9800, 64.7), "galaxy": (20000, 43.0),
+    "disc": (23200, 29.2), "shuttle": (27096, 31.0), "train": (429876, 2.1),
+    "fig17": (482186, 2.0),
+}
+
+
+def paper_scene(name, width=1280, height=720):
+    """(Scene, Camera) of a paper scene by name."""
+    return PAPER_SCENES[name](width, height)
