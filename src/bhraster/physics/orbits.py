@@ -47,10 +47,11 @@ def cubic_roots(b, delta):
         u1 = 1.0 / 3.0 + (2.0 / 3.0) * math.cos(math.pi / 3.0 + t)
         u2 = 1.0 / 3.0 + (2.0 / 3.0) * math.cos(math.pi / 3.0 - t)
         c = 1.0 / (b * b)
-        # one Newton polish of the small root (weak field: it is the periapsis 1/r_min)
+        # one Newton polish of the small root (weak field: it is the periapsis 1/r_min); not near
+        # the double root at 2/3, where G' vanishes
         g = u1 * u1 * (u1 - 1.0) + c
         dg = u1 * (3.0 * u1 - 2.0)
-        if dg != 0.0:
+        if abs(3.0 * u1 - 2.0) > 0.3:
             u1 -= g / dg
         return 0, u0, u1, u2, 0.0, 0.0
     else:
@@ -122,14 +123,15 @@ def turning_gap(uj, gj, outside):
     """Distance in u from the endpoint u_j to the nearby turning point, given G(u_j) = g_j ≥ 0
     accurately: the small root t of G(u_j ± t) = 0 (+: periapsis above u_j in region I;
     −: apoapsis below u_j in region II), from the stable quadratic formula and two Newton steps
-    on the exact cubic.  Returns −1 when no turning point is near."""
+    on the exact cubic.  Returns −1 when that is ill-conditioned (the other root is near too,
+    i.e. next to the photon sphere) or no turning point is near."""
     g1 = uj * (3.0 * uj - 2.0)
     g2 = 3.0 * uj - 1.0
-    sg = -1.0 if outside else 1.0  # G(u_j + sg·(−t))... written as h(t) = g_j + a1 t + g2 t² + a3 t³
+    sg = -1.0 if outside else 1.0
     a1 = -sg * g1
     a3 = -sg
     disc = a1 * a1 - 4.0 * g2 * gj
-    if disc < 0.0 or a1 >= 0.0:
+    if a1 >= 0.0 or disc < 0.25 * a1 * a1:
         return -1.0
     t = 2.0 * gj / (-a1 + math.sqrt(disc))
     for _ in range(2):
@@ -141,14 +143,25 @@ def turning_gap(uj, gj, outside):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def endpoint_gaps(b, ut, outside, up, uv, junction, cj2):
-    """(gap_p, gap_v): distances in u from P and V to the turning point u_t (u1 outside the photon
-    sphere, u2 inside).  The endpoint at the junction uses cj2 = 1 − (b/b_t)² = b² G(u_j), known
-    accurately from the root parameter, so the gaps stay exact when the turning point sits next
-    to P or V (P ≈ V, or the ray grazing its own end point)."""
-    sg = 1.0 if outside else -1.0
-    gp = sg * (ut - up)
-    gv = sg * (ut - uv)
+def endpoint_gaps(b, delta, outside, up, uv, junction, cj2):
+    """(gap_p, gap_v): distances in u from P and V to the turning point (u1 outside the photon
+    sphere, u2 inside).  Written as differences of offsets from the photon sphere,
+    (u_t − 2/3) − (u − 2/3), each free of cancellation; when the turning point sits next to an end
+    point far from the photon sphere (P ≈ V, or the ray grazing its own end), the junction's gap
+    comes instead from cj2 = 1 − (b/b_t)² = b² G(u_j), known accurately from the root parameter."""
+    e1 = photon_sphere_offset(b, delta)  # u1 − 2/3
+    if outside:
+        et = e1
+        sg = 1.0
+    else:
+        s3 = 2.0 / math.sqrt(3.0)
+        t3 = 2.0 * math.atan2(math.sqrt(delta * (b + B_CRIT)), B_CRIT) / 3.0
+        et = e1 + s3 * math.sin(t3)  # u2 − 2/3 = (u1 − 2/3) + (u2 − u1)
+        sg = -1.0
+    ep = (3.0 * up - 2.0) / 3.0  # u_p − 2/3 (u = 1/r exactly as given)
+    ev = (3.0 * uv - 2.0) / 3.0
+    gp = sg * (et - ep)
+    gv = sg * (et - ev)
     if junction >= 0:
         uj = up if junction == 0 else uv
         t = turning_gap(uj, cj2 / (b * b), outside)
@@ -230,7 +243,7 @@ def sweep(b, delta, leg, case, up, uv, junction, cj2):
     _, u0, u1, u2, _, _ = cubic_roots(b, delta)
     g, k2, kp2, d21, d10, d20 = real_modulus(b, delta)
     if case == CASE_OUTSIDE:  # region I
-        gp, gv = endpoint_gaps(b, u1, True, up, uv, junction, cj2)
+        gp, gv = endpoint_gaps(b, delta, True, up, uv, junction, cj2)
         sp, cp = amp_region1(gp, d10)
         sv, cv = amp_region1(gv, d10)
         fp = ell_f(sp, cp, k2, kp2)
@@ -238,7 +251,7 @@ def sweep(b, delta, leg, case, up, uv, junction, cj2):
         if leg == LEG_PERI:
             return g * (2.0 * ell_k(kp2) - fp - fv)
         return g * abs(fp - fv)
-    gp, gv = endpoint_gaps(b, u2, False, up, uv, junction, cj2)
+    gp, gv = endpoint_gaps(b, delta, False, up, uv, junction, cj2)
     sp, cp = amp_region2(gp, d21)
     sv, cv = amp_region2(gv, d21)
     fp = ell_f(sp, cp, k2, kp2)

@@ -195,7 +195,7 @@ def ray_integrals(b, delta, leg, case, up, uv, junction, cj2, acc):
     g, k2, kp2, d21, d10, d20 = real_modulus(b, delta)
     eref = photon_sphere_offset(b, delta)
     if case == CASE_OUTSIDE:
-        gp, gv = endpoint_gaps(b, u1, True, up, uv, junction, cj2)
+        gp, gv = endpoint_gaps(b, delta, True, up, uv, junction, cj2)
         tp = _theta_region1(gp, d10)
         tv = _theta_region1(gv, d10)
         if leg == LEG_PERI:
@@ -204,7 +204,7 @@ def ray_integrals(b, delta, leg, case, up, uv, junction, cj2, acc):
         else:
             quad_segment(0, tp, tv, b, g, k2, kp2, u0, u1, u2, d21, d10, 0.0, 0.0, 0.0, eref, acc)
         return
-    gp, gv = endpoint_gaps(b, u2, False, up, uv, junction, cj2)
+    gp, gv = endpoint_gaps(b, delta, False, up, uv, junction, cj2)
     tp = _theta_region2(gp, d21)
     tv = _theta_region2(gv, d21)
     half = 0.5 * math.pi
@@ -267,16 +267,16 @@ def solve_one(p, phi, v, order, out, full):
         out[5] = 0.0
         return
 
-    if case != CASE_STRADDLE and up == uv and dbt <= 0.0:
-        # p = v = 3/2: the only ray is the circular photon orbit (ψ = γ = 90°)
-        b = B_CRIT
-        out[0] = 0.5 * math.pi
-        out[1] = 0.5 * math.pi
-        out[2] = target * p * p / b
-        out[3] = out[2] / (1.0 - up)
-        out[4] = 0.0
-        out[5] = b
-        return
+    circular = case != CASE_STRADDLE and up == uv and dbt <= 0.0
+    if circular:
+        # p = v = 3/2: the ray is the circular photon orbit (ψ = γ = 90°, length Φ r²/b_c).  Its
+        # magnification is the limit of the neighbouring configurations, which are regular:
+        # evaluate a hair outside the photon sphere (relative offset 4e-9).
+        p = v = 1.5 * (1.0 + 4e-9)
+        up = uv = 1.0 / p
+        case, bt, junction, dbt = ray_case(up, uv)
+        sh = math.sin(0.5 * phi)
+        dist = 2.0 * p * abs(sh)
 
     # --- choose the leg and bracket the parameter x ---
     if case == CASE_STRADDLE:
@@ -342,6 +342,10 @@ def solve_one(p, phi, v, order, out, full):
     out[0] = math.atan2(sin_v, sv_sign * cos_v)
     out[1] = math.atan2(sin_p, sp_sign * cos_p)
     out[5] = b
+    if circular:
+        out[0] = 0.5 * math.pi
+        out[1] = 0.5 * math.pi
+        out[5] = B_CRIT
     if not full:
         return
 
@@ -354,8 +358,7 @@ def solve_one(p, phi, v, order, out, full):
     else:
         _, u0, u1, u2, _, _ = cubic_roots(b, delta)
         outside = leg == LEG_PERI
-        gp, gv = endpoint_gaps(b, u1 if outside else u2, outside, up, uv, junction,
-                               oneminus * (2.0 - oneminus))
+        gp, gv = endpoint_gaps(b, delta, outside, up, uv, junction, oneminus * (2.0 - oneminus))
         fl1, lg1 = _flat_logs_gap(up, gp, outside)
         fl2, lg2 = _flat_logs_gap(uv, gv, outside)
         fl = fl1 + fl2
@@ -390,6 +393,12 @@ def solve_one(p, phi, v, order, out, full):
         out[4] = math.inf
     else:
         out[4] = dist * dist * b * b * uv * uv * (1.0 - uv) / (p * p * sphi * abs(mm))
+    if circular:
+        out[0] = 0.5 * math.pi
+        out[1] = 0.5 * math.pi
+        out[2] = target * 2.25 / B_CRIT
+        out[3] = 3.0 * out[2]
+        out[5] = B_CRIT
 
 
 @nb.njit(cache=True, parallel=True, error_model="numpy")
