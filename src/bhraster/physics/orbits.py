@@ -33,74 +33,40 @@ _PANEL_TAU = 0.85  # panel length in τ; 8 nodes per panel give ~1e-13 relative
 
 
 @nb.njit(cache=True, error_model="numpy")
-def cubic_roots(b, delta):
-    """Roots of G(u) = u³ − u² + 1/b² for impact parameter b, given δ = b − b_c accurately.
+def real_state(b, delta):
+    """Everything the three-real-root case needs, from one atan2 (δ = b − b_c > 0):
+    (u0, u1, u2, g, k², k'², u2 − u1, u1 − u0, u2 − u0, u1 − 2/3, u2 − 2/3).
 
-    Returns (region_kind, u0, u1, u2, m, n): for δ > 0 three real roots u0 < u1 < u2 (m = n = 0);
-    for δ < 0 the real root u0 and the complex pair m ± i n (u1 = u2 = m).  Trigonometric and
-    hyperbolic forms are used with χ computed from δ, so the roots stay accurate near b_c.
-    """
-    if delta > 0.0:
-        half = math.atan2(math.sqrt(delta * (b + B_CRIT)), B_CRIT)  # χ/2, cos(χ/2) = b_c / b
-        t = 2.0 * half / 3.0
-        u0 = 1.0 / 3.0 - (2.0 / 3.0) * math.cos(t)
-        u1 = 1.0 / 3.0 + (2.0 / 3.0) * math.cos(math.pi / 3.0 + t)
-        u2 = 1.0 / 3.0 + (2.0 / 3.0) * math.cos(math.pi / 3.0 - t)
-        c = 1.0 / (b * b)
-        # one Newton polish of the small root (weak field: it is the periapsis 1/r_min); not near
-        # the double root at 2/3, where G' vanishes
-        g = u1 * u1 * (u1 - 1.0) + c
-        dg = u1 * (3.0 * u1 - 2.0)
-        if abs(3.0 * u1 - 2.0) > 0.3:
-            u1 -= g / dg
-        return 0, u0, u1, u2, 0.0, 0.0
-    else:
-        xh = 2.0 * math.asinh(math.sqrt(-delta * (b + B_CRIT)) / b) / 3.0  # χ'/3
-        ch = math.cosh(xh)
-        u0 = 1.0 / 3.0 - (2.0 / 3.0) * ch
-        m = 1.0 / 3.0 + ch / 3.0
-        n = math.sinh(xh) / math.sqrt(3.0)
-        return 1, u0, m, m, m, n
-
-
-@nb.njit(cache=True, error_model="numpy")
-def photon_sphere_offset(b, delta):
-    """u1 − 2/3 (three real roots) or u0 + 1/3 (complex pair), free of cancellation near b_c."""
-    if delta > 0.0:
-        t = 2.0 * math.atan2(math.sqrt(delta * (b + B_CRIT)), B_CRIT) / 3.0
-        return -(4.0 / 3.0) * math.sin(math.pi / 3.0 + 0.5 * t) * math.sin(0.5 * t)
-    xh = 2.0 * math.asinh(math.sqrt(-delta * (b + B_CRIT)) / b) / 3.0
-    sh = math.sinh(0.5 * xh)
-    return -(4.0 / 3.0) * sh * sh
-
-
-@nb.njit(cache=True, error_model="numpy")
-def real_modulus(b, delta):
-    """(g, k², k'²) of the three-real-root case: g = 2/√(u2−u0), k² = (u1−u0)/(u2−u0)."""
+    With t = χ/3, cos(χ/2) = b_c/b: u_i = 1/3 + (2/3) cos(t ∓ π/3…); all differences are written
+    as products so that they stay accurate next to b_c (t → 0) and far from it."""
     half = math.atan2(math.sqrt(delta * (b + B_CRIT)), B_CRIT)
     t = 2.0 * half / 3.0
-    s3 = 2.0 / math.sqrt(3.0)
-    d21 = s3 * math.sin(t)  # u2 − u1
-    d10 = s3 * math.cos(math.pi / 6.0 + t)  # u1 − u0
-    d20 = s3 * math.cos(math.pi / 6.0 - t)  # u2 − u0
-    return 2.0 / math.sqrt(d20), d10 / d20, d21 / d20, d21, d10, d20
+    st = math.sin(t)
+    ct = math.cos(t)
+    r3 = math.sqrt(3.0)
+    d21 = (2.0 / r3) * st  # u2 − u1
+    d10 = ct - st / r3  # (2/√3) cos(π/6 + t)
+    d20 = ct + st / r3  # (2/√3) cos(π/6 − t)
+    e1 = -(st * st / (1.0 + ct)) / 3.0 - st / r3  # u1 − 2/3
+    e2 = e1 + d21
+    u1 = 2.0 / 3.0 + e1
+    u2 = 2.0 / 3.0 + e2
+    u0 = u1 - d10
+    g = 2.0 / math.sqrt(d20)
+    return u0, u1, u2, g, d10 / d20, d21 / d20, d21, d10, d20, e1, e2
 
 
 @nb.njit(cache=True, error_model="numpy")
-def complex_modulus(b, delta):
-    """(g, k², k'², A, u0) of the complex-root case (δ = b − b_c < 0).
-
-    A² = (m − u0)² + n² = u0(3u0 − 2), g = 1/√A, k² = ½ + (1 − 3u0)/(4A).  k'² is formed without
-    cancellation, k'² = (3u0 + 1)(u0 − 1)/(4A(2A + 1 − 3u0)) with 3u0 + 1 = −4 sinh²(χ'/6), so it
-    stays accurate for rays just below the critical impact parameter.
-    """
+def complex_state(b, delta):
+    """The complex-root case (δ < 0) from one asinh: (g, k², k'², A, u0, m, n, u0 + 1/3)."""
     xh = 2.0 * math.asinh(math.sqrt(-delta * (b + B_CRIT)) / b) / 3.0  # χ'/3
-    sh = math.sinh(0.5 * xh)
-    u0 = 1.0 / 3.0 - (2.0 / 3.0) * math.cosh(xh)
+    ch = math.cosh(xh)
+    shx = math.sinh(xh)
+    e0 = -(2.0 / 3.0) * shx * shx / (ch + 1.0)  # u0 + 1/3 = −(2/3)(cosh − 1)
+    u0 = e0 - 1.0 / 3.0
     a = math.sqrt(u0 * (3.0 * u0 - 2.0))
-    kp2 = (4.0 * sh * sh) * (1.0 - u0) / (4.0 * a * (2.0 * a + 1.0 - 3.0 * u0))
-    k2 = 1.0 - kp2
-    return 1.0 / math.sqrt(a), k2, kp2, a, u0
+    kp2 = (-3.0 * e0) * (1.0 - u0) / (4.0 * a * (2.0 * a + 1.0 - 3.0 * u0))
+    return 1.0 / math.sqrt(a), 1.0 - kp2, kp2, a, u0, 1.0 / 3.0 + ch / 3.0, shx / math.sqrt(3.0), e0
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -143,25 +109,15 @@ def turning_gap(uj, gj, outside):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def endpoint_gaps(b, delta, outside, up, uv, junction, cj2):
-    """(gap_p, gap_v): distances in u from P and V to the turning point (u1 outside the photon
-    sphere, u2 inside).  Written as differences of offsets from the photon sphere,
-    (u_t − 2/3) − (u − 2/3), each free of cancellation; when the turning point sits next to an end
-    point far from the photon sphere (P ≈ V, or the ray grazing its own end), the junction's gap
-    comes instead from cj2 = 1 − (b/b_t)² = b² G(u_j), known accurately from the root parameter."""
-    e1 = photon_sphere_offset(b, delta)  # u1 − 2/3
-    if outside:
-        et = e1
-        sg = 1.0
-    else:
-        s3 = 2.0 / math.sqrt(3.0)
-        t3 = 2.0 * math.atan2(math.sqrt(delta * (b + B_CRIT)), B_CRIT) / 3.0
-        et = e1 + s3 * math.sin(t3)  # u2 − 2/3 = (u1 − 2/3) + (u2 − u1)
-        sg = -1.0
-    ep = (3.0 * up - 2.0) / 3.0  # u_p − 2/3 (u = 1/r exactly as given)
-    ev = (3.0 * uv - 2.0) / 3.0
-    gp = sg * (et - ep)
-    gv = sg * (et - ev)
+def endpoint_gaps(b, et, outside, up, uv, junction, cj2):
+    """(gap_p, gap_v): distances in u from P and V to the turning point u_t (u1 outside the photon
+    sphere, u2 inside), given e_t = u_t − 2/3.  Written as differences of offsets from the photon
+    sphere, (u_t − 2/3) − (u − 2/3), each free of cancellation; when the turning point sits next to
+    an end point far from the photon sphere (P ≈ V, or the ray grazing its own end), the junction's
+    gap comes instead from cj2 = 1 − (b/b_t)² = b² G(u_j), known accurately from the root parameter."""
+    sg = 1.0 if outside else -1.0
+    gp = sg * (et - (3.0 * up - 2.0) / 3.0)
+    gv = sg * (et - (3.0 * uv - 2.0) / 3.0)
     if junction >= 0:
         uj = up if junction == 0 else uv
         t = turning_gap(uj, cj2 / (b * b), outside)
@@ -237,13 +193,12 @@ def sweep(b, delta, leg, case, up, uv, junction, cj2):
     if b <= 0.0:
         return 0.0
     if delta < 0.0:  # complex pair: direct rays only
-        g, k2, kp2, a, u0 = complex_modulus(b, delta)
+        g, k2, kp2, a, u0, _, _, _ = complex_state(b, delta)
         kk = ell_k(kp2)
         return g * abs(f_complex(up, u0, a, k2, kp2, kk) - f_complex(uv, u0, a, k2, kp2, kk))
-    _, u0, u1, u2, _, _ = cubic_roots(b, delta)
-    g, k2, kp2, d21, d10, d20 = real_modulus(b, delta)
+    u0, u1, u2, g, k2, kp2, d21, d10, d20, e1, e2 = real_state(b, delta)
     if case == CASE_OUTSIDE:  # region I
-        gp, gv = endpoint_gaps(b, delta, True, up, uv, junction, cj2)
+        gp, gv = endpoint_gaps(b, e1, True, up, uv, junction, cj2)
         sp, cp = amp_region1(gp, d10)
         sv, cv = amp_region1(gv, d10)
         fp = ell_f(sp, cp, k2, kp2)
@@ -251,7 +206,7 @@ def sweep(b, delta, leg, case, up, uv, junction, cj2):
         if leg == LEG_PERI:
             return g * (2.0 * ell_k(kp2) - fp - fv)
         return g * abs(fp - fv)
-    gp, gv = endpoint_gaps(b, delta, False, up, uv, junction, cj2)
+    gp, gv = endpoint_gaps(b, e2, False, up, uv, junction, cj2)
     sp, cp = amp_region2(gp, d21)
     sv, cv = amp_region2(gv, d21)
     fp = ell_f(sp, cp, k2, kp2)

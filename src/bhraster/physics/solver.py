@@ -20,17 +20,15 @@ from .orbits import (
     CASE_OUTSIDE,
     CASE_STRADDLE,
     endpoint_gaps,
-    photon_sphere_offset,
     LEG_APO,
     LEG_DIRECT,
     LEG_PERI,
     _GL_W,
     _GL_X,
     _PANEL_TAU,
-    complex_modulus,
-    cubic_roots,
+    complex_state,
     ray_case,
-    real_modulus,
+    real_state,
     sweep,
 )
 
@@ -111,7 +109,7 @@ def find_root(target, lo, flo, hi, fhi, leg, case, bt, dbt, up, uv, junction):
 def _node_state(region, s, c, u0, u1, u2, d21, d10, a, m, n, eref):
     """(u, G, u − 2/3) at amplitude ϑ (sin ϑ = s, cos ϑ = c) of a region's map.
 
-    eref: u1 − 2/3 in regions I and II, u0 + 1/3 in the complex case (photon_sphere_offset)."""
+    eref: u1 − 2/3 in regions I and II, u0 + 1/3 in the complex case (real_state, complex_state)."""
     if region == 0:
         u = u1 - d10 * s * s
         gg = (d10 * c * c) * (d10 * s * s) * (d21 + d10 * s * s)
@@ -186,16 +184,13 @@ def ray_integrals(b, delta, leg, case, up, uv, junction, cj2, acc):
     acc[2] = 0.0
     acc[3] = 0.0
     if delta < 0.0:
-        _, _, m, _, _, n = cubic_roots(b, delta)
-        g, k2, kp2, a, u0 = complex_modulus(b, delta)
+        g, k2, kp2, a, u0, m, n, e0 = complex_state(b, delta)
         quad_segment(2, _theta_complex(up, u0, a), _theta_complex(uv, u0, a), b, g, k2, kp2,
-                     u0, m, m, 0.0, 0.0, a, m, n, photon_sphere_offset(b, delta), acc)
+                     u0, m, m, 0.0, 0.0, a, m, n, e0, acc)
         return
-    _, u0, u1, u2, _, _ = cubic_roots(b, delta)
-    g, k2, kp2, d21, d10, d20 = real_modulus(b, delta)
-    eref = photon_sphere_offset(b, delta)
+    u0, u1, u2, g, k2, kp2, d21, d10, d20, eref, e2 = real_state(b, delta)
     if case == CASE_OUTSIDE:
-        gp, gv = endpoint_gaps(b, delta, True, up, uv, junction, cj2)
+        gp, gv = endpoint_gaps(b, eref, True, up, uv, junction, cj2)
         tp = _theta_region1(gp, d10)
         tv = _theta_region1(gv, d10)
         if leg == LEG_PERI:
@@ -204,7 +199,7 @@ def ray_integrals(b, delta, leg, case, up, uv, junction, cj2, acc):
         else:
             quad_segment(0, tp, tv, b, g, k2, kp2, u0, u1, u2, d21, d10, 0.0, 0.0, 0.0, eref, acc)
         return
-    gp, gv = endpoint_gaps(b, delta, False, up, uv, junction, cj2)
+    gp, gv = endpoint_gaps(b, e2, False, up, uv, junction, cj2)
     tp = _theta_region2(gp, d21)
     tv = _theta_region2(gv, d21)
     half = 0.5 * math.pi
@@ -356,9 +351,10 @@ def solve_one(p, phi, v, order, out, full):
         fl = abs(p - v)
         lg = abs(math.log1p((p - v) / (v - 1.0)))  # |ln((p − 1)/(v − 1))|
     else:
-        _, u0, u1, u2, _, _ = cubic_roots(b, delta)
+        _, _, _, _, _, _, _, _, _, e1, e2 = real_state(b, delta)
         outside = leg == LEG_PERI
-        gp, gv = endpoint_gaps(b, delta, outside, up, uv, junction, oneminus * (2.0 - oneminus))
+        gp, gv = endpoint_gaps(b, e1 if outside else e2, outside, up, uv, junction,
+                               oneminus * (2.0 - oneminus))
         fl1, lg1 = _flat_logs_gap(up, gp, outside)
         fl2, lg2 = _flat_logs_gap(uv, gv, outside)
         fl = fl1 + fl2
