@@ -188,13 +188,21 @@ def test_radial_ray_exact(solve, p, v):
 @pytest.mark.parametrize("k", [0, 1, 2, 3])
 def test_circular_photon_orbit(solve, phi, k):
     """p = v = 1.5: the only ray is the circular photon orbit, psi = gamma = 90 deg,
-    length = Phi r^2 / b_c = Phi sqrt(3)/2, time = length / (1 - 1/r) = Phi 3 sqrt(3) / 2."""
+    length = Phi r^2 / b_c = Phi sqrt(3)/2, time = length / (1 - 1/r) = Phi 3 sqrt(3) / 2.
+    Magnification: the Jacobi equation about the orbit is j'' = j, so neighbouring rays separate
+    as sinh(Phi) and mu = D^2 / (p^2 sin(phi) sinh(Phi)) = 2 tan(phi/2) / sinh(Phi) (finite: the
+    bundle is measured across the ray, not along the sphere r = 1.5 that the ray grazes)."""
     s = solve(1.5, phi, 1.5, k)
     Phi = swept(phi, k)
     assert abs(float(s["psi"]) - math.pi / 2) <= 1e-9
     assert abs(float(s["gamma"]) - math.pi / 2) <= 1e-9
     assert abs(float(s["length"]) / (Phi * math.sqrt(3) / 2) - 1) <= 1e-8
     assert abs(float(s["time"]) / (Phi * 1.5 * math.sqrt(3)) - 1) <= 1e-8
+    mu = 2 * math.tan(phi / 2) / math.sinh(Phi)
+    assert abs(float(s["magnification"]) / mu - 1) <= 1e-5
+    # and continuity with the neighbouring configurations
+    n = solve(1.5 + 1e-7, phi, 1.5 - 1e-7, k)
+    assert abs(float(n["magnification"]) / mu - 1) <= 1e-5
 
 
 @pytest.mark.parametrize("p,v", [(3.0, 20.0), (1.1, 300.0), (40.0, 1.3), (7.0, 7.0)])

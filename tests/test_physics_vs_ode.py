@@ -1,6 +1,6 @@
 """The exact solver ``bhraster.physics.solve_rays`` against an independent ODE-shooting reference.
 
-Default run: 200 seeded random points + a seeded third of the stress points (about 60 s of
+Default run: 200 seeded random points + every third stress point (about 45 s of
 reference integration on one core).  Full benchmark (>= 2000 random + all stress points):
 ``BHRASTER_FULL=1 python -m pytest -m slow tests/test_physics_vs_ode.py`` or
 ``python -m tests.reference.ode --compare 2000 --json``.
@@ -100,6 +100,8 @@ def test_reference_radial_and_circular_exact():
     phi_sw = 2 * math.pi - 1.0
     assert abs(c["psi"] - math.pi / 2) < 1e-12 and abs(c["gamma"] - math.pi / 2) < 1e-12
     assert abs(c["length"] / (phi_sw * math.sqrt(3) / 2) - 1) < 1e-12
+    # Jacobi field about the circular orbit grows as sinh: mu = 2 tan(phi/2) / sinh(Phi)
+    assert abs(c["magnification"] / (2 * math.tan(0.5) / math.sinh(phi_sw)) - 1) < 1e-10
 
 
 # ------------------------------------------------------------------------------------------

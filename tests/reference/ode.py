@@ -399,6 +399,13 @@ def stress_points():
         pts.append((p, math.pi, v, 0))
         if p != v:
             pts.append((p, 0.0, v, 0))
+    # exactly on the photon sphere (the circular orbit) and exact ring / axis configurations
+    for phi, k in ((1.0, 0), (0.3, 1), (2.0, 2), (3.0, 3)):
+        pts.append((1.5, phi, 1.5, k))
+    for p, v in ((3.0, 20.0), (1.2, 450.0), (450.0, 1.2)):
+        for k in (2, 3):
+            pts.append((p, math.pi, v, k))
+            pts.append((p, 0.0, v, k))
     # p = v, p < v, p > v at moderate angles
     for p, v in ((7.0, 7.0), (2.0, 200.0), (200.0, 2.0), (1.05, 1.05), (499.0, 500.0)):
         for phi in (0.7, 1.9, 3.0):

@@ -8,50 +8,33 @@ geometry comes from bhraster.assets.  Names: stars (Fig. 8), teapot-lines (Fig. 
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 
-from ..scene import Camera, DirectionalLight, Lines, Material, Mesh, Points, Scene
+from ..scene import Camera, DirectionalLight, Mesh, Points, Scene
+from ..scene.assets import to_object
 
-#: The paper's light: a parallel light at infinity (§2.1); ours comes from the upper left behind
-#: the viewer.
-SUN = (-0.55, -0.45, -0.70)
-
-
-@lru_cache(maxsize=8)
-def _texture(path):
-    from PIL import Image
-
-    with Image.open(path) as im:
-        return np.asarray(im.convert("RGB"), dtype=np.uint8)
+#: The paper's light: a parallel light at infinity (§2.1); ours shines from behind the viewer (on +x),
+#: a little from the side and from above.
+SUN = (-0.80, -0.35, -0.50)
 
 
-def to_points(ps, size_px=None) -> Points:
-    """Star catalogue → point sprites. Brightness 10^(−0.4 (V − V_min)) is compressed perceptually:
-    sprite size 1.2 + 3 b^0.25 px and intensity b^0.35 (the magnification multiplies both)."""
-    b = np.asarray(ps.brightness, dtype=np.float64)
-    size = size_px if size_px is not None else float(np.median(1.2 + 3.0 * b ** 0.25))
-    return Points(ps.positions, temperature=ps.temperature, size_px=size,
-                  brightness=np.clip(b ** 0.35 * 3.0, 0.0, 4.0))
+def stars_object(ps) -> Points:
+    """Star catalogue → point sprites (bhraster.scene.assets.to_object), with the brightness
+    10^(−0.4 (V − V_min)) compressed perceptually: intensity 3 b^0.35 (at most 4), sprites 2.5 px;
+    the magnification then multiplies the flux."""
+    pts = to_object("points", ps, size_px=2.5)
+    pts.brightness = np.clip(3.0 * np.asarray(ps.brightness, dtype=np.float64) ** 0.35, 0.0, 4.0)
+    return pts
 
 
-def to_lines(ls, width_px=1.0) -> Lines:
-    return Lines(ls.positions, ls.segments, temperature=ls.temperature, width_px=width_px)
-
-
-def to_mesh(tm, **material) -> Mesh:
-    texture = _texture(str(tm.texture)) if tm.texture is not None else None
-    uvs = None
-    if tm.uvs is not None:
-        uvs = np.array(tm.uvs, dtype=np.float64)
-        uvs[:, 1] = 1.0 - uvs[:, 1]  # assets: v = 1 at the image top; Mesh: v = 0 at the top row
-    material.setdefault("emissive", bool(getattr(tm, "emissive", False)))
-    mat = Material(temperature=material.pop("temperature", 6500.0 if texture is None else None),
-                   texture=texture, **material)
-    return Mesh(tm.positions, tm.indices, material=mat, normals=tm.normals, uvs=uvs,
-                temperatures=tm.temperature, colors=tm.colors,
-                velocities=getattr(tm, "velocity_static", None))
+def to_mesh(tm, temperature="keep", emissive=None) -> Mesh:
+    """A TriMesh asset as a Mesh; optionally override the material's temperature / emissive flag."""
+    m = to_object("mesh", tm)
+    if temperature != "keep":
+        m.material.temperature = temperature
+    if emissive is not None:
+        m.material.emissive = bool(emissive)
+    return m
 
 
 def _camera(fig, width, height):
@@ -76,13 +59,14 @@ def _fig(name):
 def stars(width=1280, height=720):
     from ..assets.stars import star_field
 
-    return _scene([to_points(star_field())], lights=False), _camera(_fig("fig8"), width, height)
+    return _scene([stars_object(star_field())], lights=False), _camera(_fig("fig8"), width, height)
 
 
 def teapot_lines(width=1280, height=720):
     from ..assets.teapot import teapot_wireframe
 
-    return _scene([to_lines(teapot_wireframe())], lights=False), _camera(_fig("fig11"), width, height)
+    return (_scene([to_object("lines", teapot_wireframe())], lights=False),
+            _camera(_fig("fig11"), width, height))
 
 
 def teapot(width=1280, height=720):
@@ -95,7 +79,8 @@ def teapot(width=1280, height=720):
 def lattice(width=1280, height=720):
     from ..assets.lattice import xy_lattice
 
-    return _scene([to_lines(xy_lattice())], lights=False), _camera(_fig("fig12"), width, height)
+    return (_scene([to_object("lines", xy_lattice())], lights=False),
+            _camera(_fig("fig12"), width, height))
 
 
 def triangle(width=1280, height=720):
@@ -105,9 +90,9 @@ def triangle(width=1280, height=720):
     return _scene([mesh], lights=False), _camera(_fig("fig14"), width, height)
 
 
-#: Fig. 15: the Earth (radius 5) at p_o = 20, 10° off the axis behind the hole, so that its direct
-#: image sits beside the shadow and its secondary image hugs the other side.
-EARTH_CENTER = (20.0 * np.cos(np.radians(170.0)), 20.0 * np.sin(np.radians(170.0)), 0.5)
+#: Fig. 15: the Earth (radius 5) at p_o = 20, 30° off the axis behind the hole: its image sits
+#: beside the shadow, stretched along its edge, with the secondary image on the other side.
+EARTH_CENTER = (20.0 * np.cos(np.radians(150.0)), 20.0 * np.sin(np.radians(150.0)), 0.5)
 #: Fig. 16: the shuttle at p_o = 5, 135° from the viewer's direction, inside the 38° field of view.
 SHUTTLE_CENTER = (5.0 * np.cos(np.radians(135.0)), 5.0 * np.sin(np.radians(135.0)), 0.0)
 
@@ -115,20 +100,23 @@ SHUTTLE_CENTER = (5.0 * np.cos(np.radians(135.0)), 5.0 * np.sin(np.radians(135.0
 def earth(width=1280, height=720):
     from ..assets.shapes import uv_sphere
 
-    return _scene([to_mesh(uv_sphere(center=EARTH_CENTER))]), _camera(_fig("fig15"), width, height)
+    cam = _camera(_fig("fig15"), width, height)
+    # the 17° field of view is aimed at the Earth (the shadow alone is 9.8° across from v = 30)
+    cam = Camera(cam.position, EARTH_CENTER, cam.up, cam.fov_deg, width, height)
+    return _scene([to_mesh(uv_sphere(center=EARTH_CENTER))]), cam
 
 
 def shuttle(width=1280, height=720):
     from ..assets.shuttle import space_shuttle
 
-    m = to_mesh(space_shuttle(center=SHUTTLE_CENTER), temperature=None)
+    m = to_mesh(space_shuttle(center=SHUTTLE_CENTER))
     return _scene([m]), _camera(_fig("fig16"), width, height)
 
 
 def disc(width=1280, height=720):
     from ..assets.disc import accretion_disc
 
-    m = to_mesh(accretion_disc(r_out=8.0), temperature=None, emissive=True)
+    m = to_mesh(accretion_disc(r_out=8.0), emissive=True)
     return _scene([m], lights=False), _camera(_fig("fig17"), width, height)
 
 
@@ -143,7 +131,7 @@ def train(width=1280, height=720):
     from ..assets.figures import FIG17_TRAIN_CENTER
     from ..assets.train import space_train
 
-    m = to_mesh(space_train(center=FIG17_TRAIN_CENTER), temperature=None)
+    m = to_mesh(space_train(center=FIG17_TRAIN_CENTER))
     return _scene([m]), _camera(_fig("fig17"), width, height)
 
 
@@ -154,10 +142,10 @@ def fig17(width=1280, height=720):
     from ..assets.stars import star_field
     from ..assets.train import space_train
 
-    objs = [to_points(star_field()),
+    objs = [stars_object(star_field()),
             to_mesh(galaxy_billboard(), emissive=True),
-            to_mesh(accretion_disc(r_out=8.0), temperature=None, emissive=True),
-            to_mesh(space_train(center=FIG17_TRAIN_CENTER), temperature=None)]
+            to_mesh(accretion_disc(r_out=8.0), emissive=True),
+            to_mesh(space_train(center=FIG17_TRAIN_CENTER))]
     return _scene(objs), _camera(_fig("fig17"), width, height)
 
 

@@ -78,7 +78,8 @@ def table_path(spec: TableSpec):
 
 
 def get_tables(orders=(0, 1), size="default", rebuild=False, show_progress=True, log=None):
-    """Load the cached tables of these orders and size, building (and caching) them if needed.
+    """Load the cached tables of (at least) these orders and size, building and caching them if
+    needed.  Orders ⊆ {0, 1} share the file of orders 0 and 1; any of 2, 3 loads orders 0-3.
 
     A corrupt or foreign cache file is reported in one line (through `log`, default stderr) and
     rebuilt.
@@ -87,6 +88,8 @@ def get_tables(orders=(0, 1), size="default", rebuild=False, show_progress=True,
 
     from .build import build_tables
 
+    # one file per size for orders 0-1 (and one for 0-3): a request for a subset reuses it
+    orders = (0, 1) if set(orders) <= {0, 1} else (0, 1, 2, 3)
     spec = preset(size, orders)
     path = table_path(spec)
     if path.exists() and not rebuild:

@@ -1,0 +1,157 @@
+"""Projection: world vertices -> sky directions / clip positions, one compute pass per image order.
+
+The per-frame uniform `Frame` (camera, thresholds) and the ray tables of each order (group 1) are built
+here, as is the WGSL assembly shared by every pass:
+
+    [tables/lookup.wgsl + rays_table.wgsl | rays_flat.wgsl] + project.wgsl + <pass>.wgsl
+
+In black-hole mode the table lookup is tables/lookup.wgsl's `ray_lookup`, which interpolates with an
+explicit fp32 8-tap trilinear scheme over textureLoad (no sampler, no float32-filterable feature):
+hardware filtering quantises the weights to 8 bits (notes/interpolation.md §5).
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import wgpu
+
+from .. import R_MAX, R_MIN
+
+SHADERS = Path(__file__).with_name("shaders")
+WORKGROUP = 64
+FRAME_BYTES = 7 * 16
+PASSINFO_BYTES = 16
+WVERT_BYTES = 80   # struct WVert (project.wgsl)
+PVERT_BYTES = 64   # struct PVert (project.wgsl)
+
+
+@lru_cache(maxsize=None)
+def _read(name: str) -> str:
+    return (SHADERS / name).read_text()
+
+
+def lookup_source() -> str:
+    """tables/lookup.wgsl (the lead's table interface)."""
+    from ..tables import lookup_wgsl
+
+    return lookup_wgsl()
+
+
+def compute_source(pass_files: tuple[str, ...], flat: bool) -> str:
+    """WGSL of a compute pass: ray model + projection library + the pass files."""
+    head = _read("rays_flat.wgsl") if flat else lookup_source() + "\n" + _read("rays_table.wgsl")
+    return "\n".join([head, _read("project.wgsl"), *(_read(f) for f in pass_files)])
+
+
+def dispatch_size(n: int) -> tuple[int, int, int]:
+    """Workgroups for n invocations of workgroup_size 64 (2D beyond 65535 groups; shaders use
+    i = gid.x + gid.y·65535·64)."""
+    groups = max(1, -(-n // WORKGROUP))
+    if groups <= 65535:
+        return groups, 1, 1
+    return 65535, -(-groups // 65535), 1
+
+
+def shadow_cos(v: float) -> float:
+    """cos of the shadow's angular radius for a static viewer at radius v: sin psi_s = (3√3/2)·
+    sqrt(1 − 1/v)/v, with psi_s > 90° inside the photon sphere (v < 1.5)."""
+    s = min(1.0, 1.5 * math.sqrt(3.0) * math.sqrt(1.0 - 1.0 / v) / v)
+    c = math.sqrt(1.0 - s * s)
+    return c if v >= 1.5 else -c
+
+
+def frame_uniform(camera, subdivision_px: float, cull_px: float, flat: bool = False) -> bytes:
+    """Pack struct Frame (project.wgsl) for a camera (BRIEF) and the subdivision thresholds (pixels)."""
+    right, up, fwd = camera.basis
+    V = np.asarray(camera.position, float)
+    v = float(np.linalg.norm(V))
+    vhat = V / v
+    # A fixed perpendicular to V̂ for points on the axis O–V (any consistent choice works).
+    ref = np.asarray(camera.up, float)
+    perp = np.cross(vhat, ref)
+    if np.linalg.norm(perp) < 1e-6:
+        perp = np.cross(vhat, [1.0, 0.0, 0.0] if abs(vhat[0]) < 0.9 else [0.0, 1.0, 0.0])
+    perp = np.cross(perp, vhat)
+    perp /= np.linalg.norm(perp)
+    a = np.zeros((7, 4), np.float32)
+    a[0, :3], a[0, 3] = V, v
+    a[1, :3], a[2, :3], a[3, :3] = right, up, fwd
+    a[4] = (camera.width, camera.height, 1.0 / camera.tan_half_fov, subdivision_px)
+    a[5] = (max(v, 1.0), R_MIN, R_MAX, cull_px)
+    a[6, :3] = perp
+    a[6, 3] = 2.0 if flat else shadow_cos(v)
+    return a.tobytes()
+
+
+class TableBindings:
+    """Group 1 of the compute passes for each image order: TableMap uniform, psi and aux 3D textures
+    (uploaded once). In flat mode the group is empty."""
+
+    def __init__(self, device, flat: bool):
+        self.device = device
+        self.flat = flat
+        entries = []
+        if not flat:
+            tex = {"sample_type": wgpu.TextureSampleType.unfilterable_float, "view_dimension": "3d"}
+            entries = [
+                {"binding": 0, "visibility": wgpu.ShaderStage.COMPUTE, "buffer": {"type": "uniform"}},
+                {"binding": 1, "visibility": wgpu.ShaderStage.COMPUTE, "texture": tex},
+                {"binding": 2, "visibility": wgpu.ShaderStage.COMPUTE, "texture": tex},
+            ]
+        self.layout = device.create_bind_group_layout(entries=entries)
+        self.groups = {}
+        if flat:
+            self.groups[0] = device.create_bind_group(layout=self.layout, entries=[])
+
+    def load(self, tables, orders) -> None:
+        """Upload the tables of `orders` not loaded yet (tables[k]: .psi, .aux, .map_uniform())."""
+        for k in orders:
+            if self.flat or k in self.groups:
+                continue
+            t = tables[k]
+            m = bytes(t.map_uniform())
+            ubuf = self.device.create_buffer_with_data(data=m, usage=wgpu.BufferUsage.UNIFORM)
+            psi = self._texture3d(np.ascontiguousarray(t.psi, np.float32), "r32float", 4)
+            aux = self._texture3d(np.ascontiguousarray(t.aux, np.float32), "rgba32float", 16)
+            self.groups[k] = self.device.create_bind_group(layout=self.layout, entries=[
+                {"binding": 0, "resource": {"buffer": ubuf, "offset": 0, "size": len(m)}},
+                {"binding": 1, "resource": psi.create_view()},
+                {"binding": 2, "resource": aux.create_view()},
+            ])
+
+    def _texture3d(self, data: np.ndarray, fmt: str, texel_bytes: int):
+        d, h, w = data.shape[:3]
+        tex = self.device.create_texture(size=(w, h, d), dimension="3d", format=fmt,
+                                         usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST)
+        self.device.queue.write_texture({"texture": tex}, data, {"bytes_per_row": w * texel_bytes,
+                                                                  "rows_per_image": h}, (w, h, d))
+        return tex
+
+    def group(self, order: int):
+        return self.groups[0] if self.flat else self.groups[order]
+
+
+def storage_entry(binding: int, read_only: bool, visibility=wgpu.ShaderStage.COMPUTE) -> dict:
+    kind = "read-only-storage" if read_only else "storage"
+    return {"binding": binding, "visibility": visibility, "buffer": {"type": kind}}
+
+
+def uniform_entry(binding: int, visibility=wgpu.ShaderStage.COMPUTE) -> dict:
+    return {"binding": binding, "visibility": visibility, "buffer": {"type": "uniform"}}
+
+
+class ProjectionPass:
+    """Compute pipeline of project_vertices.wgsl: pverts[i] = project_point(wverts[i], order)."""
+
+    def __init__(self, device, frame_layout, tables: TableBindings, flat: bool):
+        self.device = device
+        self.layout = device.create_bind_group_layout(entries=[
+            uniform_entry(0), storage_entry(1, True), storage_entry(2, False)])
+        module = device.create_shader_module(code=compute_source(("project_vertices.wgsl",), flat))
+        self.pipeline = device.create_compute_pipeline(
+            layout=device.create_pipeline_layout(bind_group_layouts=[frame_layout, tables.layout, self.layout]),
+            compute={"module": module, "entry_point": "main"})

@@ -1,0 +1,156 @@
+"""Raster: one render pass draws every job (all image orders) into one colour + depth target.
+
+Depth is the normalised ray length written by the projection (clip.z = depth·w), so images of every
+order share one depth test (`less`). Meshes and lines write depth; point sprites are added on top
+(depth tested, not written, additive blending). Colour target rgba16float, linear; read back to numpy.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import wgpu
+
+from ..colour import LUT_T_MAX, LUT_T_MIN, blackbody_lut
+from .projection import _read, storage_entry, uniform_entry
+
+COLOR_FORMAT = wgpu.TextureFormat.rgba16float
+DEPTH_FORMAT = wgpu.TextureFormat.depth32float
+_VS = wgpu.ShaderStage.VERTEX
+_VF = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
+
+
+def render_source(name: str, blackbody: bool = True) -> str:
+    """WGSL of a render pass: flat ray stubs (never called) + projection structs + black body + pass."""
+    consts = f"const LUT_T_MIN: f32 = {LUT_T_MIN:.1f};\nconst LUT_T_MAX: f32 = {LUT_T_MAX:.1f};\n"
+    bb = [consts, _read("blackbody.wgsl")] if blackbody else []
+    return "\n".join([_read("rays_flat.wgsl"), _read("project.wgsl"), *bb, _read(name)])
+
+
+class Raster:
+    """Render pipelines (mesh, lines, points), the black-body LUT texture and the render targets."""
+
+    def __init__(self, device, frame_layout, samples: int = 1):
+        self.device = device
+        self.samples = int(samples)  # MSAA samples per pixel (1 or 4), resolved before readback
+        lut = blackbody_lut()
+        self.lut = device.create_texture(size=(len(lut), 1, 1), dimension="1d", format="rgba32float",
+                                         usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST)
+        device.queue.write_texture({"texture": self.lut}, lut.astype(np.float32),
+                                   {"bytes_per_row": len(lut) * 16}, (len(lut), 1, 1))
+        self.lut_view = self.lut.create_view()
+        lut_entry = {"binding": 1, "visibility": _VF,
+                     "texture": {"sample_type": "unfilterable-float", "view_dimension": "1d"}}
+        self.style_layout = device.create_bind_group_layout(entries=[uniform_entry(0, _VF), lut_entry])
+        self.material_layout = device.create_bind_group_layout(entries=[
+            uniform_entry(0, _VF), lut_entry,
+            {"binding": 2, "visibility": wgpu.ShaderStage.FRAGMENT, "texture": {"sample_type": "float"}},
+            {"binding": 3, "visibility": wgpu.ShaderStage.FRAGMENT, "sampler": {"type": "filtering"}}])
+        self.data3_layout = device.create_bind_group_layout(entries=[storage_entry(i, True, _VS) for i in range(3)])
+        self.data2_layout = device.create_bind_group_layout(entries=[storage_entry(i, True, _VS) for i in range(2)])
+        self.sampler = device.create_sampler(mag_filter="linear", min_filter="linear",
+                                             address_mode_u="repeat", address_mode_v="clamp-to-edge")
+        white = device.create_texture(size=(1, 1, 1), format="rgba8unorm-srgb",
+                                      usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST)
+        device.queue.write_texture({"texture": white}, bytes([255] * 4), {"bytes_per_row": 4}, (1, 1, 1))
+        self.white_view = white.create_view()
+        add = {"operation": "add", "src_factor": "one", "dst_factor": "one"}
+        self.pipelines = {
+            "tri": self._pipeline("mesh.wgsl", self.material_layout, self.data3_layout, True, None, frame_layout),
+            "line": self._pipeline("lines.wgsl", self.style_layout, self.data3_layout, True, None, frame_layout),
+            "point": self._pipeline("points.wgsl", self.style_layout, self.data2_layout, False,
+                                    {"color": add, "alpha": add}, frame_layout),
+        }
+        module = device.create_shader_module(code=render_source("shadow.wgsl", blackbody=False))
+        self.shadow = device.create_render_pipeline(
+            layout=device.create_pipeline_layout(bind_group_layouts=[frame_layout]),
+            vertex={"module": module, "entry_point": "vs_main", "buffers": []},
+            primitive={"topology": "triangle-list", "cull_mode": "none"},
+            depth_stencil={"format": DEPTH_FORMAT, "depth_write_enabled": True, "depth_compare": "less"},
+            multisample={"count": self.samples},
+            fragment={"module": module, "entry_point": "fs_main", "targets": [{"format": COLOR_FORMAT}]})
+        self._targets = {}
+
+    def _pipeline(self, name, group1, group2, depth_write, blend, frame_layout):
+        d = self.device
+        module = d.create_shader_module(code=render_source(name))
+        return d.create_render_pipeline(
+            layout=d.create_pipeline_layout(bind_group_layouts=[frame_layout, group1, group2]),
+            vertex={"module": module, "entry_point": "vs_main", "buffers": []},
+            primitive={"topology": "triangle-list", "cull_mode": "none"},
+            depth_stencil={"format": DEPTH_FORMAT, "depth_write_enabled": depth_write,
+                           "depth_compare": "less" if depth_write else "less-equal"},
+            multisample={"count": self.samples},
+            fragment={"module": module, "entry_point": "fs_main",
+                      "targets": [{"format": COLOR_FORMAT, "blend": blend}]},
+        )
+
+    def texture_view(self, image: np.ndarray | None):
+        """A sampled sRGB texture for an H×W×3/4 uint8 image (None: 1×1 white)."""
+        if image is None:
+            return self.white_view
+        h, w = image.shape[:2]
+        rgba = np.empty((h, w, 4), np.uint8)
+        rgba[..., :3] = image[..., :3]
+        rgba[..., 3] = image[..., 3] if image.shape[2] == 4 else 255
+        tex = self.device.create_texture(size=(w, h, 1), format="rgba8unorm-srgb",
+                                         usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST)
+        self.device.queue.write_texture({"texture": tex}, rgba, {"bytes_per_row": w * 4}, (w, h, 1))
+        return tex.create_view()
+
+    def targets(self, width: int, height: int):
+        key = (width, height)
+        if key not in self._targets:
+            self._targets.clear()
+            usage = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC
+            n = self.samples
+            color = self.device.create_texture(size=(width, height, 1), format=COLOR_FORMAT, usage=usage)
+            depth = self.device.create_texture(size=(width, height, 1), format=DEPTH_FORMAT, sample_count=n,
+                                               usage=wgpu.TextureUsage.RENDER_ATTACHMENT)
+            msaa = None
+            if n > 1:
+                msaa = self.device.create_texture(size=(width, height, 1), format=COLOR_FORMAT, sample_count=n,
+                                                  usage=wgpu.TextureUsage.RENDER_ATTACHMENT).create_view()
+            self._targets[key] = (color, color.create_view(), depth.create_view(), msaa)
+        return self._targets[key]
+
+    def draw(self, frame_group, draws, width: int, height: int, background) -> None:
+        """draws: (kind, group1, group2, vertex_count, instance_count), meshes and lines before points."""
+        color, cview, dview, msaa = self.targets(width, height)
+        enc = self.device.create_command_encoder()
+        attachment = {"view": cview, "load_op": "clear", "store_op": "store", "clear_value": (*background, 1.0)}
+        if msaa is not None:
+            attachment.update(view=msaa, resolve_target=cview, store_op="discard")
+        rp = enc.begin_render_pass(
+            color_attachments=[attachment],
+            depth_stencil_attachment={"view": dview, "depth_load_op": "clear", "depth_store_op": "store",
+                                      "depth_clear_value": 1.0})
+        rp.set_pipeline(self.shadow)  # the hole's shadow, behind everything
+        rp.set_bind_group(0, frame_group)
+        rp.draw(3, 1)
+        order = {"tri": 0, "line": 1, "point": 2}
+        for kind, g1, g2, nv, ni in sorted(draws, key=lambda d: order[d[0]]):
+            if nv == 0 or ni == 0:
+                continue
+            rp.set_pipeline(self.pipelines[kind])
+            rp.set_bind_group(0, frame_group)
+            rp.set_bind_group(1, g1)
+            rp.set_bind_group(2, g2)
+            rp.draw(nv, ni)
+        rp.end()
+        self.device.queue.submit([enc.finish()])
+
+    def read(self, width: int, height: int) -> np.ndarray:
+        """The colour target as float32 (height, width, 3), linear RGB."""
+        color = self.targets(width, height)[0]
+        row = width * 8
+        padded = -(-row // 256) * 256
+        buf = self.device.create_buffer(size=padded * height, usage=wgpu.BufferUsage.COPY_DST | wgpu.BufferUsage.MAP_READ)
+        enc = self.device.create_command_encoder()
+        enc.copy_texture_to_buffer({"texture": color}, {"buffer": buf, "offset": 0, "bytes_per_row": padded,
+                                                        "rows_per_image": height}, (width, height, 1))
+        self.device.queue.submit([enc.finish()])
+        buf.map_sync(wgpu.MapMode.READ)
+        data = np.frombuffer(buf.read_mapped(), np.uint8).reshape(height, padded)[:, :row].copy()
+        buf.unmap()
+        buf.destroy()
+        return data.view(np.float16).reshape(height, width, 4)[..., :3].astype(np.float32)

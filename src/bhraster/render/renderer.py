@@ -1,0 +1,395 @@
+"""Renderer: one frame = projection -> adaptive subdivision -> raster -> readback.
+
+    Renderer(flat=False, tables=None, level_cap=12, memory_budget_mib=1024, cull_px=8.0)
+    renderer.render(scene, camera) -> (H, W, 3) float32 linear RGB;  renderer.last_stats: FrameStats
+
+Black-hole mode needs the ray tables of every image order drawn (bhraster.tables.get_tables); flat mode
+(straight rays, order 0 only) needs none. Pipelines are built once per Renderer; GPU copies of scene
+objects are cached per object, so re-rendering a scene from another viewpoint only re-runs the passes.
+"""
+
+from __future__ import annotations
+
+import os
+import struct
+import tempfile
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+import wgpu
+
+from ..errors import InputError
+from ..scene.objects import DirectionalLight, Lines, Mesh, Points
+from .gpu import get_device, max_binding_size
+from .projection import FRAME_BYTES, ProjectionPass, TableBindings, dispatch_size, frame_uniform, uniform_entry
+from .raster import Raster
+from .subdivision import Budget, Job, Subdivider
+
+_ALL = wgpu.ShaderStage.COMPUTE | wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
+
+
+@dataclass
+class FrameStats:
+    """What one frame did, summed over image orders (a primitive drawn in two orders counts twice).
+    vertices_projected: base vertices × orders + vertices made by the subdivision; primitives_in /
+    primitives_out: before / after subdivision (points: sprites); primitives_culled: dropped (invalid
+    radius, no continuous image); levels: deepest subdivision level; budget_hits: jobs that stopped early
+    for lack of memory (drawn coarser but connected). times_ms: projection, subdivision, raster, readback,
+    total, measured on the host around synchronised GPU work."""
+
+    vertices_projected: int = 0
+    primitives_in: int = 0
+    primitives_out: int = 0
+    primitives_culled: int = 0
+    levels: int = 0
+    budget_hits: int = 0
+    times_ms: dict = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+    def summary(self) -> str:
+        t = ", ".join(f"{k} {v:.1f} ms" for k, v in self.times_ms.items())
+        return (f"vertices projected {self.vertices_projected}, primitives {self.primitives_in} -> "
+                f"{self.primitives_out} (culled {self.primitives_culled}, levels {self.levels}, "
+                f"budget hits {self.budget_hits}); {t}")
+
+
+def _wverts(positions, temperature=None, normals=None, uvs=None, colors=None, velocities=None) -> np.ndarray:
+    """Pack struct WVert (project.wgsl): (N, 20) float32 (colour factor 1 where not given)."""
+    n = len(positions)
+    a = np.zeros((n, 20), np.float32)
+    a[:, 0:3] = positions
+    if temperature is not None:
+        a[:, 3] = temperature
+    if normals is not None:
+        a[:, 4:7] = normals
+    if uvs is not None:
+        a[:, 8:10] = uvs
+    a[:, 12:15] = 1.0 if colors is None else colors
+    if velocities is not None:
+        a[:, 16:19] = velocities
+    return a
+
+
+#: Largest chunk of one object in one Job (vertices / primitives): with the ×4 growth of a level they
+#: stay far below one storage binding (128 MiB: 2.2M projected vertices, 8M primitives).
+CHUNK_PRIMS = 1 << 18
+CHUNK_POINTS = 1 << 20
+
+
+def _chunks(wv: np.ndarray, prims: np.ndarray | None):
+    """Split an object into pieces of at most CHUNK_PRIMS primitives (CHUNK_POINTS points), each with its
+    own compact vertex list. Pieces share bit-identical vertices along their borders, so per-edge
+    subdivision stays crack-free across them."""
+    if prims is None:
+        return [(wv[i:i + CHUNK_POINTS], None) for i in range(0, len(wv), CHUNK_POINTS)]
+    if len(prims) <= CHUNK_PRIMS:
+        return [(wv, prims)]
+    out = []
+    for i in range(0, len(prims), CHUNK_PRIMS):
+        part = prims[i:i + CHUNK_PRIMS]
+        used, inverse = np.unique(part, return_inverse=True)
+        out.append((wv[used], inverse.reshape(part.shape).astype(np.uint32)))
+    return out
+
+
+class _ObjectGPU:
+    """GPU copies of one scene object: per image order a list of Jobs (chunks), its style/material bind
+    group."""
+
+    def __init__(self, r: "Renderer", obj, orders):
+        self.obj = obj
+        d = r.device
+        if isinstance(obj, Points):
+            self.kind = "point"
+            wv, prims = _wverts(obj.positions, obj.temperature, colors=obj.brightness[:, None],
+                                velocities=obj.velocities), None
+            style = np.array([*obj.color, 1.0, obj.size_px, 0.0, 0.0, 0.0], np.float32)
+            self.style = d.create_buffer_with_data(data=style.tobytes(),
+                                                   usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+            self.group1 = r.raster_style_group(self.style)
+        elif isinstance(obj, Lines):
+            self.kind = "line"
+            wv = _wverts(obj.positions, obj.temperature, velocities=obj.velocities)
+            prims = obj.segments.astype(np.uint32)
+            style = np.array([*obj.color, 1.0, obj.width_px, 0.0, 0.0, 0.0], np.float32)
+            self.style = d.create_buffer_with_data(data=style.tobytes(), usage=wgpu.BufferUsage.UNIFORM)
+            self.group1 = r.raster_style_group(self.style)
+        elif isinstance(obj, Mesh):
+            self.kind = "tri"
+            t = obj.temperatures if obj.temperatures is not None else (obj.material.temperature or 0.0)
+            wv = _wverts(obj.positions, t, obj.normals if obj.normals is not None else _vertex_normals(obj),
+                         obj.uvs, obj.colors, obj.velocities)
+            prims = obj.faces.astype(np.uint32)
+            self.material = d.create_buffer(size=11 * 16, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+            self.group1 = r.raster_material_group(self.material, obj.material.texture)
+        else:
+            raise InputError(f"unknown scene object {type(obj).__name__}")
+        pieces = _chunks(wv, prims)
+        self.jobs = {k: [Job(d, r.budget, self.kind, k, w, p) for w, p in pieces] for k in orders}
+        self._draw_groups = {}
+
+    def release(self):
+        for js in self.jobs.values():
+            for j in js:
+                j.release()
+
+    def update_material(self, device, lights):
+        m = self.obj.material
+        a = np.zeros((11, 4), np.float32)
+        a[0] = (*m.color, 1.0 if m.texture is not None else 0.0)
+        bb = m.temperature is not None or self.obj.temperatures is not None
+        a[1] = (1.0 if bb else 0.0, 1.0 if m.emissive else 0.0, m.shininess, 0.0 if m.double_sided else 1.0)
+        a[2] = (m.ambient, m.diffuse, m.specular, min(len(lights), 4))
+        for i, light in enumerate(lights[:4]):
+            a[3 + 2 * i, :3] = -np.asarray(light.direction)
+            a[4 + 2 * i, :3] = np.asarray(light.color) * light.intensity
+        device.queue.write_buffer(self.material, 0, a.tobytes())
+
+    def draw_group(self, r: "Renderer", job: Job):
+        b = job.bufs
+        names = ("wverts", "pverts") if job.kind == "point" else ("wverts", "pverts", "done")
+        key = tuple(id(b[n]) for n in names)
+        g = self._draw_groups.get(id(job))
+        if g is None or g[0] != key:
+            layout = r.raster.data2_layout if job.kind == "point" else r.raster.data3_layout
+            grp = r.device.create_bind_group(layout=layout, entries=[
+                {"binding": i, "resource": {"buffer": b[n], "offset": 0, "size": b[n].size}}
+                for i, n in enumerate(names)])
+            self._draw_groups[id(job)] = g = (key, grp)
+        return g[1]
+
+
+def _vertex_normals(mesh: Mesh) -> np.ndarray:
+    """Area-weighted vertex normals (zero where undefined: shaded as facing the viewer)."""
+    p, f = mesh.positions, mesh.faces
+    fn = np.cross(p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]])
+    n = np.zeros_like(p)
+    for j in range(3):
+        np.add.at(n, f[:, j], fn)
+    ln = np.linalg.norm(n, axis=1, keepdims=True)
+    return np.where(ln > 0, n / np.where(ln > 0, ln, 1.0), 0.0)
+
+
+class Renderer:
+    """GPU renderer of a Scene seen by a Camera near a Schwarzschild black hole (or in flat space).
+
+    flat: straight rays, image order 0 only. tables: a TableSet (default: bhraster.tables.get_tables
+    for the orders drawn). level_cap: maximum subdivision levels. memory_budget_mib: GPU memory the
+    subdivision may take (every binding also stays <= the device's max binding size). cull_px: at the
+    level cap, a primitive whose edge still needs splitting and spans more than this (pixels) has no
+    continuous image and is culled. min_capacity: smallest initial length of the GPU lists (they grow
+    ×2 on demand within the budget). samples: MSAA samples per pixel (1 or 4).
+    """
+
+    def __init__(self, flat: bool = False, tables=None, level_cap: int = 12, memory_budget_mib: float = 1024,
+                 cull_px: float = 8.0, device=None, min_capacity: int = 256, samples: int = 1):
+        self.flat = bool(flat)
+        self.device = device or get_device()
+        self.level_cap = int(level_cap)
+        self.cull_px = float(cull_px)
+        self._tables = tables
+        self._own_tables = tables is None
+        d = self.device
+        self.budget = Budget(memory_budget_mib * (1 << 20), max_binding_size(), min_capacity)
+        self.frame_layout = d.create_bind_group_layout(entries=[uniform_entry(0, _ALL)])
+        self.frame_buf = d.create_buffer(size=FRAME_BYTES, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+        self.frame_group = d.create_bind_group(layout=self.frame_layout, entries=[
+            {"binding": 0, "resource": {"buffer": self.frame_buf, "offset": 0, "size": FRAME_BYTES}}])
+        self.tables = TableBindings(d, self.flat)
+        self.projection = ProjectionPass(d, self.frame_layout, self.tables, self.flat)
+        self.subdivider = Subdivider(d, self.frame_layout, self.tables, self.flat, self.level_cap)
+        if samples not in (1, 4):
+            raise InputError(f"samples (MSAA) must be 1 or 4, got {samples}")
+        self.raster = Raster(d, self.frame_layout, samples)
+        self._objects: dict[int, _ObjectGPU] = {}
+        self._tiny = d.create_buffer(size=16, usage=wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST)
+        self.last_stats = FrameStats()
+
+    # -- bind groups used by _ObjectGPU ----------------------------------------------------------------
+    def raster_style_group(self, buf):
+        return self.device.create_bind_group(layout=self.raster.style_layout, entries=[
+            {"binding": 0, "resource": {"buffer": buf, "offset": 0, "size": buf.size}},
+            {"binding": 1, "resource": self.raster.lut_view}])
+
+    def raster_material_group(self, buf, texture):
+        return self.device.create_bind_group(layout=self.raster.material_layout, entries=[
+            {"binding": 0, "resource": {"buffer": buf, "offset": 0, "size": buf.size}},
+            {"binding": 1, "resource": self.raster.lut_view},
+            {"binding": 2, "resource": self.raster.texture_view(texture)},
+            {"binding": 3, "resource": self.raster.sampler}])
+
+    # -- frame -----------------------------------------------------------------------------------------
+    def orders_for(self, scene) -> tuple[int, ...]:
+        return (0,) if self.flat else tuple(scene.orders)
+
+    def _ensure_tables(self, orders):
+        if self.flat:
+            return
+        missing = [k for k in orders if k not in self.tables.groups]
+        if missing:
+            if self._tables is None or any(k not in self._tables for k in missing):
+                if self._own_tables is False:
+                    raise InputError(f"the ray tables given to the renderer lack image order(s) "
+                                     f"{', '.join(map(str, missing))}")
+                from ..tables import get_tables
+
+                have = tuple(self._tables.orders) if self._tables is not None else ()
+                self._tables = get_tables(orders=tuple(sorted(set(orders) | set(have))))
+            self.tables.load(self._tables, missing)
+
+    def _object(self, obj, orders) -> _ObjectGPU:
+        og = self._objects.get(id(obj))
+        if og is None or og.obj is not obj or any(k not in og.jobs for k in orders):
+            if og is not None:
+                og.release()
+            og = self._objects[id(obj)] = _ObjectGPU(self, obj, orders)
+        return og
+
+    def _sync(self):
+        self.device.queue.read_buffer(self._tiny, 0, 4)
+
+    def render(self, scene, camera, read_back: bool = True) -> np.ndarray | None:
+        """Draw `scene` from `camera`; returns (H, W, 3) float32 linear RGB (None if not read_back)."""
+        d = self.device
+        orders = self.orders_for(scene)
+        self._ensure_tables(orders)  # (first use: load or build the tables; not counted in the times)
+        t0 = time.perf_counter()
+        d.queue.write_buffer(self.frame_buf, 0, frame_uniform(camera, scene.subdivision_px, self.cull_px, self.flat))
+        lights = list(scene.lights) or [DirectionalLight()]
+        objs = [o for o in scene.objects if o.n_primitives > 0 and len(o.positions) > 0]
+        ogs = [self._object(o, orders) for o in objs]
+        keep = {id(o) for o in objs}
+        for key in [k for k in self._objects if k not in keep]:  # objects of earlier scenes
+            self._objects.pop(key).release()
+        stats = FrameStats()
+        # 1. projection of the base vertices, every order
+        enc = d.create_command_encoder()
+        cp = enc.begin_compute_pass()
+        cp.set_pipeline(self.projection.pipeline)
+        jobs = []
+        for og in ogs:
+            if og.kind == "point":
+                d.queue.write_buffer(og.style, 16, struct.pack("f", og.obj.size_px) +
+                                     struct.pack("f", 1.0 if scene.magnification else 0.0))
+            stats.primitives_in += og.obj.n_primitives * len(orders)
+            for j in (j for k in orders for j in og.jobs[k]):
+                j.reset()
+                jobs.append(j)
+                d.queue.write_buffer(j.info, 0, struct.pack("4I", j.n_base_verts, j.order, 0, 0))
+                cp.set_bind_group(0, self.frame_group)
+                cp.set_bind_group(1, self.tables.group(j.order))
+                cp.set_bind_group(2, self._project_group(j))
+                cp.dispatch_workgroups(*dispatch_size(j.n_base_verts))
+                stats.vertices_projected += j.n_base_verts
+        cp.end()
+        d.queue.submit([enc.finish()])
+        self._sync()
+        t1 = time.perf_counter()
+        # 2. subdivision of lines and triangles
+        self.subdivider.run(self.frame_group, [j for j in jobs if j.kind != "point"])
+        t2 = time.perf_counter()
+        # 3. raster, all orders into one frame
+        draws = []
+        for og in ogs:
+            if og.kind == "tri":
+                og.update_material(d, lights)
+            for j in (j for k in orders for j in og.jobs[k]):
+                if og.kind == "point":
+                    draws.append(("point", og.group1, og.draw_group(self, j), 6, j.n_base_verts))
+                    stats.primitives_out += j.n_base_verts
+                else:
+                    nv, ni = (3 * j.n_done, 1) if og.kind == "tri" else (6, j.n_done)
+                    draws.append((og.kind, og.group1, og.draw_group(self, j), nv, ni))
+                    stats.primitives_out += j.n_done
+                    stats.primitives_culled += j.n_culled
+                    stats.levels = max(stats.levels, j.levels)
+                    stats.budget_hits += int(j.budget_hit)
+                    stats.vertices_projected += j.n_verts - j.n_base_verts
+        self.raster.draw(self.frame_group, draws, camera.width, camera.height, scene.background)
+        self._sync()
+        t3 = time.perf_counter()
+        image = self.raster.read(camera.width, camera.height) if read_back else None
+        if image is not None and scene.exposure != 1.0:
+            image *= scene.exposure
+        t4 = time.perf_counter()
+        stats.times_ms = {"projection": 1e3 * (t1 - t0), "subdivision": 1e3 * (t2 - t1),
+                          "raster": 1e3 * (t3 - t2), "readback": 1e3 * (t4 - t3), "total": 1e3 * (t4 - t0)}
+        self.last_stats = stats
+        return image
+
+    def project_points(self, positions, camera, order: int = 0) -> dict:
+        """Run only the projection pass on world points (N, 3) for one image order; returns float arrays:
+        sky (N, 3) unit image directions on the viewer's sky, view (N, 3) directions in which the light
+        leaves P towards V, redshift, magnification, length, pixel (N, 2) BRIEF pixel coordinates (NaN
+        behind the camera) and drawable (bool)."""
+        d = self.device
+        self._ensure_tables((order,))
+        d.queue.write_buffer(self.frame_buf, 0, frame_uniform(camera, 1.0, self.cull_px, self.flat))
+        pts = np.asarray(positions, float).reshape(-1, 3)
+        job = Job(d, Budget(1 << 30, max_binding_size(), 16), "point", order, _wverts(pts), None)
+        d.queue.write_buffer(job.info, 0, struct.pack("4I", len(pts), order, 0, 0))
+        enc = d.create_command_encoder()
+        cp = enc.begin_compute_pass()
+        cp.set_pipeline(self.projection.pipeline)
+        cp.set_bind_group(0, self.frame_group)
+        cp.set_bind_group(1, self.tables.group(order))
+        cp.set_bind_group(2, self._project_group(job))
+        cp.dispatch_workgroups(*dispatch_size(len(pts)))
+        cp.end()
+        d.queue.submit([enc.finish()])
+        q = np.frombuffer(d.queue.read_buffer(job.bufs["pverts"]), np.float32).reshape(-1, 16)[: len(pts)]
+        job.release()
+        clip = q[:, 0:4].astype(float)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ndc = clip[:, :2] / clip[:, 3:4]
+            pix = np.stack([(1 + ndc[:, 0]) * camera.width / 2, (1 - ndc[:, 1]) * camera.height / 2], -1)
+        pix[clip[:, 3] <= 0] = np.nan
+        return {"sky": q[:, 4:7].astype(float), "drawable": q[:, 7] > 0.5, "view": q[:, 8:11].astype(float),
+                "redshift": q[:, 11].astype(float), "magnification": q[:, 12].astype(float),
+                "length": q[:, 13].astype(float), "pixel": pix}
+
+    def _project_group(self, job: Job):
+        key = ("project", id(job.bufs["wverts"]), id(job.bufs["pverts"]))
+        g = getattr(job, "_project_group", None)
+        if g is None or g[0] != key:
+            b = job.bufs
+            grp = self.device.create_bind_group(layout=self.projection.layout, entries=[
+                {"binding": 0, "resource": {"buffer": job.info, "offset": 0, "size": 16}},
+                {"binding": 1, "resource": {"buffer": b["wverts"], "offset": 0, "size": b["wverts"].size}},
+                {"binding": 2, "resource": {"buffer": b["pverts"], "offset": 0, "size": b["pverts"].size}}])
+            job._project_group = g = (key, grp)
+        return g[1]
+
+
+def encode_srgb(linear: np.ndarray) -> np.ndarray:
+    """Linear RGB (clipped to [0, 1]) -> 8-bit sRGB (IEC 61966-2-1 transfer function)."""
+    c = np.clip(np.nan_to_num(linear, nan=0.0), 0.0, 1.0)
+    s = np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1.0 / 2.4) - 0.055)
+    return np.round(s * 255.0).astype(np.uint8)
+
+
+def write_png(linear: np.ndarray, path) -> None:
+    """Write an sRGB-encoded PNG atomically (temporary file in the same folder, then rename)."""
+    from PIL import Image
+
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix=".bhraster-", suffix=".png", dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            Image.fromarray(encode_srgb(linear), "RGB").save(fh, format="PNG")
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def render_to_png(scene, camera, path, flat: bool = False, renderer: Renderer | None = None) -> FrameStats:
+    """Render one frame to an sRGB PNG at `path` (atomic write); returns the frame stats."""
+    r = renderer or Renderer(flat=flat)
+    write_png(r.render(scene, camera), path)
+    return r.last_stats

@@ -1,0 +1,77 @@
+// Render pass: triangles of one mesh and one image order (after rays_flat.wgsl, project.wgsl and
+// blackbody.wgsl; the vertex stage reads the subdivided vertex pool and the final triangle list).
+//
+// Depth = ray length (normalised, in clip.z) so all image orders share one depth test. Shading: base
+// colour = material colour × texture (at the UV) × black body at T' = f·T; Phong with parallel lights
+// at infinity, in the static frame at P: N = surface normal, L = direction towards the light (its
+// bending by the hole is ignored), and the view vector is the direction in which the ray to the viewer
+// leaves P (at angle gamma from P̂, project.wgsl), not the straight line to V.
+
+struct Material {
+  color: vec4<f32>,              // rgb: linear base colour; w: 1 = multiply by the texture
+  bb: vec4<f32>,                 // x: 1 = black body at the vertex temperatures, y: emissive, z: shininess,
+                                 // w: 1 = single-sided (only the side the normals point to is seen)
+  phong: vec4<f32>,              // ambient, diffuse, specular, number of lights (<= 4)
+  lights: array<vec4<f32>, 8>,   // [2i].xyz: unit direction towards light i (world); [2i+1].rgb: its colour
+};
+
+@group(1) @binding(0) var<uniform> mat: Material;
+@group(1) @binding(1) var lut: texture_1d<f32>;
+@group(1) @binding(2) var tex: texture_2d<f32>;
+@group(1) @binding(3) var samp: sampler;
+@group(2) @binding(0) var<storage, read> wverts: array<WVert>;
+@group(2) @binding(1) var<storage, read> pverts: array<PVert>;
+@group(2) @binding(2) var<storage, read> tris: array<vec4<u32>>;
+
+struct VOut {
+  @builtin(position) pos: vec4<f32>,
+  @location(0) nrm: vec3<f32>,
+  @location(1) view: vec3<f32>,
+  @location(2) uv: vec2<f32>,
+  @location(3) f: f32,       // frequency ratio (redshift × Doppler)
+  @location(4) t_rest: f32,  // rest temperature (kelvin)
+  @location(5) col: vec3<f32>,
+};
+
+@vertex
+fn vs_main(@builtin(vertex_index) vi: u32) -> VOut {
+  let t = tris[vi / 3u];
+  let c = vi % 3u;
+  let i = select(select(t.z, t.y, c == 1u), t.x, c == 0u);
+  let w = wverts[i];
+  let q = pverts[i];
+  var o: VOut;
+  o.pos = q.clip;
+  o.nrm = w.nrm.xyz;
+  o.view = q.view.xyz;
+  o.uv = w.uv.xy;
+  o.f = shift_of(w, q);
+  o.t_rest = w.pos.w;
+  o.col = w.col.rgb;
+  return o;
+}
+
+@fragment
+fn fs_main(in: VOut) -> @location(0) vec4<f32> {
+  let texel = textureSample(tex, samp, in.uv);
+  // Single-sided: the surface is seen from its front iff the ray to the viewer leaves P on the side
+  // of the normal (exact in curved space, whatever the image's parity; no winding assumed).
+  if (mat.bb.w > 0.5 && dot(in.nrm, in.view) < 0.0) { discard; }
+  var base = mat.color.rgb * in.col;
+  if (mat.color.w > 0.5) { base = base * texel.rgb; }
+  if (mat.bb.x > 0.5) { base = base * blackbody(in.t_rest, in.f); }
+  if (mat.bb.y > 0.5) { return vec4<f32>(base, 1.0); }
+  let vd = normalize(in.view);
+  var n = vd;
+  if (dot(in.nrm, in.nrm) > 1e-12) { n = normalize(in.nrm); }
+  if (dot(n, vd) < 0.0) { n = -n; }  // two-sided
+  var rgb = vec3<f32>(0.0);
+  for (var j = 0u; j < u32(mat.phong.w); j++) {
+    let l = mat.lights[2u * j].xyz;
+    let col = mat.lights[2u * j + 1u].rgb;
+    let diff = max(dot(n, l), 0.0);
+    let spec = select(0.0, pow(max(dot(reflect(-l, n), vd), 0.0), mat.bb.z), diff > 0.0);
+    rgb += col * (base * (mat.phong.x + mat.phong.y * diff) + mat.phong.z * spec);
+  }
+  return vec4<f32>(rgb, 1.0);
+}

@@ -1,0 +1,126 @@
+// Adaptive subdivision, shared by subdivide_triangles.wgsl and subdivide_lines.wgsl (after project.wgsl).
+//
+// The paper's criterion (§4.2, Fig. 10): an edge P_a P_b is split when the projection S_m of its world
+// midpoint lies Δ pixels or more from the midpoint of the projected end points (S_a + S_b)/2. It is
+// decided from the edge's own end points only, with commutative arithmetic, so the two primitives that
+// share an edge always agree (crack-free, notes pitfall 12).
+
+struct Counters { verts: atomic<u32>, work: atomic<u32>, done: atomic<u32>, culled: atomic<u32> };
+
+struct Caps { verts: u32, work: u32, done: u32, pad: u32 };
+
+@group(2) @binding(0) var<uniform> info: PassInfo;      // n = primitives in, order, final_level
+@group(2) @binding(1) var<storage, read_write> wverts: array<WVert>;
+@group(2) @binding(2) var<storage, read_write> pverts: array<PVert>;
+@group(2) @binding(3) var<storage, read> work_in: array<vec4<u32>>;
+@group(2) @binding(4) var<storage, read_write> work_out: array<vec4<u32>>;
+@group(2) @binding(5) var<storage, read_write> done: array<vec4<u32>>;
+@group(2) @binding(6) var<storage, read_write> counters: Counters;
+@group(2) @binding(7) var<uniform> caps: Caps;
+
+// Distance in pixels between two sky directions (projected when both are well in front of the camera,
+// else their angle times the pixels per radian at the image centre).
+fn sky_distance(a: PVert, b: PVert) -> f32 {
+  if (min(a.clip.w, b.clip.w) > 0.05) { return length(pixel_of(a) - pixel_of(b)); }
+  return acos(clamp(dot(a.sky.xyz, b.sky.xyz), -1.0, 1.0)) * 0.5 * frame.screen.x * frame.screen.z;
+}
+
+// delta of Fig. 10 in pixels: |S_m − (S_a + S_b)/2|.
+fn edge_delta(a: PVert, b: PVert, m: PVert) -> f32 {
+  if (min(min(a.clip.w, b.clip.w), m.clip.w) > 0.05) {
+    return length(pixel_of(m) - 0.5 * (pixel_of(a) + pixel_of(b)));
+  }
+  let c = normalize(a.sky.xyz + b.sky.xyz);
+  return acos(clamp(dot(m.sky.xyz, c), -1.0, 1.0)) * 0.5 * frame.screen.x * frame.screen.z;
+}
+
+// Split decision for edge a–b with projected midpoint m. An edge with one drawable end point is split
+// too, so that the drawable part approaches the boundary of the valid region; none: dropped.
+fn edge_splits(a: PVert, b: PVert, m: PVert) -> bool {
+  let oa = a.sky.w > 0.5;
+  let ob = b.sky.w > 0.5;
+  if (!oa && !ob) { return false; }
+  if (oa != ob || m.sky.w < 0.5) { return true; }
+  return edge_delta(a, b, m) >= frame.screen.w;
+}
+
+// True when edge Pa–Pb crosses a singular half-axis of order k, where the image has no continuous
+// course (Einstein ring: the plane O–V–P flips): behind the hole (phi -> pi) for every order, in front
+// (phi -> 0) for orders >= 1. Test: the plane normals V×Pa and V×Pb point to opposite sides.
+fn straddles_axis(Pa: vec3<f32>, Pb: vec3<f32>, a: PVert, b: PVert, k: u32) -> bool {
+  let V = frame.eye.xyz;
+  if (dot(cross(V, Pa), cross(V, Pb)) >= 0.0) { return false; }
+  let behind = a.extra.z > 1.5707964 && b.extra.z > 1.5707964;
+  let front = a.extra.z < 1.5707964 && b.extra.z < 1.5707964;
+  return behind || (front && k >= 1u);
+}
+
+// At the last level an edge still asking to be split and longer than the cull length on the sky has no
+// continuous image we can draw (or its primitive would smear across the image): the primitive is culled.
+fn edge_culls(Pa: vec3<f32>, Pb: vec3<f32>, a: PVert, b: PVert, m: PVert, k: u32) -> bool {
+  if (straddles_axis(Pa, Pb, a, b, k)) { return true; }
+  return info.final_level == 2u && edge_splits(a, b, m) && sky_distance(a, b) > frame.params.w;
+}
+
+// World midpoint of two vertices: positions, temperatures, normals, UVs, colours and velocities
+// interpolated linearly (normals renormalised).
+fn mid_vertex(a: WVert, b: WVert) -> WVert {
+  var m: WVert;
+  m.pos = 0.5 * (a.pos + b.pos);
+  let n = a.nrm.xyz + b.nrm.xyz;
+  m.nrm = vec4<f32>(select(vec3<f32>(0.0), normalize(n), dot(n, n) > 0.0), 0.5 * (a.nrm.w + b.nrm.w));
+  m.uv = 0.5 * (a.uv + b.uv);
+  m.col = 0.5 * (a.col + b.col);
+  m.vel = 0.5 * (a.vel + b.vel);
+  return m;
+}
+
+// Output slots are reserved in two steps so that a workgroup makes one global atomicAdd per list
+// instead of one per primitive: each invocation reserves a local offset in workgroup memory
+// (reserve_local), then one invocation adds the workgroup's totals to the global counters and every
+// invocation writes at base + offset (reserve_global, in uniform control flow).
+const SLOT_VERTS: u32 = 0u;
+const SLOT_WORK: u32 = 1u;
+const SLOT_DONE: u32 = 2u;
+const SLOT_CULLED: u32 = 3u;
+var<workgroup> wg_count: array<atomic<u32>, 4>;
+var<workgroup> wg_base: array<u32, 4>;
+
+// Zero the workgroup counters (not relied upon to be zero-initialised); call first, in uniform flow.
+fn reserve_begin(local_index: u32) {
+  if (local_index < 4u) { atomicStore(&wg_count[local_index], 0u); }
+  workgroupBarrier();
+}
+
+fn reserve_local(slot: u32, n: u32) -> u32 {
+  if (n == 0u) { return 0u; }
+  return atomicAdd(&wg_count[slot], n);
+}
+
+fn reserve_global(local_index: u32) {
+  workgroupBarrier();
+  if (local_index == 0u) {
+    wg_base[SLOT_VERTS] = atomicAdd(&counters.verts, atomicLoad(&wg_count[SLOT_VERTS]));
+    wg_base[SLOT_WORK] = atomicAdd(&counters.work, atomicLoad(&wg_count[SLOT_WORK]));
+    wg_base[SLOT_DONE] = atomicAdd(&counters.done, atomicLoad(&wg_count[SLOT_DONE]));
+    wg_base[SLOT_CULLED] = atomicAdd(&counters.culled, atomicLoad(&wg_count[SLOT_CULLED]));
+  }
+  workgroupBarrier();
+}
+
+// Writes vertex i (world + projected) if it fits (the host sizes the lists so that it always does).
+fn put_vertex(i: u32, w: WVert, q: PVert) {
+  if (i < caps.verts) { wverts[i] = w; pverts[i] = q; }
+}
+
+fn put_done(i: u32, t: vec4<u32>) {
+  if (i < caps.done) { done[i] = t; }
+}
+
+fn put_work(i: u32, t: vec4<u32>) {
+  if (i < caps.work) { work_out[i] = t; }
+}
+
+fn all_drawable3(a: PVert, b: PVert, c: PVert) -> bool {
+  return a.sky.w > 0.5 && b.sky.w > 0.5 && c.sky.w > 0.5;
+}

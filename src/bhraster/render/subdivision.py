@@ -1,0 +1,217 @@
+"""Adaptive subdivision on the GPU: per (object, image order) a worklist of primitives, refined level by
+level with atomics (subdivide_triangles.wgsl / subdivide_lines.wgsl) until no edge splits.
+
+Host loop: all jobs advance one level per submit; after each level the counters of every job are read
+back in one small copy, which sizes the next level exactly. Before a level the host makes sure the
+worst case fits (3 new vertices and 4 children per triangle), growing the buffers (×2, contents copied)
+up to the per-binding limit (device max binding size, ≤ 128 MiB) and the renderer's memory budget. When
+that is impossible, or at the level cap, the level is the last one: everything left is drawn as is —
+coarser but connected, since the split decision is per edge — and the budget hit is counted.
+"""
+
+from __future__ import annotations
+
+import struct
+
+import numpy as np
+import wgpu
+
+from .projection import PVERT_BYTES, WVERT_BYTES, compute_source, dispatch_size, storage_entry, uniform_entry
+
+PRIM_BYTES = 16  # vec4<u32>
+_USAGE = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST
+
+LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP = 0, 1, 2
+
+
+class Budget:
+    """Bytes of GPU memory the subdivision buffers may take, and the per-binding limit."""
+
+    def __init__(self, total_bytes: int, binding_bytes: int, min_entries: int = 256):
+        self.min_entries = int(min_entries)  # smallest initial capacity of a list
+        self.total = int(total_bytes)
+        self.binding = int(binding_bytes)
+        self.used = 0
+
+    def take(self, nbytes: int, force: bool = False) -> bool:
+        if not force and (nbytes > self.binding or self.used + nbytes > self.total):
+            return False
+        self.used += nbytes
+        return True
+
+    def give(self, nbytes: int):
+        self.used -= nbytes
+
+
+class Job:
+    """GPU state of one object for one image order: vertex pool (world + projected), base primitives,
+    two work lists (ping-pong) and the final list `done`. kind: 'tri', 'line' or 'point'."""
+
+    def __init__(self, device, budget: Budget, kind: str, order: int, wverts: np.ndarray,
+                 prims: np.ndarray | None):
+        self.device, self.budget, self.kind, self.order = device, budget, kind, order
+        self.n_base_verts = len(wverts)
+        self.n_base_prims = 0 if prims is None else len(prims)
+        self.info = device.create_buffer(size=16, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+        self.caps_buf = device.create_buffer(size=16, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+        self.counters = device.create_buffer(size=16, usage=_USAGE)
+        self.bufs: dict[str, object] = {}
+        self.caps = {"verts": 0, "work": 0, "done": 0}
+        grow_v = 1 if kind == "point" else 4
+        self._alloc("verts", max(self.n_base_verts * grow_v, budget.min_entries), keep=0, force=True)
+        if self.caps["verts"] < self.n_base_verts:
+            from ..errors import InputError
+
+            raise InputError(f"object too large: {self.n_base_verts} vertices, at most {self.caps['verts']} "
+                             f"fit one storage binding on this device")
+        device.queue.write_buffer(self.bufs["wverts"], 0, np.ascontiguousarray(wverts, np.float32).tobytes())
+        if kind != "point":
+            p = np.zeros((self.n_base_prims, 4), np.uint32)
+            p[:, : prims.shape[1]] = prims
+            self.base = device.create_buffer_with_data(data=p.tobytes(), usage=_USAGE)
+            self._alloc("work", max(self.n_base_prims * 4, budget.min_entries), keep=0, force=True)
+            self._alloc("done", max(self.n_base_prims * 2, budget.min_entries), keep=0, force=True)
+        self.groups = None
+        self.reset()
+
+    # -- buffers -----------------------------------------------------------------------------------
+    def _alloc(self, what: str, cap: int, keep: int, force: bool = False) -> bool:
+        """(Re)allocate the buffers of `what` with capacity `cap`, copying the first `keep` entries
+        (force: the initial allocation, taken even beyond the budget)."""
+        names = {"verts": (("wverts", WVERT_BYTES), ("pverts", PVERT_BYTES)),
+                 "work": (("work_a", PRIM_BYTES), ("work_b", PRIM_BYTES)),
+                 "done": (("done", PRIM_BYTES),)}[what]
+        if any(cap * stride > self.budget.binding for _, stride in names):
+            cap = min(self.budget.binding // stride for _, stride in names)
+        old_cap = self.caps[what]
+        if cap <= old_cap:
+            return False
+        extra = sum((cap - old_cap) * stride for _, stride in names)
+        if not self.budget.take(extra, force):
+            return False
+        enc = self.device.create_command_encoder()
+        for name, stride in names:
+            buf = self.device.create_buffer(size=cap * stride, usage=_USAGE)
+            old = self.bufs.get(name)
+            if old is not None and keep > 0:
+                enc.copy_buffer_to_buffer(old, 0, buf, 0, keep * stride)
+            self.bufs[name] = buf
+        self.device.queue.submit([enc.finish()])
+        self.caps[what] = cap
+        self.groups = None
+        return True
+
+    def ensure(self, what: str, need: int, keep: int, force: bool = False) -> bool:
+        """Capacity for `need` entries of `what` (growing ×2 at least), or False if the budget says no
+        (force: exactly `need`, beyond the budget, still within one binding)."""
+        if need <= self.caps[what]:
+            return True
+        if force:
+            return self._alloc(what, need, keep, force=True) and need <= self.caps[what]
+        return self._alloc(what, max(need, 2 * self.caps[what]), keep) and need <= self.caps[what]
+
+    def release(self):
+        for what, per in (("verts", WVERT_BYTES + PVERT_BYTES), ("work", 2 * PRIM_BYTES), ("done", PRIM_BYTES)):
+            self.budget.give(self.caps[what] * per)
+            self.caps[what] = 0
+        for b in self.bufs.values():
+            b.destroy()
+        self.bufs.clear()
+
+    # -- per frame ---------------------------------------------------------------------------------
+    def reset(self):
+        """Start of a frame: only the base vertices and primitives."""
+        self.n_verts = self.n_base_verts
+        self.n_in = self.n_base_prims
+        self.n_done = 0
+        self.n_culled = 0
+        self.levels = 0
+        self.budget_hit = False
+        self.src = "base"  # current input list: 'base', 'work_a' or 'work_b'
+
+    def dst(self) -> str:
+        return "work_b" if self.src == "work_a" else "work_a"
+
+
+class Subdivider:
+    """Compute pipelines of the two subdivision passes, and the level loop over jobs."""
+
+    def __init__(self, device, frame_layout, tables, flat: bool, level_cap: int = 12):
+        self.device = device
+        self.tables = tables
+        self.level_cap = int(level_cap)
+        self.layout = device.create_bind_group_layout(entries=[
+            uniform_entry(0), storage_entry(1, False), storage_entry(2, False), storage_entry(3, True),
+            storage_entry(4, False), storage_entry(5, False), storage_entry(6, False), uniform_entry(7)])
+        playout = device.create_pipeline_layout(bind_group_layouts=[frame_layout, tables.layout, self.layout])
+        self.pipelines = {}
+        for kind, name in (("tri", "subdivide_triangles.wgsl"), ("line", "subdivide_lines.wgsl")):
+            module = device.create_shader_module(code=compute_source(("subdivide_common.wgsl", name), flat))
+            self.pipelines[kind] = device.create_compute_pipeline(
+                layout=playout, compute={"module": module, "entry_point": "main"})
+
+    def _group(self, job: Job, src: str, dst: str):
+        key = (src, dst)
+        if job.groups is None:
+            job.groups = {}
+        if key not in job.groups:
+            b = job.bufs
+            src_buf = job.base if src == "base" else b[src]
+            res = [job.info, b["wverts"], b["pverts"], src_buf, b[dst], b["done"], job.counters, job.caps_buf]
+            job.groups[key] = self.device.create_bind_group(layout=self.layout, entries=[
+                {"binding": i, "resource": {"buffer": r, "offset": 0, "size": r.size}} for i, r in enumerate(res)])
+        return job.groups[key]
+
+    def run(self, frame_group, jobs: list[Job]) -> None:
+        """Subdivide every job of this frame (after projection of the base vertices)."""
+        device = self.device
+        gather = getattr(self, "_gather", None)
+        for level in range(self.level_cap + 1):
+            active = [j for j in jobs if j.n_in > 0]
+            if not active:
+                break
+            finals = []
+            for j in active:
+                final = LEVEL_FINAL_CAP if level == self.level_cap else LEVEL_CONTINUE
+                if final == LEVEL_CONTINUE:
+                    keep_work = j.n_in if j.src != "base" else 0
+                    ok = (j.ensure("verts", j.n_verts + 3 * j.n_in, j.n_verts)
+                          and j.ensure("work", 4 * j.n_in, keep_work)
+                          and j.ensure("done", j.n_done + j.n_in, j.n_done))
+                    if not ok:
+                        final = LEVEL_FINAL_BUDGET
+                        j.budget_hit = True
+                if final != LEVEL_CONTINUE:  # the last level must fit whatever is left (beyond the budget)
+                    j.ensure("done", j.n_done + j.n_in, j.n_done, force=True)
+                finals.append(final)
+                device.queue.write_buffer(j.info, 0, struct.pack("4I", j.n_in, j.order, final, 0))
+                device.queue.write_buffer(j.caps_buf, 0, struct.pack(
+                    "4I", j.caps["verts"], j.caps["work"], j.caps["done"], 0))
+                device.queue.write_buffer(j.counters, 0, struct.pack("4I", j.n_verts, 0, j.n_done, j.n_culled))
+            size = 16 * len(active)
+            if gather is None or gather.size < size:
+                gather = self._gather = device.create_buffer(
+                    size=max(2 * size, 256), usage=wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST)
+            enc = device.create_command_encoder()
+            cp = enc.begin_compute_pass()
+            for j in active:
+                cp.set_pipeline(self.pipelines[j.kind])
+                cp.set_bind_group(0, frame_group)
+                cp.set_bind_group(1, self.tables.group(j.order))
+                cp.set_bind_group(2, self._group(j, j.src, j.dst()))
+                cp.dispatch_workgroups(*dispatch_size(j.n_in))
+            cp.end()
+            for i, j in enumerate(active):
+                enc.copy_buffer_to_buffer(j.counters, 0, gather, 16 * i, 16)
+            device.queue.submit([enc.finish()])
+            counts = np.frombuffer(device.queue.read_buffer(gather, 0, size), np.uint32).reshape(-1, 4)
+            for j, final, c in zip(active, finals, counts):
+                j.levels = level + 1
+                j.n_verts = min(int(c[0]), j.caps["verts"])
+                j.n_done = min(int(c[2]), j.caps["done"])
+                j.n_culled = int(c[3])
+                if final != LEVEL_CONTINUE:
+                    j.n_in = 0
+                else:
+                    j.n_in = min(int(c[1]), j.caps["work"])
+                    j.src = j.dst()

@@ -1,0 +1,56 @@
+"""Adapters: the geometry of bhraster.assets (PointSet, LineSet, TriMesh, figures.FIGURES) as scene
+objects, so the paper's figure scenes render and benchmark through the same Renderer.
+
+Conventions bridged: TriMesh UVs have v = 0 at the image's bottom row (OpenGL), Mesh UVs at the top
+row; TriMesh.texture is a path (loaded here); PointSet.brightness multiplies the sprite colour.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .camera import Camera
+from .objects import Lines, Material, Mesh, Points, Scene
+
+
+def to_object(kind: str, geom, size_px: float = 2.0, width_px: float = 1.0):
+    """One asset geometry as a scene object; kind: 'points', 'lines' or 'mesh'."""
+    if kind == "points":
+        return Points(geom.positions, temperature=geom.temperature, size_px=size_px,
+                      brightness=getattr(geom, "brightness", 1.0))
+    if kind == "lines":
+        return Lines(geom.positions, geom.segments, temperature=geom.temperature, width_px=width_px)
+    if kind == "mesh":
+        texture = None
+        if getattr(geom, "texture", None) is not None:
+            from PIL import Image
+
+            with Image.open(geom.texture) as im:
+                texture = np.asarray(im.convert("RGB"))
+        uvs = None
+        if geom.uvs is not None:
+            uvs = np.array(geom.uvs, dtype=float)
+            uvs[:, 1] = 1.0 - uvs[:, 1]
+        temps = getattr(geom, "temperature", None)
+        colors = getattr(geom, "colors", None)
+        base_t = None if (texture is not None or colors is not None or temps is not None) else 6500.0
+        material = Material(temperature=base_t, texture=texture, emissive=bool(getattr(geom, "emissive", False)))
+        return Mesh(geom.positions, geom.indices, material, normals=geom.normals, uvs=uvs, temperatures=temps,
+                    colors=colors, velocities=getattr(geom, "velocity_static", None))
+    raise ValueError(f"unknown asset kind {kind!r}")
+
+
+def figure_scene(name: str, width: int | None = None, height: int | None = None) -> tuple[Scene, Camera]:
+    """(Scene, Camera) of one of bhraster.assets.figures.FIGURES (the paper's figure scenes)."""
+    from ..assets.figures import FIGURES
+
+    fig = FIGURES[name]
+    cam = dict(fig.camera)
+    if width:
+        cam["width"] = width
+    if height:
+        cam["height"] = height
+    scene = Scene(orders=tuple(fig.orders))
+    for kind, geom in fig.objects():
+        scene.add(to_object(kind, geom))
+    return scene, Camera(**cam)

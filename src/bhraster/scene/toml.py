@@ -1,0 +1,207 @@
+"""Scene files (TOML), the BRIEF core plus a few extra keys; see README for the whole schema.
+
+    [camera]   position, look_at, up, fov_deg, width, height
+    [render]   orders, subdivision_px, background, magnification, exposure*
+    [[points]] positions, temperature (one or one per point), size_px, color*, brightness*
+    [[lines]]  positions, segments, temperature, width_px, color*
+    [[mesh]]   file | shape* ("sphere"), translate, scale, texture, temperature, emissive,
+               color*, ambient*, diffuse*, specular*, shininess*, subdivisions*, double_sided*
+    [[lights]]* direction, color, intensity            (* = extra keys, not in BRIEF)
+
+Mesh files (OBJ / PLY / STL / glTF / GLB) are read with trimesh; file and texture paths are relative
+to the scene file. Every problem raises InputError with a one-line message naming it.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from .camera import Camera
+from .objects import DirectionalLight, Lines, Material, Mesh, Points, Scene
+
+_KEYS = {
+    "camera": {"position", "look_at", "up", "fov_deg", "width", "height"},
+    "render": {"orders", "subdivision_px", "background", "magnification", "exposure"},
+    "points": {"positions", "temperature", "size_px", "color", "brightness"},
+    "lines": {"positions", "segments", "temperature", "width_px", "color"},
+    "mesh": {"file", "shape", "translate", "scale", "texture", "temperature", "emissive", "color", "ambient",
+             "diffuse", "specular", "shininess", "subdivisions", "double_sided"},
+    "lights": {"direction", "color", "intensity"},
+}
+_TABLES = {"camera", "render"}
+_ARRAYS = {"points", "lines", "mesh", "lights"}
+
+
+def _check_keys(section: str, table, where: str):
+    if not isinstance(table, dict):
+        raise InputError(f"{where}: must be a TOML table")
+    bad = sorted(set(table) - _KEYS[section])
+    if bad:
+        raise InputError(f"{where}: unknown key{'s' if len(bad) > 1 else ''} {', '.join(bad)} "
+                         f"(allowed: {', '.join(sorted(_KEYS[section]))})")
+
+
+def load_scene(path) -> tuple[Scene, Camera]:
+    """Read a scene file; returns (Scene, Camera)."""
+    path = Path(path)
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        raise InputError(f"scene file not found: {path}") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise InputError(f"cannot read scene file {path}: {e}") from None
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise InputError(f"{path}: invalid TOML: {e}") from None
+    return scene_from_dict(doc, path.parent, str(path))
+
+
+def scene_from_dict(doc: dict, base: Path, name: str = "scene") -> tuple[Scene, Camera]:
+    bad = sorted(set(doc) - _TABLES - _ARRAYS)
+    if bad:
+        raise InputError(f"{name}: unknown section{'s' if len(bad) > 1 else ''} {', '.join(bad)}")
+    cam_t = doc.get("camera", {})
+    _check_keys("camera", cam_t, f"{name} [camera]")
+    camera = _make(Camera, cam_t, f"{name} [camera]")
+    rend = doc.get("render", {})
+    _check_keys("render", rend, f"{name} [render]")
+    scene = _make(Scene, rend, f"{name} [render]")
+    for section in ("points", "lines", "mesh", "lights"):
+        items = doc.get(section, [])
+        if not isinstance(items, list):
+            raise InputError(f"{name}: {section} must be an array of tables ([[{section}]])")
+        for i, t in enumerate(items):
+            where = f"{name} [[{section}]] #{i + 1}"
+            _check_keys(section, t, where)
+            try:
+                scene.add(_build(section, t, base, where))
+            except InputError as e:
+                raise InputError(f"{where}: {e}") from None
+            except (TypeError, ValueError) as e:
+                raise InputError(f"{where}: bad value ({_first_line(e)})") from None
+    return scene, camera
+
+
+def _first_line(e: Exception) -> str:
+    lines = str(e).strip().splitlines()
+    return lines[0] if lines else type(e).__name__
+
+
+def _make(cls, kwargs: dict, where: str):
+    """cls(**kwargs) with every problem as a one-line InputError naming `where`."""
+    try:
+        return cls(**kwargs)
+    except InputError as e:
+        raise InputError(f"{where}: {e}") from None
+    except (TypeError, ValueError) as e:
+        raise InputError(f"{where}: bad value ({_first_line(e)})") from None
+
+
+def _build(section: str, t: dict, base: Path, where: str):
+    if section == "points":
+        for k in ("positions",):
+            if k not in t:
+                raise InputError(f"missing key {k}")
+        return Points(**t)
+    if section == "lines":
+        for k in ("positions", "segments"):
+            if k not in t:
+                raise InputError(f"missing key {k}")
+        return Lines(**t)
+    if section == "lights":
+        return DirectionalLight(**t)
+    return _mesh(t, base)
+
+
+def _mesh(t: dict, base: Path) -> Mesh:
+    mat_kw = {k: t[k] for k in ("color", "ambient", "diffuse", "specular", "shininess", "emissive",
+                                "double_sided") if k in t}
+    texture = _image(base / t["texture"]) if "texture" in t else None
+    if "file" in t and "shape" in t:
+        raise InputError("give either file or shape, not both")
+    if "file" in t:
+        pos, faces, normals, uvs, own_texture = _load_mesh_file(base / t["file"])
+        if texture is None:
+            texture = own_texture
+    elif t.get("shape") == "sphere":
+        n = int(t.get("subdivisions", 24))
+        if not (4 <= n <= 512):
+            raise InputError(f"subdivisions must be in 4..512, got {n}")
+        s = Mesh.sphere(radius=1.0, n_lat=n, n_lon=2 * n)
+        pos, faces, normals, uvs = s.positions, s.faces, s.normals, s.uvs
+    elif "shape" in t:
+        raise InputError(f"unknown shape {t['shape']!r} (known: sphere)")
+    else:
+        raise InputError("missing key file (or shape)")
+    if texture is not None and uvs is None:
+        raise InputError("texture given but the mesh has no texture coordinates")
+    scale = np.asarray(t.get("scale", 1.0), float)
+    translate = np.asarray(t.get("translate", [0.0, 0.0, 0.0]), float)
+    if scale.shape not in ((), (3,)) or not np.all(np.isfinite(scale)) or np.any(scale == 0):
+        raise InputError("scale must be a non-zero number or 3 numbers")
+    if translate.shape != (3,) or not np.all(np.isfinite(translate)):
+        raise InputError("translate must be 3 finite numbers")
+    pos = np.asarray(pos, float) * scale + translate
+    if normals is not None:
+        normals = np.asarray(normals, float) / scale
+        ln = np.linalg.norm(normals, axis=1, keepdims=True)
+        normals = np.where(ln > 0, normals / np.where(ln > 0, ln, 1), 0.0)
+    temperature = t.get("temperature", None if texture is not None else 6500.0)
+    material = Material(temperature=temperature, texture=texture, **mat_kw)
+    return Mesh(pos, faces, material, normals=normals, uvs=uvs)
+
+
+def _image(path: Path) -> np.ndarray:
+    from PIL import Image
+
+    try:
+        with Image.open(path) as im:
+            return np.asarray(im.convert("RGBA"))
+    except FileNotFoundError:
+        raise InputError(f"texture file not found: {path}") from None
+    except Exception as e:
+        raise InputError(f"cannot read texture {path}: {e}") from None
+
+
+def _load_mesh_file(path: Path):
+    """(positions, faces, normals, uvs or None, texture image or None) of a mesh file via trimesh."""
+    if not path.is_file():
+        raise InputError(f"mesh file not found: {path}")
+    import logging
+
+    import trimesh
+
+    log = logging.getLogger("trimesh")
+    level = log.level
+    log.setLevel(logging.CRITICAL)  # trimesh warns on stderr; the CLI promises one-line errors
+    try:
+        m = trimesh.load(str(path), force="mesh")
+    except Exception as e:
+        raise InputError(f"cannot read mesh {path}: {str(e).splitlines()[0] if str(e) else type(e).__name__}") from None
+    finally:
+        log.setLevel(level)
+    if not isinstance(m, trimesh.Trimesh) or len(m.faces) == 0:
+        raise InputError(f"mesh file {path} has no triangles")
+    pos = np.asarray(m.vertices, float)
+    if not np.all(np.isfinite(pos)):
+        raise InputError(f"mesh file {path} has non-finite (NaN or inf) vertices")
+    if np.ptp(pos, axis=0).max() == 0.0:
+        raise InputError(f"mesh file {path} has all its vertices at one point (a Draco-compressed glTF "
+                         f"needs the DracoPy package)")
+    uvs, tex = None, None
+    vis = getattr(m, "visual", None)
+    if vis is not None and getattr(vis, "kind", None) == "texture" and getattr(vis, "uv", None) is not None:
+        uv = np.asarray(vis.uv, float)
+        if uv.shape == (len(pos), 2) and np.all(np.isfinite(uv)):
+            uvs = uv.copy()
+            uvs[:, 1] = 1.0 - uvs[:, 1]  # trimesh: v up from the bottom; textures: rows from the top
+            img = getattr(vis.material, "baseColorTexture", None) or getattr(vis.material, "image", None)
+            if img is not None:
+                tex = np.asarray(img.convert("RGBA"))
+    normals = np.asarray(m.vertex_normals, float)
+    return pos, np.asarray(m.faces, np.int64), normals, uvs, tex
