@@ -32,6 +32,11 @@ Magnification: ``mu = D^2 sin psi / (p sin phi W)``, with ``W`` the in-plane wid
 (perpendicular to the ray, P's static frame) per unit d psi:
 ``W = |sin gamma| p^2 |du/dpsi|_(Phi fixed) / sqrt(1 - 1/p)`` (Jacobi field), checked against central
 finite differences of the traced ``Phi(psi)`` at fixed r = p: ``W = p |cos gamma| |dPhi/dpsi|``.
+In flat space the law of sines gives mu = 1.  Closed forms used as checks: mu = 1 - 1/v on the radial
+ray (phi = 0, k = 0), mu = 2 tan(phi/2) / sinh(Phi) on the circular orbit p = v = 1.5, and
+mu(v, phi, p) = mu(p, phi, v) (1 - 1/p)/(1 - 1/v) (reciprocity between static frames).
+Length and time are moved along the ray from Phi_k to the exact end radius (the shooting residual,
+amplified up to e^(4 pi) on near-critical rays, would otherwise cost ~1e-8 relative).
 
 Command line: ``python -m tests.reference.ode --compare N [--json] [--seed S]`` compares N random
 points (log-uniform p, v in [1.01, 500], uniform phi, orders 0..3) plus the stress points against
@@ -529,6 +534,7 @@ def selfcheck(points, rtol=RTOL):
         if not ring_like(*pt) and not math.isnan(a["magnification_fd"]):
             vals["mag_jacobi_fd"] = abs(a["magnification_fd"] / a["magnification"] - 1)
         for key, val in vals.items():
+            val = float(val)
             samples[key].append(val)
             if val > worst[key]:
                 worst[key] = val

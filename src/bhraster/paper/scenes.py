@@ -42,8 +42,8 @@ def _camera(fig, width, height):
     return Camera(c["position"], c["look_at"], c["up"], c["fov_deg"], width, height)
 
 
-def _scene(objs, orders=(0, 1), lights=True):
-    s = Scene(orders=orders, subdivision_px=1.0, background=(0.0, 0.0, 0.0))
+def _scene(objs, orders=(0, 1), lights=True, exposure=1.0):
+    s = Scene(orders=orders, subdivision_px=1.0, background=(0.0, 0.0, 0.0), exposure=exposure)
     s.add(*objs)
     if lights:
         s.add(DirectionalLight(direction=SUN))
@@ -87,7 +87,7 @@ def triangle(width=1280, height=720):
     from ..assets.shapes import big_triangle
 
     mesh = to_mesh(big_triangle(), temperature=4500.0, emissive=True)
-    return _scene([mesh], lights=False), _camera(_fig("fig14"), width, height)
+    return _scene([mesh], lights=False, exposure=0.5), _camera(_fig("fig14"), width, height)
 
 
 #: Fig. 15: the Earth (radius 5) at p_o = 20, 30° off the axis behind the hole: its image sits
@@ -109,15 +109,18 @@ def earth(width=1280, height=720):
 def shuttle(width=1280, height=720):
     from ..assets.shuttle import space_shuttle
 
-    m = to_mesh(space_shuttle(center=SHUTTLE_CENTER))
-    return _scene([m]), _camera(_fig("fig16"), width, height)
+    # seen from above: the orbiter's top faces the viewer on +x, its nose points along +z
+    m = to_mesh(space_shuttle(center=SHUTTLE_CENTER, direction=(0.0, 0.0, 1.0), up=(1.0, 0.0, 0.0)))
+    cam = _camera(_fig("fig16"), width, height)
+    return _scene([m]), Camera(cam.position, SHUTTLE_CENTER, cam.up, cam.fov_deg, width, height)
 
 
 def disc(width=1280, height=720):
     from ..assets.disc import accretion_disc
 
     m = to_mesh(accretion_disc(r_out=8.0), emissive=True)
-    return _scene([m], lights=False), _camera(_fig("fig17"), width, height)
+    # exposure: the disc is a 10,000 K black body at unit luminance, Doppler-boosted on one side
+    return _scene([m], lights=False, exposure=0.3), _camera(_fig("fig17"), width, height)
 
 
 def galaxy(width=1280, height=720):
@@ -146,7 +149,7 @@ def fig17(width=1280, height=720):
             to_mesh(galaxy_billboard(), emissive=True),
             to_mesh(accretion_disc(r_out=8.0), emissive=True),
             to_mesh(space_train(center=FIG17_TRAIN_CENTER))]
-    return _scene(objs), _camera(_fig("fig17"), width, height)
+    return _scene(objs, exposure=0.5), _camera(_fig("fig17"), width, height)
 
 
 #: name → builder(width, height) → (Scene, Camera), in the order of the paper's Table 3.

@@ -381,6 +381,9 @@ def write_png(linear: np.ndarray, path) -> None:
     try:
         with os.fdopen(fd, "wb") as fh:
             Image.fromarray(encode_srgb(linear), "RGB").save(fh, format="PNG")
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give the file the usual mode
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

@@ -59,6 +59,7 @@ def order_errors(table, p, phi, v, chunk=1 << 19, worst=False, progress=None):
     """
     k = table.spec.order
     errs = {q: [] for q in ("psi", "gamma", "length", "time", "magnification")}
+    corners = {"psi_max_beyond_pv": [], "psi_max_beyond_photon_sphere": [], "psi_max_beyond_both": []}
     worst_pts = []
     for i in range(0, p.size, chunk):
         sl = slice(i, i + chunk)
@@ -66,6 +67,12 @@ def order_errors(table, p, phi, v, chunk=1 << 19, worst=False, progress=None):
         tb = lookup(table, p[sl], phi[sl], v[sl])
         dpsi = np.degrees(np.abs(tb["psi"].astype(np.float64) - ex.psi))
         errs["psi"].append(dpsi)
+        pp, ff, vv = p[sl], phi[sl], v[sl]
+        far_pv = np.sqrt((pp - vv) ** 2 + 4 * pp * vv * np.sin(0.5 * ff) ** 2) > 1e-3 * np.minimum(pp, vv)
+        far_ps = (np.abs(pp - 1.5) > 0.03) & (np.abs(vv - 1.5) > 0.03)
+        for name, m in (("psi_max_beyond_pv", far_pv), ("psi_max_beyond_photon_sphere", far_ps),
+                        ("psi_max_beyond_both", far_pv & far_ps)):
+            corners[name].append(float(np.nanmax(np.where(m, dpsi, 0.0))))
         errs["gamma"].append(np.degrees(np.abs(tb["gamma"] - ex.gamma)))
         # lengths and times: relative above 1, absolute below (P ≈ V, at the camera)
         errs["length"].append(np.abs(tb["length"] - ex.length) / np.maximum(ex.length, 1.0))
@@ -81,6 +88,10 @@ def order_errors(table, p, phi, v, chunk=1 << 19, worst=False, progress=None):
             worst_pts.append((float(dpsi[j]), float(p[sl][j]), float(np.degrees(phi[sl][j])),
                               float(v[sl][j])))
     out = {q: _stats(np.concatenate(e)) for q, e in errs.items()}
+    # Δψ_max outside the two corners where the tables are weakest: |P − V| < 1e-3 r (order 0's
+    # conical residual at P = V) and radii within 0.03 of the photon sphere (rays winding next to
+    # the unstable circular orbit)
+    out.update({name: max(v) for name, v in corners.items()})
     if worst:
         out["worst_psi"] = max(worst_pts)
     return out

@@ -59,6 +59,9 @@ def write_tables(path: Path, key: str, arrays: dict, meta: dict) -> None:
             f.write(header)
             for raw in blobs:
                 f.write(raw)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
