@@ -63,7 +63,7 @@ def test_lookup_matches_exact_at_grid_nodes(tables):
     from bhraster.tables.build import grid_nodes
 
     t = tables[1]
-    p, phi, v = grid_nodes(t.spec.psi_shape, t.spec.angle_map)
+    p, phi, v = grid_nodes(t.spec.psi_shape, t.spec.angle_map, t.spec.radial_map)
     sl = (slice(3, 6), slice(5, 9), slice(7, 10))
     p, phi, v = p[sl].ravel(), phi[sl].ravel(), v[sl].ravel()
     got = lookup(t, p, phi, v)["psi"]

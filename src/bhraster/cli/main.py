@@ -6,7 +6,7 @@ import sys
 
 from ..errors import InputError
 
-_SUBCOMMANDS = ("render", "solve", "tables", "bench", "gallery")
+_SUBCOMMANDS = ("render", "solve", "tables", "bench", "gallery", "video")
 
 
 def build_parser() -> argparse.ArgumentParser:

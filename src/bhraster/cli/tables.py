@@ -81,7 +81,7 @@ def run_report(args):
             s = e[q]
             print(f"{k:>5} {q:>14} {s['max']:11.3e} {s['mean']:11.3e} {s['mean_3sigma']:11.3e}  "
                   f"{units[q]}")
-        print(f"{'':>5} {'ψ max beyond':>14} |P−V| > 1e-3 r: {e['psi_max_beyond_pv']:.3e}, "
+        print(f"{'':>5} {'ψ max beyond':>14} |P−V| > 1e-2 r: {e['psi_max_beyond_pv']:.3e}, "
               f"|r − 1.5| > 0.03: {e['psi_max_beyond_photon_sphere']:.3e}, both: "
               f"{e['psi_max_beyond_both']:.3e} deg")
         w = e["worst_psi"]

@@ -241,8 +241,10 @@ def solve_one(p, phi, v, order, out, full):
     """
     for i in range(N_OUT):
         out[i] = math.nan
-    if not (p >= R_MIN * (1 - 1e-12) and p <= R_MAX * (1 + 1e-12) and v >= R_MIN * (1 - 1e-12)
-            and v <= R_MAX * (1 + 1e-12) and phi >= 0.0 and phi <= math.pi and order >= 0
+    if phi > math.pi and phi < math.pi * (1 + 1e-6):
+        phi = math.pi  # float32 inputs round π upwards
+    if not (p >= R_MIN * (1 - 1e-7) and p <= R_MAX * (1 + 1e-7) and v >= R_MIN * (1 - 1e-7)
+            and v <= R_MAX * (1 + 1e-7) and phi >= 0.0 and phi <= math.pi and order >= 0
             and order <= 3):
         return
     up = 1.0 / p

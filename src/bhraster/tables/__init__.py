@@ -35,7 +35,7 @@ class OrderTable:
                 m[0] - 1, m[1] - 1, m[2] - 1, 0.0,
                 1.0 - am.c0 - am.c1, am.c0, am.c1, 0.0,
                 am.a / (2 * np.pi), am.e / np.pi, 0.0, 0.0,
-                RADIAL_LO, 1.0 / (RADIAL_HI - RADIAL_LO), 0.0, 0.0]
+                RADIAL_LO, 1.0 / (RADIAL_HI - RADIAL_LO), self.spec.radial_e / np.pi, 0.0]
         return struct.pack("<20f", *vals)
 
 

@@ -5,7 +5,7 @@ import time
 import numpy as np
 
 from ..physics import solve_rays
-from .coords import isotropic_radius, radial_inverse
+from .coords import RadialMap, isotropic_radius
 from .residuals import encode_aux, encode_psi
 
 #: Grid nodes at φ = 0 and φ = π are evaluated this far inside: every stored residual is continuous
@@ -14,11 +14,11 @@ PHI_EDGE = 1e-9
 CHUNK = 1 << 17
 
 
-def grid_nodes(shape, angle_map):
+def grid_nodes(shape, angle_map, radial_map=RadialMap()):
     """Float64 (p, φ, v) of all nodes, each shaped (n_v, n_phi, n_p) like the texture."""
     n_p, n_phi, n_v = shape
-    p = radial_inverse(np.linspace(0.0, 1.0, n_p))
-    v = radial_inverse(np.linspace(0.0, 1.0, n_v))
+    p = radial_map.inverse(np.linspace(0.0, 1.0, n_p))
+    v = radial_map.inverse(np.linspace(0.0, 1.0, n_v))
     phi = angle_map.inverse(np.linspace(0.0, 1.0, n_phi))
     phi = np.clip(phi, PHI_EDGE, np.pi - PHI_EDGE)
     vv, ff, pp = np.meshgrid(v, phi, p, indexing="ij")
@@ -73,10 +73,10 @@ def _set_coincident_limits(psi, aux, p_aux):
 def build_order(ospec, progress=None):
     """(psi, aux) float32 arrays of one order; psi (n_v, n_φ, n_p), aux (m_v, m_φ, m_p, 4)."""
     amap = ospec.angle_map
-    p, phi, v = grid_nodes(ospec.psi_shape, amap)
+    p, phi, v = grid_nodes(ospec.psi_shape, amap, ospec.radial_map)
     s = _solve_chunked(p.ravel(), phi.ravel(), v.ravel(), ospec.order, False, progress)
     psi = encode_psi(s["psi"], p.ravel(), phi.ravel(), v.ravel(), ospec.order).reshape(p.shape)
-    p, phi, v = grid_nodes(ospec.aux_shape, amap)
+    p, phi, v = grid_nodes(ospec.aux_shape, amap, ospec.radial_map)
     s = _solve_chunked(p.ravel(), phi.ravel(), v.ravel(), ospec.order, True, progress)
     aux = encode_aux(_Sol(s), p.ravel(), phi.ravel(), v.ravel(), ospec.order)
     aux = aux.reshape(p.shape + (4,))

@@ -87,6 +87,32 @@ def radial_forward(r, dtype=np.float64):
     return ((lr - dtype(RADIAL_LO)) * dtype(1.0 / (RADIAL_HI - RADIAL_LO))).astype(dtype)
 
 
+@dataclass(frozen=True)
+class RadialMap:
+    """s(r) = x + (e/π) sin(πx), x = radial_forward(r): e > 0 packs grid lines towards the horizon
+    (density 1 + e there, 1 − e at r = 500), where a viewer's sky changes fastest."""
+
+    e: float = 0.0
+
+    def forward(self, r, dtype=np.float64):
+        x = np.clip(radial_forward(r, dtype), dtype(0), dtype(1))
+        if self.e == 0.0:
+            return x
+        return (x + dtype(self.e / np.pi) * np.sin(dtype(np.pi) * x)).astype(dtype)
+
+    def inverse(self, s):
+        """r(s), float64, by bisection in x."""
+        s = np.asarray(s, dtype=np.float64)
+        lo = np.zeros_like(s)
+        hi = np.ones_like(s)
+        for _ in range(64):
+            mid = 0.5 * (lo + hi)
+            below = mid + (self.e / np.pi) * np.sin(np.pi * mid) < s
+            lo = np.where(below, mid, lo)
+            hi = np.where(below, hi, mid)
+        return radial_inverse(0.5 * (lo + hi))
+
+
 def radial_inverse(x):
     """r(x), float64: 4R − 1 = Q = e^{x'}, r = (Q + 2)² / (4(Q + 1))."""
     big_r = 1.0 + np.exp(RADIAL_LO + np.asarray(x, dtype=np.float64) * (RADIAL_HI - RADIAL_LO))
@@ -139,3 +165,55 @@ def ring_weight(phi, order, dtype=np.float64):
     if order >= 1:
         w = w * x
     return w.astype(dtype)
+
+
+#: Order 0 switches from the table to the local bent-chord formula when |P − V| < NEAR·min(p, v),
+#: blended smoothly over NEAR_LO … NEAR_HI (measured: the formula errs by < 2.3e-4° below 3e-3,
+#: the table by < 6.2e-3° above it; the table alone errs by up to 1.7° next to P = V).
+NEAR_LO = 2e-3
+NEAR_HI = 4e-3
+
+
+def near_coincident(p, phi, v, dtype=np.float64):
+    """(ψ, γ, blend weight of the table) for P close to V, order 0.
+
+    The optical metric is conformally flat in isotropic coordinates with index
+    n(R) = (1 + q)³/(1 − q), q = 1/(4R); over a short chord a ray bends with curvature
+    κ = ∇⊥ ln n, so its tangents at V and at P differ from the chord direction d by ∓ (D/2) κ
+    (κ taken at the chord's midpoint).  Accurate to O(D²); the table takes over farther out.
+    """
+    p = np.asarray(p, dtype=dtype)
+    v = np.asarray(v, dtype=dtype)
+    phi = np.asarray(phi, dtype=dtype)
+    one = dtype(1.0)
+    rp = isotropic_radius(p).astype(dtype)
+    rv = isotropic_radius(v).astype(dtype)
+    sh = np.sin(dtype(0.5) * phi)
+    sp = np.maximum(np.sin(phi), dtype(0.0))
+    cp = np.cos(phi)
+    # R_p − R_v without cancellation: (A_p − A_v)(A_p + A_v)/4, A = √r + √(r − 1)
+    ap = np.sqrt(p) + np.sqrt(p - one)
+    av = np.sqrt(v) + np.sqrt(v - one)
+    dsum = one / (np.sqrt(p) + np.sqrt(v)) + one / (np.sqrt(p - one) + np.sqrt(v - one))
+    drr = (p - v) * dsum * (ap + av) * dtype(0.25)
+    dx = drr - dtype(2.0) * rp * sh * sh  # P_R − V_R in the plane, V_R on the +x axis
+    dy = rp * sp
+    dd = np.sqrt(dx * dx + dy * dy)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ux, uy = dx / dd, dy / dd
+        mx = dtype(0.5) * (rp * cp + rv)
+        my = dtype(0.5) * dy
+        mm = np.sqrt(mx * mx + my * my)
+        q = dtype(0.25) / mm
+        g = -(q / mm) * (dtype(3.0) / (one + q) + one / (one - q))  # d ln n / dR < 0
+        gx, gy = g * mx / mm, g * my / mm
+        gd = gx * ux + gy * uy
+        kx, ky = gx - gd * ux, gy - gd * uy  # κ = ∇⊥ ln n (towards the hole)
+        h = dtype(0.5) * dd
+        # unsigned angles in [0, π] (the bending may carry a direction across the axis O–V)
+        psi = np.abs(np.arctan2(uy - h * ky, -(ux - h * kx)))
+        ex, ey = -(ux + h * kx), -(uy + h * ky)  # direction the light leaves P
+        gam = np.abs(np.arctan2(-(cp * ey - sp * ex), cp * ex + sp * ey))
+        rel = np.sqrt((p - v) * (p - v) + dtype(4.0) * p * v * sh * sh) / np.minimum(p, v)
+        t = np.clip((rel - dtype(NEAR_LO)) / dtype(NEAR_HI - NEAR_LO), dtype(0.0), one)
+    return psi.astype(dtype), gam.astype(dtype), (t * t * (dtype(3.0) - dtype(2.0) * t)).astype(dtype)

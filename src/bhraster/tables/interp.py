@@ -9,17 +9,17 @@ whose 8-bit weights would add 45–85 % to the error).
 import numpy as np
 
 from .. import R_MAX, R_MIN
-from .coords import radial_forward
+from .coords import RadialMap, near_coincident
 from .residuals import decode_aux, decode_psi
 
 F32 = np.float32
 
 
-def table_coords(p, phi, v, angle_map):
+def table_coords(p, phi, v, angle_map, radial_map=RadialMap()):
     """(x_p, s_φ, x_v) in [0, 1]³, float32."""
-    return (np.clip(radial_forward(p, F32), F32(0), F32(1)),
+    return (np.clip(radial_map.forward(p, F32), F32(0), F32(1)),
             np.clip(angle_map.forward(phi, F32), F32(0), F32(1)),
-            np.clip(radial_forward(v, F32), F32(0), F32(1)))
+            np.clip(radial_map.forward(v, F32), F32(0), F32(1)))
 
 
 def _mix(a, b, t):
@@ -57,13 +57,19 @@ def lookup(table, p, phi, v):
     phi = np.asarray(phi, dtype=F32).ravel()
     v = np.asarray(v, dtype=F32).ravel()
     spec = table.spec
-    bad = ~((p >= F32(R_MIN)) & (p <= F32(R_MAX)) & (v >= F32(R_MIN)) & (v <= F32(R_MAX)))
+    lo, hi = F32(R_MIN * (1 - 1e-6)), F32(R_MAX * (1 + 1e-6))  # a float32 ulp of slack
+    bad = ~((p >= lo) & (p <= hi) & (v >= lo) & (v <= hi))
     p = np.clip(p, F32(R_MIN), F32(R_MAX))  # as lookup.wgsl: clamp, evaluate, flag invalid
     v = np.clip(v, F32(R_MIN), F32(R_MAX))
-    cx, cy, cz = table_coords(p, phi, v, spec.angle_map)
+    cx, cy, cz = table_coords(p, phi, v, spec.angle_map, spec.radial_map)
     psi = decode_psi(trilinear(table.psi, cx, cy, cz), p, phi, v, spec.order)
     res = decode_aux(trilinear(table.aux, cx, cy, cz), p, phi, v, spec.order)
     res["psi"] = psi
+    if spec.order == 0:  # next to P = V the local bent-chord formula replaces the table
+        lp, lg, w = near_coincident(p, phi, v, F32)
+        near = w < F32(1)
+        res["psi"] = np.where(near, _mix(lp, psi, w), psi)
+        res["gamma"] = np.where(near, _mix(lg, res["gamma"], w), res["gamma"])
     for k in res:
         res[k] = np.where(bad, F32(np.nan), res[k])
     return res

@@ -12,7 +12,8 @@ struct TableMap {
   aux_size: vec4<f32>,  // (m_p − 1, m_φ − 1, m_v − 1, 0) of the auxiliary grid
   angle: vec4<f32>,     // (c_lin, c0, c1, 0): s(φ) = c_lin x + c0 √x + c1 (1 − √(1 − x)) …, x = φ/π
   angle2: vec4<f32>,    // (a/2π, e/π, 0, 0): … + (a/2π) sin(2πx) − (e/π) sin(πx)
-  radial: vec4<f32>,    // (lo, 1/(hi − lo), 0, 0): x(r) = (ln(2√(r−1)(√(r−1) + √r)) − lo)/(hi − lo)
+  radial: vec4<f32>,    // (lo, 1/(hi − lo), e/π, 0): x = (ln(2√(r−1)(√(r−1) + √r)) − lo)/(hi − lo),
+                        // s(r) = x + (e/π) sin(πx) (grid lines packed towards the horizon)
 }
 
 struct RayLookup {
@@ -28,10 +29,11 @@ const BH_PI: f32 = 3.14159265358979;
 const BH_R_MIN: f32 = 1.01;
 const BH_R_MAX: f32 = 500.0;
 
-// Radial table coordinate of radius r: ln(4R − 1) rescaled, R the isotropic radius.
+// Radial table coordinate of radius r: ln(4R − 1) rescaled (R the isotropic radius), then graded.
 fn bh_radial_coord(m: TableMap, r: f32) -> f32 {
   let q = sqrt(r - 1.0);
-  return clamp((log(2.0 * q * (q + sqrt(r))) - m.radial.x) * m.radial.y, 0.0, 1.0);
+  let x = clamp((log(2.0 * q * (q + sqrt(r))) - m.radial.x) * m.radial.y, 0.0, 1.0);
+  return clamp(x + m.radial.z * sin(BH_PI * x), 0.0, 1.0);
 }
 
 // Angular table coordinate of φ ∈ [0, π] (grid lines packed towards both ends).
@@ -61,11 +63,47 @@ fn bh_isotropic(r: f32) -> f32 {
   return s * s * 0.25;
 }
 
+// Order 0 next to P = V (|P − V| < 4e-3 min(p, v)): the chord of the conformally flat optical metric
+// (index n = (1 + q)³/(1 − q), q = 1/(4R)) bent by its curvature κ = ∇⊥ ln n at the midpoint; the
+// tangents at V and P differ from the chord direction by ∓ (D/2) κ.  Returns (ψ, γ, table weight).
+// Same arithmetic as tables/coords.py near_coincident().
+fn bh_near_coincident(p: f32, phi: f32, v: f32) -> vec3<f32> {
+  let rp = bh_isotropic(p);
+  let rv = bh_isotropic(v);
+  let sh = sin(0.5 * phi);
+  let sp = max(sin(phi), 0.0);
+  let cp = cos(phi);
+  let ap = sqrt(p) + sqrt(p - 1.0);
+  let av = sqrt(v) + sqrt(v - 1.0);
+  let dsum = 1.0 / (sqrt(p) + sqrt(v)) + 1.0 / (sqrt(p - 1.0) + sqrt(v - 1.0));
+  let drr = (p - v) * dsum * (ap + av) * 0.25;          // R_p − R_v without cancellation
+  let d = vec2<f32>(drr - 2.0 * rp * sh * sh, rp * sp);  // P_R − V_R, V_R on the +x axis
+  let dd = length(d);
+  let u = d / dd;
+  let mid = vec2<f32>(0.5 * (rp * cp + rv), 0.5 * d.y);
+  let mm = length(mid);
+  let q = 0.25 / mm;
+  let g = -(q / mm) * (3.0 / (1.0 + q) + 1.0 / (1.0 - q)); // d ln n / dR
+  let gv = g * mid / mm;
+  let k = gv - dot(gv, u) * u;                            // ∇⊥ ln n
+  let h = 0.5 * dd;
+  let t0 = u - h * k;                                     // tangent at V, towards P
+  let e = -(u + h * k);                                   // direction the light leaves P
+  let psi = abs(atan2(t0.y, -t0.x));  // unsigned angles in [0, π]
+  let gam = abs(atan2(-(cp * e.y - sp * e.x), cp * e.x + sp * e.y));
+  let rel = sqrt((p - v) * (p - v) + 4.0 * p * v * sh * sh) / min(p, v);
+  let t = clamp((rel - 2e-3) / (4e-3 - 2e-3), 0.0, 1.0);
+  return vec3<f32>(psi, gam, t * t * (3.0 - 2.0 * t));
+}
+
 // The ray of the table's image order from P (radius p) to the viewer (radius v), angle φ apart.
 fn ray_lookup(m: TableMap, psi_tex: texture_3d<f32>, aux_tex: texture_3d<f32>,
               p: f32, phi: f32, v: f32) -> RayLookup {
   var out: RayLookup;
-  out.valid = select(0.0, 1.0, p >= BH_R_MIN && p <= BH_R_MAX && v >= BH_R_MIN && v <= BH_R_MAX);
+  // valid radii, with a float32 ulp of slack (1.01 itself rounds below 1.01 in float32)
+  let lo = BH_R_MIN * (1.0 - 1e-6);
+  let hi = BH_R_MAX * (1.0 + 1e-6);
+  out.valid = select(0.0, 1.0, p >= lo && p <= hi && v >= lo && v <= hi);
   let pc = clamp(p, BH_R_MIN, BH_R_MAX);
   let vc = clamp(v, BH_R_MIN, BH_R_MAX);
   let c = vec3<f32>(bh_radial_coord(m, pc), bh_angle_coord(m, phi), bh_radial_coord(m, vc));
@@ -86,6 +124,11 @@ fn ray_lookup(m: TableMap, psi_tex: texture_3d<f32>, aux_tex: texture_3d<f32>,
     out.gamma = aux.x + atan2(rv * sp, rv * cp - rp);
     out.length = aux.y * dr;
     out.magnification = exp(aux.z) * ((de / dr) * (de / dr)) / w;
+    let near = bh_near_coincident(pc, phi, vc);
+    if (near.z < 1.0) {
+      out.psi = mix(near.x, out.psi, near.z);
+      out.gamma = mix(near.y, out.gamma, near.z);
+    }
   } else {
     // orders ≥ 1: residual against the shadow's edge ψ_c(v), sin ψ_c = (3√3/2)√(1 − 1/v)/v
     w = w * x;

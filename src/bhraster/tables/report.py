@@ -39,7 +39,9 @@ def sample_points(n, seed=0, stress_fraction=0.1):
     p = np.clip(p, R_MIN, R_MAX)
     v = np.clip(v, R_MIN, R_MAX)
     phi = np.clip(phi, 0.0, np.pi)
-    return p, phi, v
+    # the GPU sees float32 inputs: measure the tables on exactly those points (near P = V the
+    # rounding of p and v alone moves ψ by ~6e-8·r/|P − V| rad, whatever the method)
+    return tuple(np.float32(x).astype(np.float64) for x in (p, phi, v))
 
 
 def _stats(err):
@@ -68,7 +70,7 @@ def order_errors(table, p, phi, v, chunk=1 << 19, worst=False, progress=None):
         dpsi = np.degrees(np.abs(tb["psi"].astype(np.float64) - ex.psi))
         errs["psi"].append(dpsi)
         pp, ff, vv = p[sl], phi[sl], v[sl]
-        far_pv = np.sqrt((pp - vv) ** 2 + 4 * pp * vv * np.sin(0.5 * ff) ** 2) > 1e-3 * np.minimum(pp, vv)
+        far_pv = np.sqrt((pp - vv) ** 2 + 4 * pp * vv * np.sin(0.5 * ff) ** 2) > 1e-2 * np.minimum(pp, vv)
         far_ps = (np.abs(pp - 1.5) > 0.03) & (np.abs(vv - 1.5) > 0.03)
         for name, m in (("psi_max_beyond_pv", far_pv), ("psi_max_beyond_photon_sphere", far_ps),
                         ("psi_max_beyond_both", far_pv & far_ps)):
@@ -88,7 +90,7 @@ def order_errors(table, p, phi, v, chunk=1 << 19, worst=False, progress=None):
             worst_pts.append((float(dpsi[j]), float(p[sl][j]), float(np.degrees(phi[sl][j])),
                               float(v[sl][j])))
     out = {q: _stats(np.concatenate(e)) for q, e in errs.items()}
-    # Δψ_max outside the two corners where the tables are weakest: |P − V| < 1e-3 r (order 0's
+    # Δψ_max outside the two corners where the tables are weakest: |P − V| < 1e-2 r (order 0's
     # conical residual at P = V) and radii within 0.03 of the photon sphere (rays winding next to
     # the unstable circular orbit)
     out.update({name: max(v) for name, v in corners.items()})

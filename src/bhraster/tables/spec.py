@@ -4,7 +4,7 @@ import hashlib
 import json
 from dataclasses import asdict, dataclass
 
-from .coords import AngleMap
+from .coords import AngleMap, RadialMap
 
 #: Bump when the file layout changes.  The cache key also hashes the source of everything that
 #: determines the numbers (solver, coordinate maps, residuals), so a code change never reuses
@@ -35,6 +35,11 @@ class OrderSpec:
     angle_c1: float
     angle_a: float = 0.0
     angle_e: float = 0.0
+    radial_e: float = 0.0
+
+    @property
+    def radial_map(self) -> RadialMap:
+        return RadialMap(self.radial_e)
 
     @property
     def angle_map(self) -> AngleMap:
@@ -68,20 +73,29 @@ class TableSpec:
         raise KeyError(k)
 
 
-def _o(k, psi, aux, c0, c1, a=0.0, e=0.0):
-    return OrderSpec(k, tuple(psi), tuple(aux), c0, c1, a, e)
+def _o(k, psi, aux, c0, c1, a=0.0, e=0.0, radial_e=0.0):
+    return OrderSpec(k, tuple(psi), tuple(aux), c0, c1, a, e, radial_e)
 
 
-# Presets.  "default": the renderer's tables (orders 0, 1; ≤ 32 MB); "test": tiny and quick, for the
-# test-suite; "full": all four orders.  Grid sizes and angle maps were chosen with
+# Presets.  "default": the renderer's tables (orders 0, 1; ≤ 32 MB); "small" (≈ 8 MB) and "large"
+# (≈ 70 MB) show the convergence in `bhraster tables report`; "test": tiny and quick, for the
+# test-suite; "orders23": the tables of orders 2 and 3, added to any size that asks for them.  Grid sizes and angle maps were chosen with
 # `bhraster tables report` (see the README for the measured errors).
 PRESETS = {
     "default": [
-        _o(0, (150, 170, 160), (64, 64, 64), 0.0, 0.0, 0.6, 0.0),
+        _o(0, (140, 200, 150), (64, 64, 64), 0.0, 0.0, 0.6, 0.0, 0.7),
         _o(1, (126, 126, 126), (48, 48, 48), 0.0, 0.0, 0.5, 0.0),
     ],
+    "small": [
+        _o(0, (90, 128, 96), (48, 48, 48), 0.0, 0.0, 0.6, 0.0, 0.7),
+        _o(1, (80, 80, 80), (32, 32, 32), 0.0, 0.0, 0.5, 0.0),
+    ],
+    "large": [
+        _o(0, (196, 280, 210), (96, 96, 96), 0.0, 0.0, 0.6, 0.0, 0.7),
+        _o(1, (176, 176, 176), (64, 64, 64), 0.0, 0.0, 0.5, 0.0),
+    ],
     "test": [
-        _o(0, (48, 48, 48), (24, 24, 24), 0.0, 0.0, 0.6, 0.0),
+        _o(0, (44, 56, 48), (24, 24, 24), 0.0, 0.0, 0.6, 0.0, 0.7),
         _o(1, (32, 32, 32), (16, 16, 16), 0.0, 0.0, 0.5, 0.0),
     ],
     "orders23": [
