@@ -29,7 +29,7 @@ REGION_C = 2  # one real root, complex pair (b < b_c)
 
 _GL_N = 8
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(_GL_N)
-_PANEL_TAU = 0.85  # panel length in τ; 8 nodes per panel give ~1e-13 relative
+_PANEL_TAU = 1.3  # panel length in τ; 8 Gauss–Legendre nodes per panel (measured: ≤ 1e-9 relative)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -132,19 +132,15 @@ def endpoint_gaps(b, et, outside, up, uv, junction, cj2):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def f_complex(u, u0, a, k2, kp2, kk):
-    """F(θ, k) in the complex case, cos θ = (A − w)/(A + w), w = u − u0, θ ∈ [0, π)."""
+def f_complex(u, u0, a, k2, kp2):
+    """F(θ, k) in the complex case, cos θ = (A − w)/(A + w), w = u − u0, θ ∈ [0, π), as (F₀, n):
+    F = n·2K + s F₀ with F₀ = F(min(θ, π − θ)) and s = ±1, so that K is computed only when needed."""
     w = u - u0
     ct = (a - w) / (a + w)
     st = 2.0 * math.sqrt(a * w) / (a + w)
     if ct >= 0.0:
-        return ell_f(st, ct, k2, kp2)
-    return 2.0 * kk - ell_f(st, -ct, k2, kp2)
-
-
-@nb.njit(cache=True, error_model="numpy")
-def gauss_legendre_nodes():
-    return _GL_X, _GL_W
+        return ell_f(st, ct, k2, kp2), 0.0
+    return -ell_f(st, -ct, k2, kp2), 1.0
 
 
 # --------------------------------------------------------------------------------------------
@@ -194,8 +190,12 @@ def sweep(b, delta, leg, case, up, uv, junction, cj2):
         return 0.0
     if delta < 0.0:  # complex pair: direct rays only
         g, k2, kp2, a, u0, _, _, _ = complex_state(b, delta)
-        kk = ell_k(kp2)
-        return g * abs(f_complex(up, u0, a, k2, kp2, kk) - f_complex(uv, u0, a, k2, kp2, kk))
+        fp, np_ = f_complex(up, u0, a, k2, kp2)
+        fv, nv = f_complex(uv, u0, a, k2, kp2)
+        d = fp - fv
+        if np_ != nv:  # θ_p and θ_v on opposite sides of π/2: the 2K terms do not cancel
+            d += 2.0 * (np_ - nv) * ell_k(kp2)
+        return g * abs(d)
     u0, u1, u2, g, k2, kp2, d21, d10, d20, e1, e2 = real_state(b, delta)
     if case == CASE_OUTSIDE:  # region I
         gp, gv = endpoint_gaps(b, e1, True, up, uv, junction, cj2)
