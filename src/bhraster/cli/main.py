@@ -6,7 +6,7 @@ import sys
 
 from ..errors import InputError
 
-_SUBCOMMANDS = ("render", "solve", "tables", "bench", "gallery", "video")
+_SUBCOMMANDS = ("render", "solve", "tables", "bench", "gallery", "video", "raytrace", "compare")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,66 @@
+"""`bhraster raytrace SCENE -o OUT.png [--width W --height H] [--orders 0,1] [--step RAD]`.
+
+The reference renderer (bhraster.raytrace): every pixel's exact light ray traced back from the viewer
+on the CPU, shaded like the rasterizer. SCENE is a TOML scene file or a built-in name.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ..errors import InputError
+
+
+def add_parser(sub):
+    p = sub.add_parser("raytrace", help="render a scene with the reference CPU ray tracer (exact geodesics)",
+                       description="Render a scene (TOML file or built-in name) by tracing every pixel's exact "
+                                   "light ray back from the viewer (CPU, numba), to an sRGB PNG.")
+    p.add_argument("scene", help="scene file (.toml) or built-in scene name")
+    p.add_argument("-o", "--output", required=True, help="output PNG path")
+    p.add_argument("--width", type=int, help="image width in pixels (overrides the scene)")
+    p.add_argument("--height", type=int, help="image height in pixels (overrides the scene)")
+    p.add_argument("--orders", help="image orders to draw, comma separated (overrides the scene)")
+    p.add_argument("--step", type=float, default=None, help="azimuth step of the orbit integration (radians, "
+                                                           "default 0.04)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+    return p
+
+
+def load_sized(scene_arg, width, height, orders=None):
+    """(Scene, Camera) of a scene file or built-in name with optional size / orders overrides."""
+    from ..scene import Camera, Scene
+    from .render import _parse_orders, load
+
+    scene, camera = load(scene_arg)
+    if width is not None or height is not None:
+        w = width if width is not None else camera.width
+        h = height if height is not None else camera.height
+        camera = Camera(camera.position, camera.look_at, camera.up, camera.fov_deg, w, h)
+    if orders:
+        scene = Scene(scene.objects, scene.lights, _parse_orders(orders), scene.subdivision_px,
+                      scene.background, scene.magnification, scene.exposure)
+    return scene, camera
+
+
+def run(args) -> int:
+    from ..raytrace import raytrace
+    from ..render.renderer import write_png
+
+    out = Path(args.output)
+    if out.suffix.lower() != ".png":
+        raise InputError(f"output must be a .png file, got {args.output!r}")
+    if not out.parent.resolve().is_dir():
+        raise InputError(f"output folder does not exist: {out.parent}")
+    if args.step is not None and not (1e-4 <= args.step <= 0.2):
+        raise InputError(f"--step must be in [1e-4, 0.2] radians, got {args.step}")
+    scene, camera = load_sized(args.scene, args.width, args.height, args.orders)
+    kw = {} if args.step is None else {"h": args.step}
+    res = raytrace(scene, camera, progress=not args.quiet, **kw)
+    try:
+        write_png(res.image, out)
+    except OSError as e:
+        raise InputError(f"cannot write {out}: {e.strerror or e}") from None
+    print(f"bhraster: ray traced {camera.width}x{camera.height} in {res.seconds:.1f} s -> {out}", file=sys.stderr)
+    return 0

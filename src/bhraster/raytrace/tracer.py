@@ -1,0 +1,338 @@
+"""The reference renderer: per-pixel exact rays (kernel.py) + the rasterizer's shading model, on the CPU.
+
+Shading follows render/shaders/{mesh,lines,points,blackbody}.wgsl: base colour = material colour ×
+vertex colour × texture(uv, bilinear in linear light, u repeats, v clamps) × black body at T' = f·T
+(T interpolated, f = sqrt((1 − 1/p)/(1 − 1/v)) at the exact hit point times the Doppler factor of the
+interpolated velocity); emissive: base; otherwise Phong per light (at most 4; a default light when the
+scene has none) with the view vector = the direction in which the light leaves the hit point towards
+the viewer, exact from the orbit. Lines: colour × black body. Point sprites: discs whose radius on
+screen is size_px/2 (clamped and scaled by the magnification when it is on, computed from the exact
+Jacobian of the ray bundle), coverage ramp 1 px wide, added on top like the rasterizer's blending.
+The shadow (captured rays) is black; escaped rays show the background; × exposure at the end.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import R_MAX, R_MIN
+from ..colour import LUT_T_MIN, blackbody_rgb
+from ..errors import InputError
+from ..scene.objects import DirectionalLight, Lines, Mesh, Points
+from . import kernel as K
+from .bvh import BVH
+
+#: default azimuth step (radians) and the shortening for fast radial stretches: Δφ = min(H, ETA·u/|u'|)
+H_STEP = 0.04
+ETA = 0.1
+
+
+@dataclass
+class TraceResult:
+    image: np.ndarray      # (H, W, 3) float32 linear RGB (after exposure)
+    kind: np.ndarray       # (H, W) int: 0 background, 1 captured (shadow), 2 triangle, 3 line
+    order: np.ndarray      # (H, W) image order of the surface hit (−1: none)
+    position: np.ndarray   # (H, W, 3) world hit point (NaN: none)
+    view: np.ndarray       # (H, W, 3) direction the light leaves the hit point towards the viewer
+    object_id: np.ndarray  # (H, W) index into scene.objects of the surface hit (−1: none)
+    points: np.ndarray     # (H, W, 3) linear RGB added by point sprites (before exposure)
+    mask: np.ndarray       # (H, W) bool: an object is seen (surface hit, or a visible sprite)
+    seconds: float
+
+
+def _srgb_to_linear(img_u8):
+    c = img_u8[..., :3].astype(np.float64) / 255.0
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def _bilinear(tex, uv):
+    h, w = tex.shape[:2]
+    x = uv[:, 0] * w - 0.5
+    y = uv[:, 1] * h - 0.5
+    x0 = np.floor(x)
+    y0 = np.floor(y)
+    fx = (x - x0)[:, None]
+    fy = (y - y0)[:, None]
+    i0 = np.mod(x0.astype(np.int64), w)
+    i1 = np.mod(x0.astype(np.int64) + 1, w)
+    j0 = np.clip(y0.astype(np.int64), 0, h - 1)
+    j1 = np.clip(y0.astype(np.int64) + 1, 0, h - 1)
+    return ((tex[j0, i0] * (1 - fx) + tex[j0, i1] * fx) * (1 - fy)
+            + (tex[j1, i0] * (1 - fx) + tex[j1, i1] * fx) * fy)
+
+
+def blackbody(t_rest, f):
+    """The shader's blackbody(t_rest, f) through bhraster.colour.blackbody_rgb (black when too cold)."""
+    t_rest = np.asarray(t_rest, float)
+    seen = np.asarray(f, float) * t_rest
+    out = blackbody_rgb(np.maximum(seen, 1.0), np.maximum(t_rest, 1.0))
+    out[(t_rest <= 0.0) | (seen < LUT_T_MIN)] = 0.0
+    return out
+
+
+def _shift(p, v, vel, view):
+    """Static redshift at radius p times the Doppler factor of velocity vel for light leaving along view."""
+    f = np.sqrt((1.0 - 1.0 / p) / (1.0 - 1.0 / v))
+    if vel is None:
+        return f
+    b2 = np.einsum("ij,ij->i", vel, vel)
+    return f * np.sqrt(np.maximum(1.0 - b2, 0.0)) / np.maximum(1.0 - np.einsum("ij,ij->i", vel, view), 1e-6)
+
+
+def _vertex_normals(mesh):
+    from ..render.renderer import _vertex_normals as vn  # the rasterizer's own normals
+
+    return vn(mesh)
+
+
+def _valid(p):
+    r = np.linalg.norm(p, axis=-1)
+    return (r >= R_MIN) & (r <= R_MAX)
+
+
+class _Prepared:
+    """Scene geometry flattened for the kernel."""
+
+    def __init__(self, scene):
+        tri_p, tri_n, tri_single, tri_obj, tri_face = [], [], [], [], []
+        seg_a, seg_b, seg_hw, seg_kind, seg_obj, seg_loc = [], [], [], [], [], []
+        self.normals = {}
+        magnify = bool(scene.magnification)
+        hwmax = 1.0
+        for j, o in enumerate(scene.objects):
+            if isinstance(o, Mesh):
+                if len(o.faces) == 0:
+                    continue
+                nrm = o.normals if o.normals is not None else _vertex_normals(o)
+                self.normals[j] = nrm
+                ok = np.all(_valid(o.positions)[o.faces], axis=1)
+                f = o.faces[ok]
+                tri_p.append(o.positions[f])
+                tri_n.append(nrm[f])
+                tri_single.append(np.full(len(f), not o.material.double_sided))
+                tri_obj.append(np.full(len(f), j))
+                tri_face.append(np.nonzero(ok)[0])
+            elif isinstance(o, Lines):
+                if len(o.segments) == 0:
+                    continue
+                s = o.segments
+                ok = np.all(_valid(o.positions)[s], axis=1)
+                hw = 0.5 * max(o.width_px, 1.0) + 0.01
+                seg_a.append(o.positions[s[ok, 0]])
+                seg_b.append(o.positions[s[ok, 1]])
+                seg_hw.append(np.full(ok.sum(), hw))
+                seg_kind.append(np.zeros(ok.sum(), np.int64))
+                seg_obj.append(np.full(ok.sum(), j))
+                seg_loc.append(np.nonzero(ok)[0])
+                hwmax = max(hwmax, hw)
+            elif isinstance(o, Points):
+                ok = _valid(o.positions)
+                r0 = 0.5 * o.size_px
+                seg_a.append(o.positions[ok])
+                seg_b.append(o.positions[ok])
+                seg_hw.append(np.full(ok.sum(), r0))
+                seg_kind.append(np.ones(ok.sum(), np.int64))
+                seg_obj.append(np.full(ok.sum(), j))
+                seg_loc.append(np.nonzero(ok)[0])
+                hwmax = max(hwmax, (4.0 * r0 if magnify else max(r0, 0.5)) + 1.0)
+            else:
+                raise InputError(f"the ray tracer cannot draw scene objects of type {type(o).__name__}")
+        cat = lambda xs, shape, dt=np.float64: (np.concatenate(xs).astype(dt) if xs else np.zeros(shape, dt))
+        self.tri_p = np.ascontiguousarray(cat(tri_p, (0, 3, 3)))
+        self.tri_n = np.ascontiguousarray(cat(tri_n, (0, 3, 3)))
+        self.tri_single = cat(tri_single, (0,), np.bool_)
+        self.tri_obj = cat(tri_obj, (0,), np.int64)
+        self.tri_face = cat(tri_face, (0,), np.int64)
+        self.seg_a = np.ascontiguousarray(cat(seg_a, (0, 3)))
+        self.seg_b = np.ascontiguousarray(cat(seg_b, (0, 3)))
+        self.seg_hw = cat(seg_hw, (0,))
+        self.seg_kind = cat(seg_kind, (0,), np.int64)
+        self.seg_obj = cat(seg_obj, (0,), np.int64)
+        self.seg_loc = cat(seg_loc, (0,), np.int64)
+        self.hwmax = hwmax
+        # radial ranges of the primitives (chords entirely outside skip the BVH query)
+        if len(self.seg_a):
+            ab = self.seg_b - self.seg_a
+            tt = np.clip(-np.einsum("ij,ij->i", self.seg_a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300),
+                         0.0, 1.0)
+            self.seg_rrange = (float(np.linalg.norm(self.seg_a + tt[:, None] * ab, axis=1).min()),
+                               float(max(np.linalg.norm(self.seg_a, axis=1).max(),
+                                         np.linalg.norm(self.seg_b, axis=1).max())))
+        else:
+            self.seg_rrange = (np.inf, -np.inf)
+        self.tri_rmax = float(np.linalg.norm(self.tri_p, axis=2).max()) if len(self.tri_p) else -1.0
+        self.magnify = magnify
+        tb = BVH(self.tri_p.min(axis=1), self.tri_p.max(axis=1)) if len(self.tri_p) else BVH(np.zeros((0, 3)), np.zeros((0, 3)))
+        sb = BVH(np.minimum(self.seg_a, self.seg_b), np.maximum(self.seg_a, self.seg_b))
+        self.tb = tb.arrays
+        self.sb = sb.arrays
+        # the kernel needs at least one primitive of each array (numba typing of empty arrays is fine)
+
+
+def raytrace(scene, camera, h: float = H_STEP, eta: float = ETA, progress: bool = True,
+             rows_per_chunk: int | None = None) -> TraceResult:
+    """Trace every pixel centre of `camera` through `scene`; returns a TraceResult."""
+    t0 = time.perf_counter()
+    prep = _Prepared(scene)
+    W, H = camera.width, camera.height
+    right, up, fwd = camera.basis
+    cam = np.concatenate([camera.position, right, up, fwd]).astype(np.float64)
+    sweep = (max(scene.orders) + 1) * math.pi
+    params = np.array([h, eta, sweep, W, camera.tan_half_fov, H, prep.hwmax,
+                       *prep.seg_rrange, prep.tri_rmax], np.float64)
+    omask = np.array([k in scene.orders for k in range(4)], np.bool_)
+    NP = K.N_POINT_SLOTS
+    out_f = np.full((H, W, 9), np.nan)
+    out_i = np.zeros((H, W, 4), np.int64)
+    pts_idx = -np.ones((H, W, NP), np.int64)
+    pts_w = np.zeros((H, W, NP))
+    pts_view = np.zeros((H, W, NP, 3))
+    step = rows_per_chunk or max(2, min(16, H // 20 or 1))
+    from tqdm import tqdm
+
+    bar = tqdm(total=H, desc="raytrace", unit="row", file=sys.stderr, disable=not progress, leave=False)
+    for r0 in range(0, H, step):
+        r1 = min(H, r0 + step)
+        K.trace_rows(r0, r1, cam, params, omask, prep.tri_p, prep.tri_n, prep.tri_single, prep.tb,
+                     prep.seg_a, prep.seg_b, prep.seg_hw, prep.seg_kind, prep.magnify, prep.sb,
+                     out_f, out_i, pts_idx, pts_w, pts_view)
+        bar.update(r1 - r0)
+    bar.close()
+    res = _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view)
+    res.seconds = time.perf_counter() - t0
+    return res
+
+
+def trace_directions(scene, camera, directions, h: float = H_STEP, eta: float = ETA) -> dict:
+    """Trace unit world directions (N, 3) from the camera's viewer through the scene: returns kind (N,),
+    hit position (N, 3), view (N, 3), order (N,), object_id (N,) and azimuth swept phi (N,)."""
+    prep = _Prepared(scene)
+    right, up, fwd = camera.basis
+    cam = np.concatenate([camera.position, right, up, fwd]).astype(np.float64)
+    dirs = np.asarray(directions, np.float64).reshape(-1, 3)
+    dirs = np.ascontiguousarray(dirs / np.linalg.norm(dirs, axis=1, keepdims=True))
+    n = len(dirs)
+    params = np.array([h, eta, (max(scene.orders) + 1) * math.pi, camera.width, camera.tan_half_fov,
+                       camera.height, prep.hwmax, *prep.seg_rrange, prep.tri_rmax], np.float64)
+    omask = np.array([k in scene.orders for k in range(4)], np.bool_)
+    NP = K.N_POINT_SLOTS
+    out_f = np.full((n, 9), np.nan)
+    out_i = np.zeros((n, 4), np.int64)
+    K.trace_dirs(dirs, cam, params, omask, prep.tri_p, prep.tri_n, prep.tri_single, prep.tb, prep.seg_a,
+                 prep.seg_b, prep.seg_hw, prep.seg_kind, prep.magnify, prep.sb, out_f, out_i,
+                 -np.ones((n, NP), np.int64), np.zeros((n, NP)), np.zeros((n, NP, 3)))
+    kind = out_i[:, 0]
+    hit = (kind == K.TRIANGLE) | (kind == K.LINE)
+    obj = np.full(n, -1)
+    if hit.any():
+        prim = out_i[hit, 1]
+        obj[hit] = np.where(kind[hit] == K.TRIANGLE, prep.tri_obj[np.minimum(prim, max(len(prep.tri_obj) - 1, 0))]
+                            if len(prep.tri_obj) else -1,
+                            prep.seg_obj[np.minimum(prim, max(len(prep.seg_obj) - 1, 0))] if len(prep.seg_obj) else -1)
+    return {"kind": kind, "position": np.where(hit[:, None], out_f[:, 2:5], np.nan), "view": out_f[:, 5:8],
+            "order": np.where(hit, out_i[:, 2], -1), "object_id": obj, "phi": out_f[:, 8]}
+
+
+def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> TraceResult:
+    H, W = out_i.shape[:2]
+    v = float(np.linalg.norm(camera.position))
+    kind = out_i[..., 0].copy()
+    img = np.empty((H, W, 3))
+    img[:] = scene.background
+    img[kind == K.CAPTURED] = 0.0
+    obj_id = -np.ones((H, W), np.int64)
+    pos = out_f[..., 2:5]
+    view = out_f[..., 5:8]
+    lights = list(scene.lights) or [DirectionalLight()]
+    lights = lights[:4]
+    # triangles
+    tm = kind == K.TRIANGLE
+    if tm.any():
+        prim = out_i[..., 1][tm]
+        obj_id[tm] = prep.tri_obj[prim]
+    lm = kind == K.LINE
+    if lm.any():
+        obj_id[lm] = prep.seg_obj[out_i[..., 1][lm]]
+    for j, o in enumerate(scene.objects):
+        sel = (obj_id == j) & tm
+        if sel.any() and isinstance(o, Mesh):
+            prim = out_i[..., 1][sel]
+            face = o.faces[prep.tri_face[prim]]
+            a = out_f[..., 0][sel][:, None]
+            b = out_f[..., 1][sel][:, None]
+            c = 1.0 - a - b
+            lerp = lambda arr: c * arr[face[:, 0]] + a * arr[face[:, 1]] + b * arr[face[:, 2]]
+            p = np.linalg.norm(pos[sel], axis=1)
+            vw = view[sel]
+            m = o.material
+            base = np.ones((len(p), 3)) * np.asarray(m.color)
+            if o.colors is not None:
+                base = base * lerp(o.colors)
+            if m.texture is not None:
+                uv = lerp(o.uvs) if o.uvs is not None else np.zeros((len(p), 2))
+                base = base * _bilinear(_srgb_to_linear(m.texture), uv)
+            if m.temperature is not None or o.temperatures is not None:
+                t = o.temperatures if o.temperatures is not None else np.full(len(o.positions), m.temperature)
+                vel = lerp(o.velocities) if o.velocities is not None else None
+                base = base * blackbody(lerp(t[:, None])[:, 0], _shift(p, v, vel, vw))
+            if m.emissive:
+                rgb = base
+            else:
+                nrm = lerp(prep.normals[j])
+                ln = np.linalg.norm(nrm, axis=1, keepdims=True)
+                n = np.where(ln > np.sqrt(1e-12), nrm / np.where(ln > 0, ln, 1.0), vw)
+                n = np.where(np.einsum("ij,ij->i", n, vw)[:, None] < 0.0, -n, n)
+                rgb = np.zeros_like(base)
+                for L in lights:
+                    l = -np.asarray(L.direction, float)
+                    col = np.asarray(L.color, float) * L.intensity
+                    nl = n @ l
+                    diff = np.maximum(nl, 0.0)
+                    refl = -l[None, :] + 2.0 * nl[:, None] * n  # reflect(−l, n)
+                    spec = np.where(diff > 0.0, np.maximum(np.einsum("ij,ij->i", refl, vw), 0.0) ** m.shininess, 0.0)
+                    rgb += col * (base * (m.ambient + m.diffuse * diff)[:, None] + m.specular * spec[:, None])
+            img[sel] = rgb
+        sel = (obj_id == j) & lm
+        if sel.any() and isinstance(o, Lines):
+            loc = prep.seg_loc[out_i[..., 1][sel]]
+            sg = o.segments[loc]
+            t = out_f[..., 0][sel]
+            T = (1 - t) * o.temperature[sg[:, 0]] + t * o.temperature[sg[:, 1]]
+            vel = None
+            if o.velocities is not None:
+                vel = (1 - t)[:, None] * o.velocities[sg[:, 0]] + t[:, None] * o.velocities[sg[:, 1]]
+            p = np.linalg.norm(pos[sel], axis=1)
+            img[sel] = np.asarray(o.color) * blackbody(T, _shift(p, v, vel, view[sel]))
+    # point sprites, added on top
+    add = np.zeros((H, W, 3))
+    have = pts_idx >= 0
+    if have.any():
+        idx = pts_idx[have]
+        wgt = pts_w[have]
+        pv = pts_view[have]
+        rgb = np.zeros((len(idx), 3))
+        objs = prep.seg_obj[idx]
+        locs = prep.seg_loc[idx]
+        for j in np.unique(objs):
+            o = scene.objects[j]
+            s = objs == j
+            li = locs[s]
+            P = o.positions[li]
+            vel = o.velocities[li] if o.velocities is not None else None
+            f = _shift(np.linalg.norm(P, axis=1), v, vel, pv[s])
+            rgb[s] = (np.asarray(o.color) * o.brightness[li][:, None] * blackbody(o.temperature[li], f)
+                      * wgt[s][:, None])
+        contrib = np.zeros(have.shape + (3,))
+        contrib[have] = rgb
+        add = contrib.sum(axis=2)
+    img = (img + add) * scene.exposure
+    order = np.where((kind == K.TRIANGLE) | (kind == K.LINE), out_i[..., 2], -1)
+    posn = np.where(((kind == K.TRIANGLE) | (kind == K.LINE))[..., None], pos, np.nan)
+    mask = (kind == K.TRIANGLE) | (kind == K.LINE) | (np.max(add * scene.exposure, axis=2) > 1e-3)
+    return TraceResult(image=img.astype(np.float32), kind=kind, order=order, position=posn, view=view,
+                       object_id=obj_id, points=add, mask=mask, seconds=0.0)
