@@ -14,24 +14,35 @@ _RF_TOL = 2.5e-3  # (3 r)^(1/6) for r ~ 1e-16 (Carlson 1995): relative error of 
 
 @nb.njit(cache=True, error_model="numpy")
 def rf(x, y, z):
-    """Carlson R_F(x, y, z) = 1/2 ∫_0^∞ dt / sqrt((t+x)(t+y)(t+z)), for x, y, z ≥ 0, at most one 0."""
+    """Carlson R_F(x, y, z) = 1/2 ∫_0^∞ dt / sqrt((t+x)(t+y)(t+z)), for x, y, z ≥ 0, at most one 0.
+
+    Carlson (1995) §2: the number of duplication steps is fixed by Q = (3r)^(-1/6) max|A0 − x| at the
+    start (stop once 4^(-n) Q < |A_n|), and the series variables follow from the starting values,
+    X = (A0 − x)/(4^n A_n), so the loop holds three square roots and no division.
+    """
+    a0 = (x + y + z) / 3.0
+    q = max(abs(a0 - x), abs(a0 - y), abs(a0 - z)) / _RF_TOL
+    a = a0
+    xn, yn, zn = x, y, z
+    f = 1.0  # 4^(-n)
     for _ in range(60):
-        sx = math.sqrt(x)
-        sy = math.sqrt(y)
-        sz = math.sqrt(z)
-        lam = sx * (sy + sz) + sy * sz
-        x = 0.25 * (x + lam)
-        y = 0.25 * (y + lam)
-        z = 0.25 * (z + lam)
-        mu = (x + y + z) / 3.0
-        dx = 1.0 - x / mu
-        dy = 1.0 - y / mu
-        dz = 1.0 - z / mu
-        if max(abs(dx), abs(dy), abs(dz)) < _RF_TOL:
+        if q * f < abs(a):
             break
+        sx = math.sqrt(xn)
+        sy = math.sqrt(yn)
+        sz = math.sqrt(zn)
+        lam = sx * (sy + sz) + sy * sz
+        xn = 0.25 * (xn + lam)
+        yn = 0.25 * (yn + lam)
+        zn = 0.25 * (zn + lam)
+        a = 0.25 * (a + lam)
+        f *= 0.25
+    dx = (a0 - x) * f / a
+    dy = (a0 - y) * f / a
+    dz = -(dx + dy)
     e2 = dx * dy - dz * dz
     e3 = dx * dy * dz
-    return (1.0 + (e2 / 24.0 - 0.1 - 3.0 * e3 / 44.0) * e2 + e3 / 14.0) / math.sqrt(mu)
+    return (1.0 - 0.1 * e2 + e3 / 14.0 + e2 * e2 / 24.0 - 3.0 * e2 * e3 / 44.0) / math.sqrt(a)
 
 
 @nb.njit(cache=True, error_model="numpy")
