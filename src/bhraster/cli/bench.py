@@ -24,6 +24,8 @@ def add_parser(sub):
     p.add_argument("--height", type=int, default=720)
     p.add_argument("--frames", type=int, default=12, help="scenes: frames per scene (after warm-up)")
     p.add_argument("--scenes", default=None, help="scenes: comma-separated subset")
+    p.add_argument("--raytrace", action="store_true",
+                   help="scenes: also time the reference ray tracer on each frame (slow)")
     p.set_defaults(func=run)
     return p
 

@@ -19,7 +19,7 @@ TABLE3_ORDER = ("stars", "teapot-lines", "lattice", "teapot", "earth", "galaxy",
                 "shuttle", "train", "fig17")
 
 
-def measure(names, width, height, frames, warmup=2, progress=True):
+def measure(names, width, height, frames, warmup=2, progress=True, raytrace=False):
     from ..render import gpu
     from ..render.bench import frame_times
     from ..render.renderer import Renderer
@@ -38,6 +38,15 @@ def measure(names, width, height, frames, warmup=2, progress=True):
         med_bh = statistics.median(t_bh)
         med_fl = statistics.median(t_fl)
         paper = PAPER_TABLE3.get(name)
+        rt = None
+        if raytrace:  # the reference ray tracer on the same frame (issue 5's column), one run
+            import time
+
+            from ..raytrace import raytrace as trace
+
+            t0 = time.perf_counter()
+            trace(scene, cam, progress=False)
+            rt = time.perf_counter() - t0
         rows.append({
             "scene": name, "primitives": n, "fps": 1.0 / med_bh, "mpps": n / med_bh / 1e6,
             "flat_fps": 1.0 / med_fl, "ratio": med_bh / med_fl,
@@ -45,6 +54,7 @@ def measure(names, width, height, frames, warmup=2, progress=True):
             "primitives_in": st.primitives_in, "primitives_out": st.primitives_out,
             "subdivision_levels": st.levels, "budget_hits": st.budget_hits,
             "frames": frames, "paper_pc2_fps": paper[1] if paper else None,
+            "raytrace_seconds": rt, "raytrace_ratio": rt / med_bh if rt is not None else None,
         })
     return {"device": gpu.adapter_description(), "width": width, "height": height,
             "scenes": rows}
@@ -54,12 +64,13 @@ def print_table(res, out=sys.stdout):
     print(f"Table 3 on {res['device']}, {res['width']}×{res['height']}, medians over "
           f"{res['scenes'][0]['frames'] if res['scenes'] else 0} frames", file=out)
     print(f"{'scene':<13} {'primitives':>10} {'fps':>8} {'Mpps':>7} {'flat fps':>9} {'ratio':>6} "
-          f"{'prims in → out':>20} {'paper fps':>9}", file=out)
+          f"{'prims in → out':>20} {'paper fps':>9} {'raytrace/raster':>15}", file=out)
     for r in res["scenes"]:
         paper = f"{r['paper_pc2_fps']:.1f}" if r["paper_pc2_fps"] else "-"
         io = f"{r['primitives_in']:,} → {r['primitives_out']:,}"
+        rt = f"{r['raytrace_ratio']:.0f}" if r.get("raytrace_ratio") else "-"
         print(f"{r['scene']:<13} {r['primitives']:>10,} {r['fps']:8.2f} {r['mpps']:7.3f} "
-              f"{r['flat_fps']:9.2f} {r['ratio']:6.2f} {io:>20} {paper:>9}", file=out)
+              f"{r['flat_fps']:9.2f} {r['ratio']:6.2f} {io:>20} {paper:>9} {rt:>15}", file=out)
 
 
 def run_table3(args):
@@ -69,7 +80,8 @@ def run_table3(args):
         print(f"bhraster: error: unknown scenes {', '.join(unknown)} (known: "
               f"{', '.join(PAPER_SCENES)})", file=sys.stderr)
         return 2
-    res = measure(names, args.width, args.height, args.frames, progress=not args.json)
+    res = measure(names, args.width, args.height, args.frames, progress=not args.json,
+                  raytrace=getattr(args, "raytrace", False))
     if args.json:
         print(json.dumps(res))
     else:
