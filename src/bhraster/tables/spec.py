@@ -4,6 +4,7 @@ import hashlib
 import json
 from dataclasses import asdict, dataclass
 
+from ..errors import InputError
 from .coords import AngleMap, RadialMap
 
 #: Bump when the file layout changes.  The cache key also hashes the source of everything that
@@ -109,9 +110,10 @@ def preset(size: str, orders=(0, 1)) -> TableSpec:
     """TableSpec of a named size restricted to the given orders (orders 2, 3 from "orders23")."""
     pool = {o.order: o for o in PRESETS["orders23"]}
     if size not in PRESETS:
-        raise ValueError(f"unknown table size {size!r} (known: {', '.join(PRESETS)})")
+        raise InputError(f"unknown table size {size!r} (known: "
+                         f"{', '.join(k for k in PRESETS if k != 'orders23')})")
     pool.update({o.order: o for o in PRESETS[size]})
     missing = [k for k in orders if k not in pool]
     if missing:
-        raise ValueError(f"no table preset for image orders {missing} (available: 0-3)")
+        raise InputError(f"no table preset for image orders {missing} (available: 0-3)")
     return TableSpec(size, tuple(pool[k] for k in sorted(set(orders))))
