@@ -10,7 +10,6 @@ import statistics
 import sys
 import time
 
-import numpy as np
 
 
 def add_parser(sub):

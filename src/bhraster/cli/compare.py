@@ -43,7 +43,7 @@ _ROWS = [("class_diff", "pixels classified differently", "{:.4%}"),
 def run(args) -> int:
     from ..raytrace.compare import compare
     from ..render.gpu import NoAdapterError
-    from .raytrace import load_sized
+    from .render import load_sized
 
     import wgpu
 

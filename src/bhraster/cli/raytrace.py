@@ -7,7 +7,6 @@ on the CPU, shaded like the rasterizer. SCENE is a TOML scene file or a built-in
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 from ..errors import InputError
 
@@ -28,31 +27,13 @@ def add_parser(sub):
     return p
 
 
-def load_sized(scene_arg, width, height, orders=None):
-    """(Scene, Camera) of a scene file or built-in name with optional size / orders overrides."""
-    from ..scene import Camera, Scene
-    from .render import _parse_orders, load
-
-    scene, camera = load(scene_arg)
-    if width is not None or height is not None:
-        w = width if width is not None else camera.width
-        h = height if height is not None else camera.height
-        camera = Camera(camera.position, camera.look_at, camera.up, camera.fov_deg, w, h)
-    if orders:
-        scene = Scene(scene.objects, scene.lights, _parse_orders(orders), scene.subdivision_px,
-                      scene.background, scene.magnification, scene.exposure)
-    return scene, camera
-
-
 def run(args) -> int:
     from ..raytrace import raytrace
     from ..render.renderer import write_png
 
-    out = Path(args.output)
-    if out.suffix.lower() != ".png":
-        raise InputError(f"output must be a .png file, got {args.output!r}")
-    if not out.parent.resolve().is_dir():
-        raise InputError(f"output folder does not exist: {out.parent}")
+    from .render import load_sized, png_output
+
+    out = png_output(args.output)
     if args.step is not None and not (1e-4 <= args.step <= 0.2):
         raise InputError(f"--step must be in [1e-4, 0.2] radians, got {args.step}")
     scene, camera = load_sized(args.scene, args.width, args.height, args.orders)

@@ -60,22 +60,35 @@ def run(args) -> int:
         return 2
 
 
-def _run(args) -> int:
-    from ..scene import Camera, Scene
-
-    out = Path(args.output)
+def png_output(path) -> Path:
+    """The output path of a PNG-writing command, checked: a .png name in an existing folder."""
+    out = Path(path)
     if out.suffix.lower() != ".png":
-        raise InputError(f"output must be a .png file, got {args.output!r}")
+        raise InputError(f"output must be a .png file, got {str(path)!r}")
     if not out.parent.resolve().is_dir():
         raise InputError(f"output folder does not exist: {out.parent}")
-    scene, camera = load(args.scene)
-    if args.width is not None or args.height is not None:
-        w = args.width if args.width is not None else camera.width
-        h = args.height if args.height is not None else camera.height
+    return out
+
+
+def load_sized(scene_arg, width=None, height=None, orders=None):
+    """(Scene, Camera) of a scene file or built-in name with the command line's size and image-order
+    overrides applied (render, raytrace, compare)."""
+    from ..scene import Camera, Scene
+
+    scene, camera = load(scene_arg)
+    if width is not None or height is not None:
+        w = width if width is not None else camera.width
+        h = height if height is not None else camera.height
         camera = Camera(camera.position, camera.look_at, camera.up, camera.fov_deg, w, h)
-    if args.orders:
-        scene = Scene(scene.objects, scene.lights, _parse_orders(args.orders), scene.subdivision_px,
+    if orders:
+        scene = Scene(scene.objects, scene.lights, _parse_orders(orders), scene.subdivision_px,
                       scene.background, scene.magnification, scene.exposure)
+    return scene, camera
+
+
+def _run(args) -> int:
+    out = png_output(args.output)
+    scene, camera = load_sized(args.scene, args.width, args.height, args.orders)
     from ..render.gpu import NoAdapterError
     from ..render.renderer import Renderer, write_png
 

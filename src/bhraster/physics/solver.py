@@ -13,10 +13,8 @@ import math
 import numba as nb
 import numpy as np
 
-from .carlson import ell_k
 from .orbits import (
     B_CRIT,
-    CASE_INSIDE,
     CASE_OUTSIDE,
     CASE_STRADDLE,
     endpoint_gaps,
