@@ -8,8 +8,11 @@ c = 1/b².  Everything here is expressed through the three roots of G:
   (u ≥ u2, inside it, apoapsis at u2).
 * b < b_c: one real root u0 < −1/3 and a complex pair m ± i n; the ray crosses the photon sphere.
 
-The azimuth swept between two radii is an incomplete elliptic integral of the first kind
-(Byrd & Friedman 233.00, 236.00, 239.00), evaluated with Carlson's R_F.  The affine length, the
+The azimuth swept between two radii is an incomplete elliptic integral of the first kind, evaluated
+with Carlson's R_F: between two points with no turning point between them and three real roots in
+Carlson's symmetric form (one R_F, DLMF 19.29.7), otherwise in Legendre form (Byrd & Friedman 233.00,
+236.00, 239.00; next to the critical impact parameter the symmetric and addition-theorem forms lose
+precision, measured).  The affine length, the
 coordinate time and the second-kind integral ∫ u du/√G (needed for the magnification) are computed
 by Gauss–Legendre quadrature in a variable that makes every integrand smooth: the Jacobi amplitude
 θ, stretched by ϑ = k' sinh τ around θ = π/2 where near-critical rays wind around the photon sphere.
@@ -20,7 +23,7 @@ import math
 import numba as nb
 import numpy as np
 
-from .carlson import ell_f, ell_k
+from .carlson import ell_f, ell_k, rf
 
 B_CRIT = 1.5 * math.sqrt(3.0)  # critical impact parameter 3√3/2
 REGION_I = 0  # three real roots, u ≤ u1 (outside the photon sphere)
@@ -197,20 +200,37 @@ def sweep(b, delta, leg, case, up, uv, junction, cj2):
             d += 2.0 * (np_ - nv) * ell_k(kp2)
         return g * abs(d)
     u0, u1, u2, g, k2, kp2, d21, d10, d20, e1, e2 = real_state(b, delta)
-    if case == CASE_OUTSIDE:  # region I
+    # Carlson's symmetric form (DLMF 19.29.7 with the roots as the linear factors): one R_F for a
+    # piece of the ray without turning point, ∫_y^x du/√G = 2 R_F(U12², U13², U23²),
+    # U_ij = (X_i X_j Y_k + Y_i Y_j X_k)/(x − y), X_i, Y_i the square roots of G's factors at x, y.
+    if case == CASE_OUTSIDE:  # region I: factors (u − u0), (u1 − u), (u2 − u)
         gp, gv = endpoint_gaps(b, e1, True, up, uv, junction, cj2)
-        sp, cp = amp_region1(gp, d10)
-        sv, cv = amp_region1(gv, d10)
-        fp = ell_f(sp, cp, k2, kp2)
-        fv = ell_f(sv, cv, k2, kp2)
         if leg == LEG_PERI:
-            return g * (2.0 * ell_k(kp2) - fp - fv)
-        return g * abs(fp - fv)
+            # through the periapsis: 2K − F(θ_p) − F(θ_v) (Byrd & Friedman 233.00)
+            sp, cp = amp_region1(gp, d10)
+            sv, cv = amp_region1(gv, d10)
+            return g * (2.0 * ell_k(kp2) - ell_f(sp, cp, k2, kp2) - ell_f(sv, cv, k2, kp2))
+        return _direct_piece(d10 - gp, gp, d21 + gp, d10 - gv, gv, d21 + gv, up - uv)
+    # region II: factors (u − u0), (u − u1), (u − u2)
     gp, gv = endpoint_gaps(b, e2, False, up, uv, junction, cj2)
-    sp, cp = amp_region2(gp, d21)
-    sv, cv = amp_region2(gv, d21)
-    fp = ell_f(sp, cp, k2, kp2)
-    fv = ell_f(sv, cv, k2, kp2)
     if leg == LEG_APO:
-        return g * (fp + fv)
-    return g * abs(fp - fv)
+        # through the apoapsis: F(θ_p) + F(θ_v) (Byrd & Friedman 236.00)
+        sp, cp = amp_region2(gp, d21)
+        sv, cv = amp_region2(gv, d21)
+        return g * (ell_f(sp, cp, k2, kp2) + ell_f(sv, cv, k2, kp2))
+    return _direct_piece(d20 + gp, d21 + gp, gp, d20 + gv, d21 + gv, gv, up - uv)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _direct_piece(ap, bp, cp, av, bv, cv, dupv):
+    """∫ du/√G between u_p and u_v (no turning point between) from the three factors of G at each
+    end (a, b, c) and u_p − u_v, with one R_F (Carlson; symmetric in the two ends)."""
+    if dupv == 0.0:
+        return 0.0
+    xa, xb, xc = math.sqrt(ap), math.sqrt(bp), math.sqrt(cp)
+    ya, yb, yc = math.sqrt(av), math.sqrt(bv), math.sqrt(cv)
+    d = abs(dupv)
+    u12 = (xa * xb * yc + ya * yb * xc) / d
+    u13 = (xa * xc * yb + ya * yc * xb) / d
+    u23 = (xb * xc * ya + yb * yc * xa) / d
+    return 2.0 * rf(u12 * u12, u13 * u13, u23 * u23)

@@ -67,8 +67,9 @@ def leg_sweep(x, leg, case, bt, dbt, up, uv, junction):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def find_root(target, lo, flo, hi, fhi, leg, case, bt, dbt, up, uv, junction):
-    """Anderson–Björck bracketed root of sweep(x) − target on [lo, hi] (flo, fhi of opposite sign)."""
+def find_root(target, lo, flo, hi, fhi, leg, case, bt, dbt, up, uv, junction, xfirst):
+    """Anderson–Björck bracketed root of sweep(x) − target on [lo, hi] (flo, fhi of opposite sign);
+    xfirst (if inside the bracket) replaces the first secant step."""
     if flo == 0.0:
         return lo
     if fhi == 0.0:
@@ -76,8 +77,10 @@ def find_root(target, lo, flo, hi, fhi, leg, case, bt, dbt, up, uv, junction):
     ftol = 1e-15 * max(1.0, target)
     side = 0
     x = lo
-    for _ in range(200):
+    for it in range(200):
         x = (lo * fhi - hi * flo) / (fhi - flo)
+        if it == 0 and xfirst > min(lo, hi) and xfirst < max(lo, hi):
+            x = xfirst
         if not (x > min(lo, hi) and x < max(lo, hi)):
             x = 0.5 * (lo + hi)
         fx = leg_sweep(x, leg, case, bt, dbt, up, uv, junction) - target
@@ -298,7 +301,15 @@ def solve_one(p, phi, v, order, out, full):
                 lo, flo = hi, fhi
                 hi += 1.0 + 0.5 * (-fhi)
                 fhi = leg_sweep(hi, leg, case, bt, dbt, up, uv, junction) - target
-    x = find_root(target, lo, flo, hi, fhi, leg, case, bt, dbt, up, uv, junction)
+    # first guess on direct legs: the impact parameter of the straight line P–V (flat space)
+    xfirst = -1.0
+    if leg == LEG_DIRECT and dist > 0.0:
+        bflat = p * v * math.sin(phi) / dist
+        if case == CASE_STRADDLE:
+            xfirst = math.atanh(min(bflat / B_CRIT, 0.999))
+        else:
+            xfirst = math.sqrt(max(1.0 - bflat / bt, 0.0))
+    x = find_root(target, lo, flo, hi, fhi, leg, case, bt, dbt, up, uv, junction, xfirst)
     b, delta, oneminus = leg_b(x, leg, case, bt, dbt)
 
     # --- directions at V and at P:  sin = b u √(1−u), cos² = b² G(u) ---
