@@ -73,13 +73,10 @@ def png_output(path) -> Path:
 def load_sized(scene_arg, width=None, height=None, orders=None):
     """(Scene, Camera) of a scene file or built-in name with the command line's size and image-order
     overrides applied (render, raytrace, compare)."""
-    from ..scene import Camera, Scene
+    from ..scene import Scene
 
     scene, camera = load(scene_arg)
-    if width is not None or height is not None:
-        w = width if width is not None else camera.width
-        h = height if height is not None else camera.height
-        camera = Camera(camera.position, camera.look_at, camera.up, camera.fov_deg, w, h)
+    camera = camera.with_size(width, height)
     if orders:
         scene = Scene(scene.objects, scene.lights, _parse_orders(orders), scene.subdivision_px,
                       scene.background, scene.magnification, scene.exposure)

@@ -37,7 +37,6 @@ def add_parser(sub) -> argparse.ArgumentParser:
 def run(args) -> int:
     import math
 
-    from ..scene import Camera
     from pathlib import Path
 
     from ..video.paths import PATH_NAMES, camera_path
@@ -60,7 +59,7 @@ def run(args) -> int:
             raise InputError(f"keyframe file not found: {args.path}")
     scene, camera = load(args.scene)
     w, h = even_size(args.width or camera.width, args.height or camera.height)
-    camera = Camera(camera.position, camera.look_at, camera.up, camera.fov_deg, w, h)
+    camera = camera.with_size(w, h)
     path = camera_path(args.path, camera, args.seconds)
     n = path.frame_count(args.fps)
     if n > 100_000:

@@ -1,5 +1,5 @@
-"""Adapters: the geometry of bhraster.assets (PointSet, LineSet, TriMesh, figures.FIGURES) as scene
-objects, so the paper's figure scenes render and benchmark through the same Renderer.
+"""Adapters: the geometry of bhraster.assets (PointSet, LineSet, TriMesh) as scene objects; the
+paper's scenes are assembled from them in bhraster.paper.scenes.
 
 Conventions bridged: TriMesh UVs have v = 0 at the image's bottom row (OpenGL), Mesh UVs at the top
 row; TriMesh.texture is a path (loaded here); PointSet.brightness multiplies the sprite colour.
@@ -9,8 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .camera import Camera
-from .objects import Lines, Material, Mesh, Points, Scene
+from .objects import Lines, Material, Mesh, Points
 
 
 def to_object(kind: str, geom, size_px: float = 2.0, width_px: float = 1.0):
@@ -38,19 +37,3 @@ def to_object(kind: str, geom, size_px: float = 2.0, width_px: float = 1.0):
         return Mesh(geom.positions, geom.indices, material, normals=geom.normals, uvs=uvs, temperatures=temps,
                     colors=colors, velocities=getattr(geom, "velocity_static", None))
     raise ValueError(f"unknown asset kind {kind!r}")
-
-
-def figure_scene(name: str, width: int | None = None, height: int | None = None) -> tuple[Scene, Camera]:
-    """(Scene, Camera) of one of bhraster.assets.figures.FIGURES (the paper's figure scenes)."""
-    from ..assets.figures import FIGURES
-
-    fig = FIGURES[name]
-    cam = dict(fig.camera)
-    if width:
-        cam["width"] = width
-    if height:
-        cam["height"] = height
-    scene = Scene(orders=tuple(fig.orders))
-    for kind, geom in fig.objects():
-        scene.add(to_object(kind, geom))
-    return scene, Camera(**cam)
