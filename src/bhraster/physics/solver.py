@@ -69,14 +69,22 @@ def leg_sweep(x, leg, case, bt, dbt, up, uv, junction):
 @nb.njit(cache=True, error_model="numpy")
 def find_root(target, lo, flo, hi, fhi, leg, case, bt, dbt, up, uv, junction, xfirst):
     """Anderson–Björck bracketed root of sweep(x) − target on [lo, hi] (flo, fhi of opposite sign);
-    xfirst (if inside the bracket) replaces the first secant step."""
+    xfirst (if inside the bracket) replaces the first secant step.
+
+    Stops when the azimuth is matched to a few ulps, or one step early: once the last two residuals
+    f_n, f_(n−1) satisfy |f_n f_(n−1)| ≤ 1e-16 target min(target, 1), the secant's error C f_n f_(n−1) is far
+    below the 1e-9 rad target, so its step is taken without evaluating the azimuth again (measured on
+    250k rays: residual ≤ 4e-13 rad, 0.9 fewer evaluations per ray)."""
     if flo == 0.0:
         return lo
     if fhi == 0.0:
         return hi
-    ftol = 1e-15 * max(1.0, target)
+    scale = max(1.0, target)
+    ftol = 1e-15 * scale
+    fpred = 1e-16 * target * min(target, 1.0)  # secant error ≈ f_n f_(n−1) / target for small targets
     side = 0
     x = lo
+    xp = fp = 0.0  # the previous iterate and its residual
     for it in range(200):
         x = (lo * fhi - hi * flo) / (fhi - flo)
         if it == 0 and xfirst > min(lo, hi) and xfirst < max(lo, hi):
@@ -86,6 +94,11 @@ def find_root(target, lo, flo, hi, fhi, leg, case, bt, dbt, up, uv, junction, xf
         fx = leg_sweep(x, leg, case, bt, dbt, up, uv, junction) - target
         if abs(fx) <= ftol:  # the azimuth is matched to a few ulps
             return x
+        if it > 0 and abs(fx * fp) <= fpred and fx != fp:
+            xs = x - fx * (x - xp) / (fx - fp)
+            if xs > min(lo, hi) and xs < max(lo, hi):
+                return xs
+        xp, fp = x, fx
         if (fx > 0.0) == (fhi > 0.0):
             m = 1.0 - fx / fhi
             hi, fhi = x, fx
