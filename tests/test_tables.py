@@ -1,7 +1,6 @@
 """Projection tables: accuracy on a small table against the exact solver, the GPU arithmetic
 replica, and the file format's defences (truncated, bit-flipped, foreign files)."""
 
-import os
 
 import numpy as np
 import pytest

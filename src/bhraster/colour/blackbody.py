@@ -16,10 +16,11 @@ for T = 0) it draws black.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
+
+from ..atomic import atomic_open
 
 LUT_T_MIN = 200.0
 LUT_T_MAX = 100000.0
@@ -82,9 +83,8 @@ def blackbody_lut() -> np.ndarray:
     lut = _build(temps)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(f".{os.getpid()}.tmp.npy")
-        np.save(tmp, lut)
-        os.replace(tmp, path)
+        with atomic_open(path, suffix=".npy") as fh:
+            np.save(fh, lut)
     except OSError:
         pass
     return lut

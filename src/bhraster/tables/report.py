@@ -81,8 +81,9 @@ def order_errors(table, p, phi, v, chunk=1 << 19, worst=False, progress=None):
         errs["time"].append(np.abs(tb["time"] - ex.time) / np.maximum(ex.time, 1.0))
         ph = phi[sl]
         away = (np.pi - ph > 1e-3) & ((k == 0) | (ph > 1e-3))
-        errs["magnification"].append(np.where(away, np.abs(tb["magnification"] /
-                                                           ex.magnification - 1), np.nan))
+        with np.errstate(invalid="ignore", divide="ignore"):  # (no ray: NaN / NaN, dropped below)
+            rel = np.abs(tb["magnification"] / ex.magnification - 1)
+        errs["magnification"].append(np.where(away, rel, np.nan))
         if progress is not None:
             progress.update(min(chunk, p.size - i))
         if worst:

@@ -10,11 +10,11 @@ import hashlib
 import json
 import os
 import struct
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from ..atomic import atomic_open
 from .spec import FORMAT_VERSION
 
 MAGIC = b"BHRASTER-TABLES\n"
@@ -51,22 +51,12 @@ def write_tables(path: Path, key: str, arrays: dict, meta: dict) -> None:
         blobs.append(raw)
     header = json.dumps({"format": FORMAT_VERSION, "key": key, "arrays": entries,
                          "sha256": digest.hexdigest(), "meta": meta}).encode()
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(MAGIC)
-            f.write(struct.pack("<Q", len(header)))
-            f.write(header)
-            for raw in blobs:
-                f.write(raw)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_open(path) as f:
+        f.write(MAGIC)
+        f.write(struct.pack("<Q", len(header)))
+        f.write(header)
+        for raw in blobs:
+            f.write(raw)
 
 
 def read_tables(path: Path, key: str | None = None):
