@@ -5,6 +5,13 @@ For every scene: primitives, frames per second and million primitives per second
 and the subdivision statistics (primitives in → out).  The viewer moves slowly around the hole
 (0.5° of azimuth per frame, as in the paper); warm-up frames are excluded; medians are reported.
 Every frame is complete: projection, subdivision, raster and the read-back of the image.
+
+`ratio` = black-hole frame time / flat frame time (BRIEF). The two frames do not draw the same thing:
+black-hole mode draws every image order of the scene (`orders`, 0 and 1 for the paper's scenes), each
+subdivided, flat mode one undistorted image, so the projection and subdivision work is about twice
+that of one image (the raster work is not: secondary images are small). Extra keys per scene:
+`orders`, `flat_primitives_out`, and the median per-stage times `stage_ms` / `flat_stage_ms`
+(projection, subdivision, raster, readback, ms).
 """
 
 from __future__ import annotations
@@ -32,9 +39,10 @@ def measure(names, width, height, frames, warmup=2, progress=True, raytrace=Fals
         n = scene.n_primitives
         if progress:
             print(f"bench: {name} ({n:,} primitives)…", file=sys.stderr, flush=True)
-        t_bh = frame_times((scene, cam), frames, renderer=bh, warmup=warmup)
+        st_bh, st_fl = [], []
+        t_bh = frame_times((scene, cam), frames, renderer=bh, warmup=warmup, stats=st_bh)
         st = bh.last_stats
-        t_fl = frame_times((scene, cam), frames, renderer=flat, warmup=warmup)
+        t_fl = frame_times((scene, cam), frames, renderer=flat, warmup=warmup, stats=st_fl)
         med_bh = statistics.median(t_bh)
         med_fl = statistics.median(t_fl)
         paper = PAPER_TABLE3.get(name)
@@ -55,9 +63,18 @@ def measure(names, width, height, frames, warmup=2, progress=True, raytrace=Fals
             "subdivision_levels": st.levels, "budget_hits": st.budget_hits,
             "frames": frames, "paper_pc2_fps": paper[1] if paper else None,
             "raytrace_seconds": rt, "raytrace_ratio": rt / med_bh if rt is not None else None,
+            # what the ratio compares: black-hole mode draws every image order of the scene, flat mode one
+            "orders": list(scene.orders), "flat_primitives_out": flat.last_stats.primitives_out,
+            "stage_ms": _stage_medians(st_bh), "flat_stage_ms": _stage_medians(st_fl),
         })
     return {"device": gpu.adapter_description(), "width": width, "height": height,
             "scenes": rows}
+
+
+def _stage_medians(stats) -> dict:
+    """Median per-stage times (ms: projection, subdivision, raster, readback) over frames' FrameStats."""
+    keys = ("projection", "subdivision", "raster", "readback")
+    return {k: statistics.median(s.times_ms[k] for s in stats) for k in keys} if stats else {}
 
 
 def print_table(res, out=sys.stdout):
@@ -71,6 +88,9 @@ def print_table(res, out=sys.stdout):
         rt = f"{r['raytrace_ratio']:.0f}" if r.get("raytrace_ratio") else "-"
         print(f"{r['scene']:<13} {r['primitives']:>10,} {r['fps']:8.2f} {r['mpps']:7.3f} "
               f"{r['flat_fps']:9.2f} {r['ratio']:6.2f} {io:>20} {paper:>9} {rt:>15}", file=out)
+    print("ratio = black-hole frame (every image order drawn, here orders "
+          f"{', '.join(sorted({str(o) for r in res['scenes'] for o in r.get('orders', ())}))}) / flat frame "
+          "(one image); per-stage times in the JSON (stage_ms, flat_stage_ms)", file=out)
 
 
 def run_table3(args):

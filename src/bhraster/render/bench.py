@@ -19,12 +19,13 @@ def _orbit(camera, angle_rad: float):
 
 
 def frame_times(scene, n_frames: int, flat: bool = False, camera=None, warmup: int = 2, renderer=None,
-                step_deg: float = 0.5, read_back: bool = True) -> list[float]:
+                step_deg: float = 0.5, read_back: bool = True, stats: list | None = None) -> list[float]:
     """Seconds per frame for `n_frames` frames after `warmup` unmeasured ones.
 
     scene: a Scene (then `camera` is required), a (Scene, Camera) pair or a built-in scene name.
     Each frame is complete: projection, subdivision, raster and (if read_back) the readback of the image.
     The renderer (built here unless given) keeps pipelines and scene buffers across frames.
+    stats: if given, each measured frame's FrameStats is appended to it.
     """
     from .renderer import Renderer
 
@@ -48,4 +49,6 @@ def frame_times(scene, n_frames: int, flat: bool = False, camera=None, warmup: i
         r.render(scene, cam, read_back=read_back)
         if i >= warmup:
             times.append(time.perf_counter() - t0)
+            if stats is not None:
+                stats.append(r.last_stats)
     return times

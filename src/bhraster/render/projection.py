@@ -23,7 +23,9 @@ from .. import R_MAX, R_MIN
 
 SHADERS = Path(__file__).with_name("shaders")
 WORKGROUP = 64
-FRAME_BYTES = 7 * 16
+FRAME_BYTES = 9 * 16 + 8 * 32 + 64 * 16  # struct Frame (project.wgsl): 9 vec4 + 8 WorldLine + 64 keys
+MAX_WORLDLINES = 8
+MAX_KEYFRAMES = 64
 PASSINFO_BYTES = 16
 WVERT_BYTES = 80   # struct WVert (project.wgsl)
 PVERT_BYTES = 64   # struct PVert (project.wgsl)
@@ -64,8 +66,25 @@ def shadow_cos(v: float) -> float:
     return c if v >= 1.5 else -c
 
 
-def frame_uniform(camera, subdivision_px: float, cull_px: float, flat: bool = False) -> bytes:
-    """Pack struct Frame (project.wgsl) for a camera (BRIEF) and the subdivision thresholds (pixels)."""
+def frame_uniform(camera, subdivision_px: float, cull_px: float, flat: bool = False, worldlines=()) -> bytes:
+    """Pack struct Frame (project.wgsl) for a camera (BRIEF) and the subdivision thresholds (pixels),
+    1424 bytes = 89 vec4<f32>, little-endian float32:
+
+        0 eye        xyz V (world), w v = |V|
+        1 right      camera right (world unit vector; the moving viewer's rest frame)
+        2 up         camera up
+        3 fwd        camera forward
+        4 screen     width, height (px), 1/tan(fov/2), subdivision threshold Δ (px)
+        5 params     depth scale L0 = max(v, 1), r_min, r_max, cull length (px)
+        6 axis_perp  xyz fixed unit vector ⟂ V̂; w cos of the shadow's radius, static frame (2: none, flat)
+        7 boost      xyz viewer's 3-velocity β in the static frame at V (units of c; 0 static), w γ
+        8 clock      x t_obs (coordinate time of the frame at V = camera.time), y 1 curved / 0 flat,
+                     z number of world lines, w 0
+        9..24 lines  8 × WorldLine {kind, dir} (2 vec4 each): scene/motion.py pack(), zeros unused
+        25..88 keys  64 keyframes (t, X) shared by the Keyframes world lines (kind.y = first, z = count)
+
+    `worldlines`: at most 8 bound world lines (Orbit / Fall / Linear); a vertex with WVert.vel.w = i
+    follows worldlines[i − 1]."""
     right, up, fwd = camera.basis
     V = np.asarray(camera.position, float)
     v = float(np.linalg.norm(V))
@@ -77,13 +96,35 @@ def frame_uniform(camera, subdivision_px: float, cull_px: float, flat: bool = Fa
         perp = np.cross(vhat, [1.0, 0.0, 0.0] if abs(vhat[0]) < 0.9 else [0.0, 1.0, 0.0])
     perp = np.cross(perp, vhat)
     perp /= np.linalg.norm(perp)
-    a = np.zeros((7, 4), np.float32)
+    if len(worldlines) > MAX_WORLDLINES:
+        from ..errors import InputError
+
+        raise InputError(f"a scene may have at most {MAX_WORLDLINES} moving objects, got {len(worldlines)}")
+    a = np.zeros((9 + 2 * MAX_WORLDLINES + MAX_KEYFRAMES, 4), np.float32)
     a[0, :3], a[0, 3] = V, v
     a[1, :3], a[2, :3], a[3, :3] = right, up, fwd
     a[4] = (camera.width, camera.height, 1.0 / camera.tan_half_fov, subdivision_px)
     a[5] = (max(v, 1.0), R_MIN, R_MAX, cull_px)
     a[6, :3] = perp
     a[6, 3] = 2.0 if flat else shadow_cos(v)
+    beta = np.asarray(getattr(camera, "velocity", None) if getattr(camera, "velocity", None) is not None else (0, 0, 0), float)
+    a[7, :3] = beta
+    a[7, 3] = 1.0 / np.sqrt(1.0 - float(beta @ beta))
+    a[8] = (float(getattr(camera, "time", 0.0)), 0.0 if flat else 1.0, len(worldlines), 0.0)
+    n_keys = 0
+    for i, wl in enumerate(worldlines):
+        keys = getattr(wl, "keys", None)
+        if keys is None:
+            a[9 + 2 * i: 11 + 2 * i] = np.asarray(wl.pack(), np.float32).reshape(2, 4)
+            continue
+        if n_keys + len(keys) > MAX_KEYFRAMES:
+            from ..errors import InputError
+
+            raise InputError(f"the moving objects of a scene may have at most {MAX_KEYFRAMES} keyframes in all")
+        a[9 + 2 * i: 11 + 2 * i] = np.asarray(wl.pack(n_keys), np.float32).reshape(2, 4)
+        k0 = 9 + 2 * MAX_WORLDLINES + n_keys
+        a[k0: k0 + len(keys)] = keys
+        n_keys += len(keys)
     return a.tobytes()
 
 
@@ -98,7 +139,7 @@ class TableBindings:
         if not flat:
             tex = {"sample_type": wgpu.TextureSampleType.unfilterable_float, "view_dimension": "3d"}
             entries = [
-                {"binding": 0, "visibility": wgpu.ShaderStage.COMPUTE, "buffer": {"type": "uniform"}},
+                {"binding": 0, "visibility": wgpu.ShaderStage.COMPUTE, "buffer": {"type": "read-only-storage"}},
                 {"binding": 1, "visibility": wgpu.ShaderStage.COMPUTE, "texture": tex},
                 {"binding": 2, "visibility": wgpu.ShaderStage.COMPUTE, "texture": tex},
             ]
@@ -114,7 +155,7 @@ class TableBindings:
                 continue
             t = tables[k]
             m = bytes(t.map_uniform())
-            ubuf = self.device.create_buffer_with_data(data=m, usage=wgpu.BufferUsage.UNIFORM)
+            ubuf = self.device.create_buffer_with_data(data=m, usage=wgpu.BufferUsage.STORAGE)  # see rays_table.wgsl
             psi = self._texture3d(np.ascontiguousarray(t.psi, np.float32), "r32float", 4)
             aux = self._texture3d(np.ascontiguousarray(t.aux, np.float32), "rgba32float", 16)
             self.groups[k] = self.device.create_bind_group(layout=self.layout, entries=[
@@ -144,14 +185,34 @@ def uniform_entry(binding: int, visibility=wgpu.ShaderStage.COMPUTE) -> dict:
     return {"binding": binding, "visibility": visibility, "buffer": {"type": "uniform"}}
 
 
+def pipeline_constants(source: str, world_lines: bool) -> dict:
+    """Override constants of a compute pass built from project.wgsl: WORLD_LINES = False compiles the
+    moving-object code out (for frames without world lines)."""
+    return {} if world_lines or "override WORLD_LINES" not in source else {"WORLD_LINES": 0}
+
+
 class ProjectionPass:
-    """Compute pipeline of project_vertices.wgsl: pverts[i] = project_point(wverts[i], order)."""
+    """Compute pipeline of project_vertices.wgsl: pverts[i] = project_vertex(wverts[i], order);
+    pipeline_for(world_lines) gives the variant with or without the moving-object code."""
 
     def __init__(self, device, frame_layout, tables: TableBindings, flat: bool):
         self.device = device
         self.layout = device.create_bind_group_layout(entries=[
-            uniform_entry(0), storage_entry(1, True), storage_entry(2, False)])
-        module = device.create_shader_module(code=compute_source(("project_vertices.wgsl",), flat))
-        self.pipeline = device.create_compute_pipeline(
-            layout=device.create_pipeline_layout(bind_group_layouts=[frame_layout, tables.layout, self.layout]),
-            compute={"module": module, "entry_point": "main"})
+            storage_entry(0, True), storage_entry(1, True), storage_entry(2, False)])
+        self._source = compute_source(("project_vertices.wgsl",), flat)
+        self._module = device.create_shader_module(code=self._source)
+        self._playout = device.create_pipeline_layout(bind_group_layouts=[frame_layout, tables.layout, self.layout])
+        self._pipelines = {}
+
+    def pipeline_for(self, world_lines: bool):
+        key = bool(world_lines)
+        if key not in self._pipelines:
+            self._pipelines[key] = self.device.create_compute_pipeline(layout=self._playout, compute={
+                "module": self._module, "entry_point": "main",
+                "constants": pipeline_constants(self._source, key)})
+        return self._pipelines[key]
+
+    @property
+    def pipeline(self):
+        """The variant that handles every vertex (with the moving-object code)."""
+        return self.pipeline_for(True)

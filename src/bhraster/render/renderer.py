@@ -10,19 +10,18 @@ objects are cached per object, so re-rendering a scene from another viewpoint on
 
 from __future__ import annotations
 
-import os
 import struct
-import tempfile
 import time
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 import wgpu
 
+from ..atomic import atomic_open
 from ..errors import InputError
 from ..scene.objects import DirectionalLight, Lines, Mesh, Points
 from .gpu import get_device, max_binding_size
-from .projection import FRAME_BYTES, ProjectionPass, TableBindings, dispatch_size, frame_uniform, uniform_entry
+from .projection import FRAME_BYTES, ProjectionPass, TableBindings, dispatch_size, frame_uniform, storage_entry
 from .raster import Raster
 from .subdivision import Budget, Job, Subdivider
 
@@ -47,17 +46,21 @@ class FrameStats:
     times_ms: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
+        """The stats as a plain dict (JSON-ready)."""
         return asdict(self)
 
     def summary(self) -> str:
+        """One line: counts, then the stage times."""
         t = ", ".join(f"{k} {v:.1f} ms" for k, v in self.times_ms.items())
         return (f"vertices projected {self.vertices_projected}, primitives {self.primitives_in} -> "
                 f"{self.primitives_out} (culled {self.primitives_culled}, levels {self.levels}, "
                 f"budget hits {self.budget_hits}); {t}")
 
 
-def _wverts(positions, temperature=None, normals=None, uvs=None, colors=None, velocities=None) -> np.ndarray:
-    """Pack struct WVert (project.wgsl): (N, 20) float32 (colour factor 1 where not given)."""
+def _wverts(positions, temperature=None, normals=None, uvs=None, colors=None, velocities=None,
+            line_id: int = 0) -> np.ndarray:
+    """Pack struct WVert (project.wgsl): (N, 20) float32 (colour factor 1 where not given); line_id > 0:
+    the vertices follow world line line_id − 1 of the frame (vel.w)."""
     n = len(positions)
     a = np.zeros((n, 20), np.float32)
     a[:, 0:3] = positions
@@ -70,6 +73,7 @@ def _wverts(positions, temperature=None, normals=None, uvs=None, colors=None, ve
     a[:, 12:15] = 1.0 if colors is None else colors
     if velocities is not None:
         a[:, 16:19] = velocities
+    a[:, 19] = line_id
     return a
 
 
@@ -99,20 +103,21 @@ class _ObjectGPU:
     """GPU copies of one scene object: per image order a list of Jobs (chunks), its style/material bind
     group."""
 
-    def __init__(self, r: "Renderer", obj, orders):
+    def __init__(self, r: "Renderer", obj, orders, line_id: int = 0):
         self.obj = obj
+        self.line_id = line_id
         d = r.device
         if isinstance(obj, Points):
             self.kind = "point"
             wv, prims = _wverts(obj.positions, obj.temperature, colors=obj.brightness[:, None],
-                                velocities=obj.velocities), None
+                                velocities=obj.velocities, line_id=line_id), None
             style = np.array([*obj.color, 1.0, obj.size_px, 0.0, 0.0, 0.0], np.float32)
             self.style = d.create_buffer_with_data(data=style.tobytes(),
                                                    usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
             self.group1 = r.raster_style_group(self.style)
         elif isinstance(obj, Lines):
             self.kind = "line"
-            wv = _wverts(obj.positions, obj.temperature, velocities=obj.velocities)
+            wv = _wverts(obj.positions, obj.temperature, velocities=obj.velocities, line_id=line_id)
             prims = obj.segments.astype(np.uint32)
             style = np.array([*obj.color, 1.0, obj.width_px, 0.0, 0.0, 0.0], np.float32)
             self.style = d.create_buffer_with_data(data=style.tobytes(), usage=wgpu.BufferUsage.UNIFORM)
@@ -121,9 +126,9 @@ class _ObjectGPU:
             self.kind = "tri"
             t = obj.temperatures if obj.temperatures is not None else (obj.material.temperature or 0.0)
             wv = _wverts(obj.positions, t, obj.normals if obj.normals is not None else _vertex_normals(obj),
-                         obj.uvs, obj.colors, obj.velocities)
+                         obj.uvs, obj.colors, obj.velocities, line_id)
             prims = obj.faces.astype(np.uint32)
-            self.material = d.create_buffer(size=11 * 16, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+            self.material = d.create_buffer(size=12 * 16, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
             self.group1 = r.raster_material_group(self.material, obj.material.texture)
         else:
             raise InputError(f"unknown scene object {type(obj).__name__}")
@@ -136,9 +141,10 @@ class _ObjectGPU:
             for j in js:
                 j.release()
 
-    def update_material(self, device, lights):
+    def update_material(self, device, lights, wire=None):
+        """Write the Material uniform (mesh.wgsl); wire: linear RGB of the wireframe overlay, or None."""
         m = self.obj.material
-        a = np.zeros((11, 4), np.float32)
+        a = np.zeros((12, 4), np.float32)
         a[0] = (*m.color, 1.0 if m.texture is not None else 0.0)
         bb = m.temperature is not None or self.obj.temperatures is not None
         a[1] = (1.0 if bb else 0.0, 1.0 if m.emissive else 0.0, m.shininess, 0.0 if m.double_sided else 1.0)
@@ -146,6 +152,8 @@ class _ObjectGPU:
         for i, light in enumerate(lights[:4]):
             a[3 + 2 * i, :3] = -np.asarray(light.direction)
             a[4 + 2 * i, :3] = np.asarray(light.color) * light.intensity
+        if wire is not None:
+            a[11] = (*wire, 1.0)
         device.queue.write_buffer(self.material, 0, a.tobytes())
 
     def draw_group(self, r: "Renderer", job: Job):
@@ -182,6 +190,8 @@ class Renderer:
     level cap, a primitive whose edge still needs splitting and spans more than this (pixels) has no
     continuous image and is culled. min_capacity: smallest initial length of the GPU lists (they grow
     ×2 on demand within the budget). samples: MSAA samples per pixel (1 or 4).
+    Attribute `wireframe` (default False): overlay the edges of the subdivided triangles of meshes in
+    `wireframe_color` (linear RGB), as in the paper's Fig. 14.
     """
 
     def __init__(self, flat: bool = False, tables=None, level_cap: int = 12, memory_budget_mib: float = 1024,
@@ -194,8 +204,9 @@ class Renderer:
         self._own_tables = tables is None
         d = self.device
         self.budget = Budget(memory_budget_mib * (1 << 20), max_binding_size(), min_capacity)
-        self.frame_layout = d.create_bind_group_layout(entries=[uniform_entry(0, _ALL)])
-        self.frame_buf = d.create_buffer(size=FRAME_BYTES, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+        # read-only storage, not uniform (project.wgsl: lavapipe recompiles shaders when inlined uniforms change)
+        self.frame_layout = d.create_bind_group_layout(entries=[storage_entry(0, True, _ALL)])
+        self.frame_buf = d.create_buffer(size=FRAME_BYTES, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST)
         self.frame_group = d.create_bind_group(layout=self.frame_layout, entries=[
             {"binding": 0, "resource": {"buffer": self.frame_buf, "offset": 0, "size": FRAME_BYTES}}])
         self.tables = TableBindings(d, self.flat)
@@ -207,14 +218,19 @@ class Renderer:
         self._objects: dict[int, _ObjectGPU] = {}
         self._tiny = d.create_buffer(size=16, usage=wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST)
         self.last_stats = FrameStats()
+        #: Draw the edges of the triangles actually rasterized (after subdivision) over meshes.
+        self.wireframe = False
+        self.wireframe_color = (0.1, 1.0, 0.25)  # linear RGB
 
     # -- bind groups used by _ObjectGPU ----------------------------------------------------------------
     def raster_style_group(self, buf):
+        """(internal) Bind group 1 of a point or line draw: its style uniform and the black-body LUT."""
         return self.device.create_bind_group(layout=self.raster.style_layout, entries=[
             {"binding": 0, "resource": {"buffer": buf, "offset": 0, "size": buf.size}},
             {"binding": 1, "resource": self.raster.lut_view}])
 
     def raster_material_group(self, buf, texture):
+        """(internal) Bind group 1 of a mesh draw: material uniform, LUT, texture (None: white), sampler."""
         return self.device.create_bind_group(layout=self.raster.material_layout, entries=[
             {"binding": 0, "resource": {"buffer": buf, "offset": 0, "size": buf.size}},
             {"binding": 1, "resource": self.raster.lut_view},
@@ -223,6 +239,7 @@ class Renderer:
 
     # -- frame -----------------------------------------------------------------------------------------
     def orders_for(self, scene) -> tuple[int, ...]:
+        """The image orders drawn for `scene`: its orders, or (0,) in flat space."""
         return (0,) if self.flat else tuple(scene.orders)
 
     def _ensure_tables(self, orders):
@@ -240,13 +257,26 @@ class Renderer:
                 self._tables = get_tables(orders=tuple(sorted(set(orders) | set(have))))
             self.tables.load(self._tables, missing)
 
-    def _object(self, obj, orders) -> _ObjectGPU:
+    def _object(self, obj, orders, line_id: int = 0) -> _ObjectGPU:
         og = self._objects.get(id(obj))
-        if og is None or og.obj is not obj or any(k not in og.jobs for k in orders):
+        if og is None or og.obj is not obj or any(k not in og.jobs for k in orders) or og.line_id != line_id:
             if og is not None:
                 og.release()
-            og = self._objects[id(obj)] = _ObjectGPU(self, obj, orders)
+            og = self._objects[id(obj)] = _ObjectGPU(self, obj, orders, line_id)
         return og
+
+    @staticmethod
+    def _worldlines(objs) -> tuple[list, list[int]]:
+        """World lines of the moving objects (in scene order) and each object's line id (0: none)."""
+        lines, ids = [], []
+        for o in objs:
+            m = getattr(o, "motion", None)
+            if m is None:
+                ids.append(0)
+            else:
+                lines.append(m)
+                ids.append(len(lines))
+        return lines, ids
 
     def _sync(self):
         self.device.queue.read_buffer(self._tiny, 0, 4)
@@ -257,10 +287,12 @@ class Renderer:
         orders = self.orders_for(scene)
         self._ensure_tables(orders)  # (first use: load or build the tables; not counted in the times)
         t0 = time.perf_counter()
-        d.queue.write_buffer(self.frame_buf, 0, frame_uniform(camera, scene.subdivision_px, self.cull_px, self.flat))
         lights = list(scene.lights) or [DirectionalLight()]
         objs = [o for o in scene.objects if o.n_primitives > 0 and len(o.positions) > 0]
-        ogs = [self._object(o, orders) for o in objs]
+        worldlines, line_ids = self._worldlines(objs)
+        d.queue.write_buffer(self.frame_buf, 0, frame_uniform(camera, scene.subdivision_px, self.cull_px, self.flat,
+                                                              worldlines))
+        ogs = [self._object(o, orders, i) for o, i in zip(objs, line_ids)]
         keep = {id(o) for o in objs}
         for key in [k for k in self._objects if k not in keep]:  # objects of earlier scenes
             self._objects.pop(key).release()
@@ -268,7 +300,7 @@ class Renderer:
         # 1. projection of the base vertices, every order
         enc = d.create_command_encoder()
         cp = enc.begin_compute_pass()
-        cp.set_pipeline(self.projection.pipeline)
+        cp.set_pipeline(self.projection.pipeline_for(bool(worldlines)))
         jobs = []
         for og in ogs:
             if og.kind == "point":
@@ -289,13 +321,13 @@ class Renderer:
         self._sync()
         t1 = time.perf_counter()
         # 2. subdivision of lines and triangles
-        self.subdivider.run(self.frame_group, [j for j in jobs if j.kind != "point"])
+        self.subdivider.run(self.frame_group, [j for j in jobs if j.kind != "point"], bool(worldlines))
         t2 = time.perf_counter()
         # 3. raster, all orders into one frame
         draws = []
         for og in ogs:
             if og.kind == "tri":
-                og.update_material(d, lights)
+                og.update_material(d, lights, self.wireframe_color if self.wireframe else None)
             for j in (j for k in orders for j in og.jobs[k]):
                 if og.kind == "point":
                     draws.append(("point", og.group1, og.draw_group(self, j), 6, j.n_base_verts))
@@ -320,20 +352,22 @@ class Renderer:
         self.last_stats = stats
         return image
 
-    def project_points(self, positions, camera, order: int = 0) -> dict:
-        """Run only the projection pass on world points (N, 3) for one image order; returns float arrays:
+    def project_points(self, positions, camera, order: int = 0, motion=None) -> dict:
+        """Run only the projection pass on world points (N, 3) for one image order (with `motion`, a
+        world line bound to them: the points at t = 0, seen at camera.time); returns float arrays:
         sky (N, 3) unit image directions on the viewer's sky, view (N, 3) directions in which the light
         leaves P towards V, redshift, magnification, length, pixel (N, 2) BRIEF pixel coordinates (NaN
         behind the camera) and drawable (bool)."""
         d = self.device
         self._ensure_tables((order,))
-        d.queue.write_buffer(self.frame_buf, 0, frame_uniform(camera, 1.0, self.cull_px, self.flat))
         pts = np.asarray(positions, float).reshape(-1, 3)
-        job = Job(d, Budget(1 << 30, max_binding_size(), 16), "point", order, _wverts(pts), None)
+        lines = [] if motion is None else [motion]
+        d.queue.write_buffer(self.frame_buf, 0, frame_uniform(camera, 1.0, self.cull_px, self.flat, lines))
+        job = Job(d, Budget(1 << 30, max_binding_size(), 16), "point", order, _wverts(pts, line_id=len(lines)), None)
         d.queue.write_buffer(job.info, 0, struct.pack("4I", len(pts), order, 0, 0))
         enc = d.create_command_encoder()
         cp = enc.begin_compute_pass()
-        cp.set_pipeline(self.projection.pipeline)
+        cp.set_pipeline(self.projection.pipeline_for(bool(lines)))
         cp.set_bind_group(0, self.frame_group)
         cp.set_bind_group(1, self.tables.group(order))
         cp.set_bind_group(2, self._project_group(job))
@@ -349,7 +383,7 @@ class Renderer:
         pix[clip[:, 3] <= 0] = np.nan
         return {"sky": q[:, 4:7].astype(float), "drawable": q[:, 7] > 0.5, "view": q[:, 8:11].astype(float),
                 "redshift": q[:, 11].astype(float), "magnification": q[:, 12].astype(float),
-                "length": q[:, 13].astype(float), "pixel": pix}
+                "length": q[:, 13].astype(float), "angle": q[:, 15].astype(float), "pixel": pix}
 
     def _project_group(self, job: Job):
         key = ("project", id(job.bufs["wverts"]), id(job.bufs["pverts"]))
@@ -375,20 +409,8 @@ def write_png(linear: np.ndarray, path) -> None:
     """Write an sRGB-encoded PNG atomically (temporary file in the same folder, then rename)."""
     from PIL import Image
 
-    path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".bhraster-", suffix=".png", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            Image.fromarray(encode_srgb(linear), "RGB").save(fh, format="PNG")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give the file the usual mode
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_open(path, suffix=".png") as fh:
+        Image.fromarray(encode_srgb(linear), "RGB").save(fh, format="PNG")
 
 
 def render_to_png(scene, camera, path, flat: bool = False, renderer: Renderer | None = None) -> FrameStats:

@@ -1,12 +1,25 @@
 """Adaptive subdivision on the GPU: per (object, image order) a worklist of primitives, refined level by
 level with atomics (subdivide_triangles.wgsl / subdivide_lines.wgsl) until no edge splits.
 
+Level 0 of a mesh runs per unique edge (subdivide_edges.wgsl: each shared midpoint projected once, the
+split decision taken once) and then per triangle from those decisions (subdivide_triangles0.wgsl); the
+levels after it run per triangle. A triangle whose image lies outside the picture by more than its
+edges' midpoint deviation (+ 2 Δ) is culled at any level instead of being refined and drawn.
+
 Host loop: all jobs advance one level per submit; after each level the counters of every job are read
 back in one small copy, which sizes the next level exactly. Before a level the host makes sure the
 worst case fits (3 new vertices and 4 children per triangle), growing the buffers (×2, contents copied)
 up to the per-binding limit (device max binding size, ≤ 128 MiB) and the renderer's memory budget. When
 that is impossible, or at the level cap, the level is the last one: everything left is drawn as is —
 coarser but connected, since the split decision is per edge — and the budget hit is counted.
+
+Lavapipe (CPU Vulkan) notes, measured: a round trip per level costs ~0.2-0.4 ms, not the bottleneck;
+what cost milliseconds per level was (1) uniform buffers whose values steer branches — lavapipe inlines
+them and recompiles the shader whenever they change, i.e. at every level and every switch between jobs
+or image orders — so the per-pass parameters (PassInfo, Caps), the frame and the table map are bound as
+read-only storage; (2) workgroupBarrier(), run as coroutine switches: slots are reserved with one
+atomicAdd per invocation; (3) code in a branch that no invocation takes after an early return (the
+moving-object projection): the passes are specialised with the WORLD_LINES pipeline constant.
 """
 
 from __future__ import annotations
@@ -16,10 +29,14 @@ import struct
 import numpy as np
 import wgpu
 
-from .projection import PVERT_BYTES, WVERT_BYTES, compute_source, dispatch_size, storage_entry, uniform_entry
+from .projection import PVERT_BYTES, WVERT_BYTES, compute_source, dispatch_size, pipeline_constants, storage_entry
 
 PRIM_BYTES = 16  # vec4<u32>
 _USAGE = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST
+#: Per-pass parameters (PassInfo, Caps): bound as read-only storage, not as uniforms. Lavapipe inlines
+#: uniform values that steer branches into the shader and recompiles it (milliseconds for these shaders)
+#: whenever they change: with uniforms, every level of every job cost one shader compilation.
+_PARAMS = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST
 
 LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP = 0, 1, 2
 
@@ -43,6 +60,20 @@ class Budget:
         self.used -= nbytes
 
 
+def unique_edges(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unique undirected edges of a triangle list: (edges (E, 2) uint32 with a < b, tri_edges (T, 3) with the
+    index of edge e_j = (v_j, v_{j+1}) of every triangle)."""
+    f = np.asarray(faces, np.int64)
+    a = np.stack([f[:, 0], f[:, 1], f[:, 2]], 1)
+    b = np.stack([f[:, 1], f[:, 2], f[:, 0]], 1)
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    key = lo * (int(f.max(initial=0)) + 1) + hi
+    uniq, inverse = np.unique(key.ravel(), return_inverse=True)
+    n = int(f.max(initial=0)) + 1
+    edges = np.stack([uniq // n, uniq % n], 1).astype(np.uint32)
+    return edges, inverse.reshape(-1, 3).astype(np.uint32)
+
+
 class Job:
     """GPU state of one object for one image order: vertex pool (world + projected), base primitives,
     two work lists (ping-pong) and the final list `done`. kind: 'tri', 'line' or 'point'."""
@@ -52,8 +83,8 @@ class Job:
         self.device, self.budget, self.kind, self.order = device, budget, kind, order
         self.n_base_verts = len(wverts)
         self.n_base_prims = 0 if prims is None else len(prims)
-        self.info = device.create_buffer(size=16, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
-        self.caps_buf = device.create_buffer(size=16, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+        self.info = device.create_buffer(size=16, usage=_PARAMS)
+        self.caps_buf = device.create_buffer(size=16, usage=_PARAMS)
         self.counters = device.create_buffer(size=16, usage=_USAGE)
         self.bufs: dict[str, object] = {}
         self.caps = {"verts": 0, "work": 0, "done": 0}
@@ -65,10 +96,22 @@ class Job:
             raise InputError(f"object too large: {self.n_base_verts} vertices, at most {self.caps['verts']} "
                              f"fit one storage binding on this device")
         device.queue.write_buffer(self.bufs["wverts"], 0, np.ascontiguousarray(wverts, np.float32).tobytes())
-        if kind != "point":
+        self.n_edges = 0
+        if kind == "tri":  # level 0 per unique edge: base = (v0, v1, v2, 0), (e0, e1, e2, 0) per triangle
+            edges, tri_edges = unique_edges(prims)
+            self.n_edges = len(edges)
+            p = np.zeros((self.n_base_prims, 2, 4), np.uint32)
+            p[:, 0, :3] = prims
+            p[:, 1, :3] = tri_edges
+            self.base = device.create_buffer_with_data(data=p.tobytes(), usage=_USAGE)
+            self.edges = device.create_buffer_with_data(data=np.ascontiguousarray(edges, np.uint32).tobytes(),
+                                                        usage=_USAGE)
+            self.edge_mid = device.create_buffer(size=16 * max(self.n_edges, 1), usage=_USAGE)
+        elif kind != "point":
             p = np.zeros((self.n_base_prims, 4), np.uint32)
             p[:, : prims.shape[1]] = prims
             self.base = device.create_buffer_with_data(data=p.tobytes(), usage=_USAGE)
+        if kind != "point":
             self._alloc("work", max(self.n_base_prims * 4, budget.min_entries), keep=0, force=True)
             self._alloc("done", max(self.n_base_prims * 2, budget.min_entries), keep=0, force=True)
         self.groups = None
@@ -141,14 +184,38 @@ class Subdivider:
         self.tables = tables
         self.level_cap = int(level_cap)
         self.layout = device.create_bind_group_layout(entries=[
-            uniform_entry(0), storage_entry(1, False), storage_entry(2, False), storage_entry(3, True),
-            storage_entry(4, False), storage_entry(5, False), storage_entry(6, False), uniform_entry(7)])
-        playout = device.create_pipeline_layout(bind_group_layouts=[frame_layout, tables.layout, self.layout])
-        self.pipelines = {}
-        for kind, name in (("tri", "subdivide_triangles.wgsl"), ("line", "subdivide_lines.wgsl")):
-            module = device.create_shader_module(code=compute_source(("subdivide_common.wgsl", name), flat))
-            self.pipelines[kind] = device.create_compute_pipeline(
-                layout=playout, compute={"module": module, "entry_point": "main"})
+            storage_entry(0, True), storage_entry(1, False), storage_entry(2, False), storage_entry(3, True),
+            storage_entry(4, False), storage_entry(5, False), storage_entry(6, False), storage_entry(7, True)])
+        self._playout = device.create_pipeline_layout(bind_group_layouts=[frame_layout, tables.layout, self.layout])
+        self._sources = {kind: compute_source(("subdivide_common.wgsl", name), flat)
+                         for kind, name in (("tri", "subdivide_triangles.wgsl"), ("line", "subdivide_lines.wgsl"))}
+        # level 0 of meshes: per unique edge (subdivide_edges.wgsl), then per triangle (subdivide_triangles0.wgsl)
+        self._sources["edge"] = compute_source(("subdivide_common.wgsl", "subdivide_edges.wgsl"), flat)
+        self._sources["tri0"] = compute_source(("subdivide_common.wgsl", "subdivide_triangles0.wgsl"), flat)
+        self._modules = {kind: device.create_shader_module(code=src) for kind, src in self._sources.items()}
+        self.edge_layout = device.create_bind_group_layout(entries=[
+            storage_entry(0, True), storage_entry(1, False), storage_entry(2, False), storage_entry(6, False),
+            storage_entry(7, True), storage_entry(8, True), storage_entry(9, False)])
+        self.tri0_layout = device.create_bind_group_layout(entries=[
+            storage_entry(0, True), storage_entry(2, False), storage_entry(3, True), storage_entry(4, False),
+            storage_entry(5, False), storage_entry(6, False), storage_entry(7, True), storage_entry(9, True)])
+        self._empty = device.create_bind_group_layout(entries=[])
+        self._empty_group = device.create_bind_group(layout=self._empty, entries=[])
+        self._layouts = {
+            "edge": device.create_pipeline_layout(bind_group_layouts=[frame_layout, tables.layout, self.edge_layout]),
+            "tri0": device.create_pipeline_layout(bind_group_layouts=[frame_layout, self._empty, self.tri0_layout])}
+        self._pipelines = {}
+
+    def pipeline(self, kind: str, world_lines: bool):
+        """Pipeline of one pass ('tri', 'line', or level 0 of meshes: 'edge', 'tri0'), with or without the
+        moving-object code (built on first use)."""
+        key = (kind, bool(world_lines))
+        if key not in self._pipelines:
+            layout = self._layouts.get(kind, self._playout)
+            self._pipelines[key] = self.device.create_compute_pipeline(layout=layout, compute={
+                "module": self._modules[kind], "entry_point": "main",
+                "constants": pipeline_constants(self._sources[kind], key[1])})
+        return self._pipelines[key]
 
     def _group(self, job: Job, src: str, dst: str):
         key = (src, dst)
@@ -162,8 +229,27 @@ class Subdivider:
                 {"binding": i, "resource": {"buffer": r, "offset": 0, "size": r.size}} for i, r in enumerate(res)])
         return job.groups[key]
 
-    def run(self, frame_group, jobs: list[Job]) -> None:
-        """Subdivide every job of this frame (after projection of the base vertices)."""
+    def _level0_groups(self, job: Job):
+        """Bind groups of the two level-0 passes of a mesh job (edges, then triangles)."""
+        if job.groups is None:
+            job.groups = {}
+        if "level0" not in job.groups:
+            b = job.bufs
+
+            def group(layout, res):
+                return self.device.create_bind_group(layout=layout, entries=[
+                    {"binding": i, "resource": {"buffer": r, "offset": 0, "size": r.size}} for i, r in res])
+
+            job.groups["level0"] = (
+                group(self.edge_layout, [(0, job.info), (1, b["wverts"]), (2, b["pverts"]), (6, job.counters),
+                                         (7, job.caps_buf), (8, job.edges), (9, job.edge_mid)]),
+                group(self.tri0_layout, [(0, job.info), (2, b["pverts"]), (3, job.base), (4, b["work_a"]),
+                                         (5, b["done"]), (6, job.counters), (7, job.caps_buf), (9, job.edge_mid)]))
+        return job.groups["level0"]
+
+    def run(self, frame_group, jobs: list[Job], world_lines: bool = True) -> None:
+        """Subdivide every job of this frame (after projection of the base vertices); world_lines: some
+        vertex follows a world line (else the passes without the moving-object code are used)."""
         device = self.device
         gather = getattr(self, "_gather", None)
         for level in range(self.level_cap + 1):
@@ -184,7 +270,7 @@ class Subdivider:
                 if final != LEVEL_CONTINUE:  # the last level must fit whatever is left (beyond the budget)
                     j.ensure("done", j.n_done + j.n_in, j.n_done, force=True)
                 finals.append(final)
-                device.queue.write_buffer(j.info, 0, struct.pack("4I", j.n_in, j.order, final, 0))
+                device.queue.write_buffer(j.info, 0, struct.pack("4I", j.n_in, j.order, final, j.n_edges))
                 device.queue.write_buffer(j.caps_buf, 0, struct.pack(
                     "4I", j.caps["verts"], j.caps["work"], j.caps["done"], 0))
                 device.queue.write_buffer(j.counters, 0, struct.pack("4I", j.n_verts, 0, j.n_done, j.n_culled))
@@ -195,8 +281,19 @@ class Subdivider:
             enc = device.create_command_encoder()
             cp = enc.begin_compute_pass()
             for j in active:
-                cp.set_pipeline(self.pipelines[j.kind])
                 cp.set_bind_group(0, frame_group)
+                if j.kind == "tri" and j.src == "base":  # level 0 of a mesh: edges, then triangles
+                    g_edge, g_tri = self._level0_groups(j)
+                    cp.set_pipeline(self.pipeline("edge", world_lines))
+                    cp.set_bind_group(1, self.tables.group(j.order))
+                    cp.set_bind_group(2, g_edge)
+                    cp.dispatch_workgroups(*dispatch_size(j.n_edges))
+                    cp.set_pipeline(self.pipeline("tri0", world_lines))
+                    cp.set_bind_group(1, self._empty_group)
+                    cp.set_bind_group(2, g_tri)
+                    cp.dispatch_workgroups(*dispatch_size(j.n_in))
+                    continue
+                cp.set_pipeline(self.pipeline(j.kind, world_lines))
                 cp.set_bind_group(1, self.tables.group(j.order))
                 cp.set_bind_group(2, self._group(j, j.src, j.dst()))
                 cp.dispatch_workgroups(*dispatch_size(j.n_in))

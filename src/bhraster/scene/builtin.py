@@ -70,3 +70,14 @@ def _register_paper_scenes():
 
 
 _register_paper_scenes()
+
+
+def _register_motion_scenes():
+    """Scenes with a moving viewer or moving objects (bhraster.scene.motion_scenes): fall, orbit-ship,
+    teapot-fast."""
+    from .motion_scenes import MOTION_SCENES
+
+    BUILTIN.update(MOTION_SCENES)
+
+
+_register_motion_scenes()

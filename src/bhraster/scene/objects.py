@@ -51,6 +51,18 @@ def _velocities(value, n: int, name: str):
     return v
 
 
+def _motion(motion, positions: np.ndarray, velocities, name: str):
+    """Bind an optional world line (bhraster.scene.motion: Orbit, Fall, Linear, Keyframes) to the object's
+    vertices at t = 0 and check that it stays slower than light."""
+    if motion is None:
+        return None
+    if not hasattr(motion, "bind"):
+        raise InputError(f"{name} motion must be an Orbit, Fall, Linear or Keyframes world line (bhraster.scene.motion)")
+    if velocities is not None:
+        raise InputError(f"{name}: give either per-vertex velocities or a motion (world line), not both")
+    return motion.bind(positions, f"{name} motion")
+
+
 def _temperature(t, name="temperature") -> float:
     try:
         t = float(t)
@@ -105,7 +117,8 @@ def BlackbodyMaterial(temperature: float = 6500.0, **kw) -> Material:
 @dataclass
 class Points:
     """Point sprites: `positions` (N, 3); `temperature` (scalar or (N,) kelvin); `size_px` diameter;
-    `brightness` (scalar or (N,)) multiplies the colour; optional `velocities` (N, 3) (Doppler)."""
+    `brightness` (scalar or (N,)) multiplies the colour; optional `velocities` (N, 3) (Doppler) or
+    `motion` (a world line, bhraster.scene.motion; `positions` at t = 0)."""
 
     positions: np.ndarray
     temperature: float | np.ndarray = 6500.0
@@ -113,6 +126,7 @@ class Points:
     color: tuple = (1.0, 1.0, 1.0)
     brightness: float | np.ndarray = 1.0
     velocities: np.ndarray | None = None
+    motion: object | None = None
 
     def __post_init__(self):
         self.positions = _finite_array(self.positions, (3,), "points positions")
@@ -120,6 +134,7 @@ class Points:
         self.temperature = _per_vertex(self.temperature, n, "points temperature")
         self.brightness = _per_vertex(self.brightness, n, "points brightness", positive=False)
         self.velocities = _velocities(self.velocities, n, "points velocities")
+        self.motion = _motion(self.motion, self.positions, self.velocities, "points")
         self.color = _color(self.color, "points color")
         self.size_px = float(self.size_px)
         if not (0.0 < self.size_px <= 256.0):
@@ -133,7 +148,7 @@ class Points:
 @dataclass
 class Lines:
     """Line segments: `positions` (N, 3), `segments` (M, 2) vertex indices, `width_px` (>= 1 drawn),
-    `temperature` (scalar or per vertex), optional `velocities` (N, 3) (Doppler)."""
+    `temperature` (scalar or per vertex), optional `velocities` (N, 3) (Doppler) or `motion`."""
 
     positions: np.ndarray
     segments: np.ndarray
@@ -141,6 +156,7 @@ class Lines:
     width_px: float = 1.0
     color: tuple = (1.0, 1.0, 1.0)
     velocities: np.ndarray | None = None
+    motion: object | None = None
 
     def __post_init__(self):
         self.positions = _finite_array(self.positions, (3,), "lines positions")
@@ -150,6 +166,7 @@ class Lines:
         self.segments = seg
         self.temperature = _per_vertex(self.temperature, len(self.positions), "lines temperature")
         self.velocities = _velocities(self.velocities, len(self.positions), "lines velocities")
+        self.motion = _motion(self.motion, self.positions, self.velocities, "lines")
         self.color = _color(self.color, "lines color")
         self.width_px = float(self.width_px)
         if not (0.0 < self.width_px <= 256.0):
@@ -164,7 +181,8 @@ class Lines:
 class Mesh:
     """Triangle mesh: `positions` (N, 3), `faces` (M, 3), optional per vertex: `normals` (N, 3), `uvs`
     (N, 2, v = 0 at the image's top row), `temperatures` (N,) kelvin (replace the material's),
-    `colors` (N, 3) linear factors, `velocities` (N, 3) static-frame 3-velocities / c (Doppler)."""
+    `colors` (N, 3) linear factors, `velocities` (N, 3) static-frame 3-velocities / c (Doppler), or
+    `motion`: a world line (bhraster.scene.motion) moving the whole mesh, `positions` being at t = 0."""
 
     positions: np.ndarray
     faces: np.ndarray
@@ -174,6 +192,7 @@ class Mesh:
     temperatures: np.ndarray | None = None
     colors: np.ndarray | None = None
     velocities: np.ndarray | None = None
+    motion: object | None = None
 
     def __post_init__(self):
         self.positions = _finite_array(self.positions, (3,), "mesh vertices")
@@ -199,6 +218,7 @@ class Mesh:
             if len(self.colors) != n:
                 raise InputError("mesh colors must have one row per vertex")
         self.velocities = _velocities(self.velocities, n, "mesh velocities")
+        self.motion = _motion(self.motion, self.positions, self.velocities, "mesh")
 
     @property
     def n_primitives(self) -> int:
@@ -284,6 +304,7 @@ class Scene:
             raise InputError(f"render exposure must be a positive number, got {self.exposure}")
 
     def add(self, *objs) -> "Scene":
+        """Add objects (Points, Lines, Mesh) and DirectionalLights; returns the scene (chainable)."""
         for o in objs:
             (self.lights if isinstance(o, DirectionalLight) else self.objects).append(o)
         return self

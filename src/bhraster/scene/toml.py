@@ -1,11 +1,13 @@
 """Scene files (TOML), the BRIEF core plus a few extra keys; see README for the whole schema.
 
-    [camera]   position, look_at, up, fov_deg, width, height
+    [camera]   position, look_at, up, fov_deg, width, height, velocity*, motion*, fall_from*, orbit_axis*,
+               time*
     [render]   orders, subdivision_px, background, magnification, exposure*
     [[points]] positions, temperature (one or one per point), size_px, color*, brightness*
     [[lines]]  positions, segments, temperature, width_px, color*
     [[mesh]]   file | shape* ("sphere"), translate, scale, texture, temperature, emissive,
                color*, ambient*, diffuse*, specular*, shininess*, subdivisions*, double_sided*
+    motion*    in [[points]], [[lines]], [[mesh]]: a world line {kind = "orbit" | "fall" | "linear", ...}
     [[lights]]* direction, color, intensity            (* = extra keys, not in BRIEF)
 
 Mesh files (OBJ / PLY / STL / glTF / GLB) are read with trimesh; file and texture paths are relative
@@ -24,12 +26,13 @@ from .camera import Camera
 from .objects import DirectionalLight, Lines, Material, Mesh, Points, Scene
 
 _KEYS = {
-    "camera": {"position", "look_at", "up", "fov_deg", "width", "height"},
+    "camera": {"position", "look_at", "up", "fov_deg", "width", "height", "velocity", "motion", "fall_from",
+               "orbit_axis", "time"},
     "render": {"orders", "subdivision_px", "background", "magnification", "exposure"},
-    "points": {"positions", "temperature", "size_px", "color", "brightness"},
-    "lines": {"positions", "segments", "temperature", "width_px", "color"},
+    "points": {"positions", "temperature", "size_px", "color", "brightness", "motion"},
+    "lines": {"positions", "segments", "temperature", "width_px", "color", "motion"},
     "mesh": {"file", "shape", "translate", "scale", "texture", "temperature", "emissive", "color", "ambient",
-             "diffuse", "specular", "shininess", "subdivisions", "double_sided"},
+             "diffuse", "specular", "shininess", "subdivisions", "double_sided", "motion"},
     "lights": {"direction", "color", "intensity"},
 }
 _TABLES = {"camera", "render"}
@@ -103,6 +106,10 @@ def _make(cls, kwargs: dict, where: str):
 
 
 def _build(section: str, t: dict, base: Path, where: str):
+    if "motion" in t:  # a world line: {kind = "orbit" | "fall" | "linear", ...} (scene/motion.py)
+        from .motion import worldline_from_dict
+
+        t = dict(t, motion=worldline_from_dict(t["motion"], "motion"))
     if section == "points":
         for k in ("positions",):
             if k not in t:
@@ -153,7 +160,7 @@ def _mesh(t: dict, base: Path) -> Mesh:
         normals = np.where(ln > 0, normals / np.where(ln > 0, ln, 1), 0.0)
     temperature = t.get("temperature", None if texture is not None else 6500.0)
     material = Material(temperature=temperature, texture=texture, **mat_kw)
-    return Mesh(pos, faces, material, normals=normals, uvs=uvs)
+    return Mesh(pos, faces, material, normals=normals, uvs=uvs, motion=t.get("motion"))
 
 
 def _image(path: Path) -> np.ndarray:

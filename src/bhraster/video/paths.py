@@ -1,12 +1,14 @@
 """Camera paths for videos: functions of time (seconds) -> Camera.
 
 Units: time `t` in seconds of video time; positions in units of the Schwarzschild radius a (BRIEF);
-angles in degrees. Every camera is a *static* viewer at its position (BRIEF's camera): a path moves
-the viewer from one static frame to the next, it does not give it a velocity. The aberration and
-Doppler shift a moving viewer would see are issue 7's work.
+angles in degrees. `orbit` and keyframe paths give *static* viewers at their positions (BRIEF's
+camera: the path tours the scene, its pace is not a physical speed). `fall` gives the viewer of a
+radial free fall: each camera carries the geodesic's velocity at its radius (aberration and Doppler
+shift, scene/camera.py) and its coordinate time.
 
     orbit(camera, seconds)            circle about the z axis, one revolution over the video
-    fall(camera, seconds)             slow radial approach down to r = 1.05, looking at the hole
+    fall(camera, seconds)             free fall from rest at the start radius down to r = 1.05, looking
+                                      at the hole
     load_keyframes(file, camera)      [[keyframe]] tables of a TOML file, interpolated linearly
 
 A CameraPath knows its `duration` and whether it is `closed` (its end equals its start, as for the
@@ -70,9 +72,10 @@ def _seconds(seconds) -> float:
     return s
 
 
-def _camera_like(camera: Camera, position, look_at, up=None, fov_deg=None) -> Camera:
+def _camera_like(camera: Camera, position, look_at, up=None, fov_deg=None, velocity=None, time=0.0) -> Camera:
     return Camera(position, look_at, camera.up if up is None else up,
-                  camera.fov_deg if fov_deg is None else fov_deg, camera.width, camera.height)
+                  camera.fov_deg if fov_deg is None else fov_deg, camera.width, camera.height,
+                  velocity=velocity, time=time)
 
 
 def _up_for(forward: np.ndarray, up: np.ndarray) -> np.ndarray:
@@ -122,17 +125,22 @@ def fall_radius(t: float, seconds: float, r_start: float, r_end: float = FALL_EN
 
 
 def fall(camera: Camera, seconds: float, r_start: float | None = None,
-         r_end: float = FALL_END_RADIUS) -> CameraPath:
-    """A slow radial approach towards the hole along the direction of `camera.position`, looking at the
-    hole (look_at = origin), from `r_start` (default: the scene camera's radius, or 30 if that is not
-    above r_end) down to `r_end` = 1.05 (units of a) at t = `seconds`; r(t) is `fall_radius`.
+         r_end: float = FALL_END_RADIUS, moving: bool = True) -> CameraPath:
+    """A radial fall towards the hole along the direction of `camera.position`, looking at the hole
+    (look_at = origin), from `r_start` (default: the scene camera's `fall_from` if it has one, else its
+    radius, or 30 if that is not above r_end) down to `r_end` = 1.05 (units of a) at t = `seconds`; the radius at video time t is
+    `fall_radius` (the video slows down near the hole).
 
-    Each frame is seen by a *static* viewer at r(t) (BRIEF's camera), not by a falling one: the
-    aberration and Doppler shift of a moving viewer are issue 7's work.
+    With `moving` (default) each frame is seen by the freely falling viewer released from rest at
+    r_start: velocity β = −sqrt((1/r − 1/r_start)/(1 − 1/r_start)) r̂ in the static frame (0.975 c at
+    r = 1.05 from 30), camera time = the geodesic's coordinate time since the release, so the sky
+    crowds into a shrinking window ahead and blueshifts. moving=False: static viewers at r(t).
     """
     seconds = _seconds(seconds)
     pos = np.asarray(camera.position, float)
     r_cam = float(np.linalg.norm(pos))
+    if r_start is None and getattr(camera, "fall_from", None) is not None and camera.fall_from > r_end:
+        r_start = float(camera.fall_from)  # a camera already falling from rest there (scene `fall`)
     if r_start is None:
         r_start = r_cam if r_cam > r_end else FALL_DEFAULT_START
     r_start, r_end = float(r_start), float(r_end)
@@ -144,7 +152,14 @@ def fall(camera: Camera, seconds: float, r_start: float | None = None,
     up = _up_for(-n, camera.up)
 
     def at(t: float) -> Camera:
-        return _camera_like(camera, fall_radius(t, seconds, r_start, r_end) * n, origin, up)
+        r = fall_radius(t, seconds, r_start, r_end)
+        if not moving:
+            return _camera_like(camera, r * n, origin, up)
+        from ..scene.camera import fall_velocity
+        from ..scene.motion import fall_time
+
+        return _camera_like(camera, r * n, origin, up, velocity=fall_velocity(r * n, r_start),
+                            time=float(fall_time(r, r_start, r_start)))
 
     return CameraPath("fall", seconds, at, closed=False)
 

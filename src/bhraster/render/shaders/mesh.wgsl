@@ -6,6 +6,8 @@
 // at infinity, in the static frame at P: N = surface normal, L = direction towards the light (its
 // bending by the hole is ignored), and the view vector is the direction in which the ray to the viewer
 // leaves P (at angle gamma from P̂, project.wgsl), not the straight line to V.
+// Wireframe overlay (mat.wire.w = 1): the edges of the triangles drawn, i.e. of the subdivision, in
+// mat.wire.rgb, about one pixel wide (distance to the nearest edge from barycentrics and fwidth).
 
 struct Material {
   color: vec4<f32>,              // rgb: linear base colour; w: 1 = multiply by the texture
@@ -13,6 +15,7 @@ struct Material {
                                  // w: 1 = single-sided (only the side the normals point to is seen)
   phong: vec4<f32>,              // ambient, diffuse, specular, number of lights (<= 4)
   lights: array<vec4<f32>, 8>,   // [2i].xyz: unit direction towards light i (world); [2i+1].rgb: its colour
+  wire: vec4<f32>,               // rgb: wireframe colour (linear); w: 1 = draw the triangles' edges
 };
 
 @group(1) @binding(0) var<uniform> mat: Material;
@@ -31,6 +34,7 @@ struct VOut {
   @location(3) f: f32,       // frequency ratio (redshift × Doppler)
   @location(4) t_rest: f32,  // rest temperature (kelvin)
   @location(5) col: vec3<f32>,
+  @location(6) bary: vec3<f32>,  // barycentric coordinates in the drawn (subdivided) triangle
 };
 
 @vertex
@@ -42,25 +46,34 @@ fn vs_main(@builtin(vertex_index) vi: u32) -> VOut {
   let q = pverts[i];
   var o: VOut;
   o.pos = q.clip;
-  o.nrm = w.nrm.xyz;
+  o.nrm = rotz(w.nrm.xyz, q.extra.w);  // an orbiting mesh's normal, turned to its emission time
   o.view = q.view.xyz;
   o.uv = w.uv.xy;
   o.f = shift_of(w, q);
   o.t_rest = w.pos.w;
   o.col = w.col.rgb;
+  o.bary = vec3<f32>(select(0.0, 1.0, c == 0u), select(0.0, 1.0, c == 1u), select(0.0, 1.0, c == 2u));
   return o;
+}
+
+// Weight of the surface colour against the wireframe colour: 0 within half a pixel of an edge of the
+// drawn triangle, 1 from 1.5 pixels on (edge distance in pixels = barycentric / its screen derivative).
+fn surface_weight(bary: vec3<f32>) -> f32 {
+  let d = bary / max(fwidth(bary), vec3<f32>(1e-6));
+  return clamp(min(d.x, min(d.y, d.z)) - 0.5, 0.0, 1.0);
 }
 
 @fragment
 fn fs_main(in: VOut) -> @location(0) vec4<f32> {
   let texel = textureSample(tex, samp, in.uv);
+  let keep = select(1.0, surface_weight(in.bary), mat.wire.w > 0.5);  // (derivatives: uniform control flow)
   // Single-sided: the surface is seen from its front iff the ray to the viewer leaves P on the side
   // of the normal (exact in curved space, whatever the image's parity; no winding assumed).
   if (mat.bb.w > 0.5 && dot(in.nrm, in.view) < 0.0) { discard; }
   var base = mat.color.rgb * in.col;
   if (mat.color.w > 0.5) { base = base * texel.rgb; }
   if (mat.bb.x > 0.5) { base = base * blackbody(in.t_rest, in.f); }
-  if (mat.bb.y > 0.5) { return vec4<f32>(base, 1.0); }
+  if (mat.bb.y > 0.5) { return vec4<f32>(mix(mat.wire.rgb, base, keep), 1.0); }
   let vd = normalize(in.view);
   var n = vd;
   if (dot(in.nrm, in.nrm) > 1e-12) { n = normalize(in.nrm); }
@@ -73,5 +86,5 @@ fn fs_main(in: VOut) -> @location(0) vec4<f32> {
     let spec = select(0.0, pow(max(dot(reflect(-l, n), vd), 0.0), mat.bb.z), diff > 0.0);
     rgb += col * (base * (mat.phong.x + mat.phong.y * diff) + mat.phong.z * spec);
   }
-  return vec4<f32>(rgb, 1.0);
+  return vec4<f32>(mix(mat.wire.rgb, rgb, keep), 1.0);
 }

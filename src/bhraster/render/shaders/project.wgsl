@@ -4,19 +4,55 @@
 // local frame is identified with world directions at V (BRIEF). The light ray from P to V lies in the
 // plane O–V–P; in that plane (basis  -V̂  and  ŵ = unit ⟂ V̂ towards P) the image is seen at angle psi
 // from the hole's centre, on P's side (ŵ) for even k and on the opposite side for odd k.
+//
+// Moving viewer (issue 7): the viewer moves at β (frame.boost) relative to the static observer at V.
+// The static-frame sky direction d is aberrated to the viewer's rest frame, d' = (d + (γ²/(γ+1)(β·d)
+// + γ) β) / D with the Doppler factor D = ν_viewer/ν_static = γ (1 + β·d); the camera basis (right, up,
+// fwd) is then applied to d'. The frequency ratio f is multiplied by D, and the magnification by the
+// aberration's solid-angle factor dΩ'/dΩ = 1/D² (a solid angle ahead, D > 1, shrinks: images ahead
+// get smaller and, with T' = f·D·T, brighter). β = 0 reproduces the static viewer bit for bit.
+//
+// Moving objects (issue 7): a vertex whose vel.w = i > 0 follows world line frame.lines[i − 1] (a rigid
+// motion of its position at t = 0, scene/motion.py). project_vertex finds its emission time t_e with
+// t_e + T(P(t_e)) = t_obs (T = length + delay of this order's ray, t_obs = frame.clock.x) by a few
+// secant steps (bracketed regula falsi for a fall), projects P(t_e) and multiplies f by the emitter's
+// Doppler factor sqrt(1 − β_e²)/(1 − β_e·n), β_e its velocity in the static frame at P(t_e).
 
 struct Frame {
   eye: vec4<f32>,        // xyz: V (world), w: v = |V|
-  right: vec4<f32>,      // camera right (world unit vector)
+  right: vec4<f32>,      // camera right (world unit vector; axes of the viewer's rest frame, which for a
+                         // moving viewer are the static axes boosted by β)
   up: vec4<f32>,         // camera up
   fwd: vec4<f32>,        // camera forward
   screen: vec4<f32>,     // width, height (pixels), 1/tan(fov/2), subdivision threshold Δ (pixels)
   params: vec4<f32>,     // depth scale L0, r_min, r_max, cull length (pixels)
   axis_perp: vec4<f32>,  // xyz: a fixed unit vector ⟂ V̂, used for P on the axis O–V (plane undefined);
-                         // w: cos of the shadow's angular radius (> 1: no shadow)
+                         // w: cos of the shadow's angular radius in the static frame (> 1: no shadow)
+  boost: vec4<f32>,      // xyz: viewer's 3-velocity β in the static frame at V (world axes, units of c,
+                         //      |β| < 1; 0 = static viewer); w: γ = 1/sqrt(1 − β²)
+  clock: vec4<f32>,      // x: t_obs, Schwarzschild coordinate time of the frame at the viewer;
+                         // y: 1 = curved space (tables), 0 = flat; z: number of world lines used; w: 0
+  lines: array<WorldLine, 8>,  // world lines of moving objects (WVert.vel.w = index + 1)
+  keys: array<vec4<f32>, 64>,  // keyframes (t, translation X) of the kind-4 world lines
 };
 
-@group(0) @binding(0) var<uniform> frame: Frame;
+// A world line of a rigid moving object (scene/motion.py pack()), positions at t = 0 moved to P(t):
+//   kind.x = 1 orbit:  rotation about +z, kind.y = Ω (rad per unit t): P = Rz(Ω t) P0
+//   kind.x = 2 fall:   centroid radius r_c falls along a radial geodesic; kind.y = R (at rest there
+//                      before its release; 0: from rest at infinity), kind.z = end radius (gone after),
+//                      kind.w = r_c at t = 0; dir.xyz = radial unit vector n̂, dir.w = F(r0) (from
+//                      infinity) or G(r0) (from R), see fall_time(); P = P0 + (r_c − r0) n̂
+//   kind.x = 3 linear: kind.y, kind.z = t_start, t_end; dir.xyz = U = dP/dt: P = P0 + U clamp(t)
+//   kind.x = 4 keyframes: frame.keys[kind.y + i] = (t_i, X_i), i < kind.z: P = P0 + X(t), X linear in t
+//                      between keyframes, constant before the first and after the last
+struct WorldLine {
+  kind: vec4<f32>,
+  dir: vec4<f32>,
+};
+
+// Bound as read-only storage, not as a uniform: lavapipe (CPU Vulkan) inlines uniform values that steer
+// branches and recompiles the shader whenever they change (here: every frame, every pass).
+@group(0) @binding(0) var<storage, read> frame: Frame;
 
 // A world vertex, as uploaded (80 bytes).
 struct WVert {
@@ -24,7 +60,8 @@ struct WVert {
   nrm: vec4<f32>,  // xyz: world normal (unit or zero); w: unused
   uv: vec4<f32>,   // xy: texture coordinates (v = 0 at the top row of the image)
   col: vec4<f32>,  // rgb: linear colour factor (points: colour × brightness)
-  vel: vec4<f32>,  // xyz: 3-velocity of the emitter in the static frame at P, units of c (|β| < 1)
+  vel: vec4<f32>,  // xyz: 3-velocity of the emitter in the static frame at P, units of c (|β| < 1);
+                   // w: 0 = no world line, i = follows frame.lines[i − 1] (then xyz = 0)
 };
 
 struct PassInfo { n: u32, order: u32, final_level: u32, pad: u32 };
@@ -37,8 +74,34 @@ struct PVert {
   sky: vec4<f32>,   // xyz: unit direction of the image on the viewer's sky (world); w: 1 = drawable
   view: vec4<f32>,  // xyz: unit direction in which the light leaves P towards V (world; Phong's view
                     //      vector, static frame at P); w: redshift f = nu_V/nu_P
-  extra: vec4<f32>, // x: magnification |dΩ'/dΩ|, y: ray length L, z: phi (radians), w: unused
+  extra: vec4<f32>, // x: magnification |dΩ'/dΩ| (viewer's frame), y: ray length L, z: phi (radians),
+                    // w: rotation angle about +z of the emitter at emission (orbit world line; else 0)
 };
+
+// Static frame at V -> moving viewer's frame: unit sky direction d (towards the source) -> (d', D),
+// D = ν_viewer/ν_static = γ (1 + β·d) (relativistic aberration, β = frame.boost.xyz).
+fn aberrate(d: vec3<f32>) -> vec4<f32> {
+  let b = frame.boost.xyz;
+  let g = frame.boost.w;
+  let bd = dot(b, d);
+  let D = g * (1.0 + bd);
+  return vec4<f32>((d + (g * g / (g + 1.0) * bd + g) * b) / D, D);
+}
+
+// Moving viewer's frame -> static frame at V (the inverse boost, β -> −β): unit direction d' -> d.
+fn to_static(d: vec3<f32>) -> vec3<f32> {
+  let b = -frame.boost.xyz;
+  let g = frame.boost.w;
+  let bd = dot(b, d);
+  return (d + (g * g / (g + 1.0) * bd + g) * b) / (g * (1.0 + bd));
+}
+
+// v rotated by angle a (radians) about +z.
+fn rotz(v: vec3<f32>, a: f32) -> vec3<f32> {
+  let c = cos(a);
+  let s = sin(a);
+  return vec3<f32>(c * v.x - s * v.y, s * v.x + c * v.y, v.z);
+}
 
 // P: world position (units of a), k: image order. Returns the projected vertex; sky.w = 0 when P is
 // outside r_min <= |P| <= r_max or the table has no ray.
@@ -60,7 +123,9 @@ fn project_point(P: vec3<f32>, k: u32) -> PVert {
   let ray = rays(p, phi, v);
   // Odd orders go round the far side of the hole: image on the other side, light leaving P backwards.
   let s = select(1.0, -1.0, (k & 1u) == 1u);
-  let sky = cos(ray.psi) * (-vhat) + (s * sin(ray.psi)) * w;
+  let sky_static = cos(ray.psi) * (-vhat) + (s * sin(ray.psi)) * w;
+  let ab = aberrate(sky_static);  // the moving viewer's sky (identity for β = 0)
+  let sky = ab.xyz;
   // At P: P̂ = cos(phi) V̂ + sin(phi) ŵ, and ê = sin(phi) V̂ − cos(phi) ŵ is ⟂ P̂ in the plane, pointing
   // to V's side. The light leaves P at angle gamma from P̂, towards ê for even k, away from it for odd k.
   let phat = cos(phi) * vhat + sin(phi) * w;
@@ -76,9 +141,156 @@ fn project_point(P: vec3<f32>, k: u32) -> PVert {
   out.clip = vec4<f32>(x * c, y * c * frame.screen.x / frame.screen.y, depth * z, z);
   let ok = p >= frame.params.y && p <= frame.params.z && ray.valid > 0.5 && ray.psi == ray.psi && !singular;
   out.sky = vec4<f32>(sky, select(0.0, 1.0, ok));
-  out.view = vec4<f32>(view, redshift(p, v));
-  out.extra = vec4<f32>(ray.magnification, ray.length, phi, 0.0);
+  out.view = vec4<f32>(view, redshift(p, v) * ab.w);
+  out.extra = vec4<f32>(ray.magnification / (ab.w * ab.w), ray.length, phi, 0.0);
   return out;
+}
+
+// Coordinate time T = length + delay of this pass's ray from world point P to V.
+fn travel_time(P: vec3<f32>) -> f32 {
+  let V = frame.eye.xyz;
+  let ray = rays(length(P), atan2(length(cross(P, V)), dot(P, V)), frame.eye.w);
+  return ray.length + ray.delay;
+}
+
+// 3-velocity (units of c) measured by the static observer at P of the coordinate velocity u = dP/dt:
+// radial part / (1 − 1/p) (proper length / proper time), tangential part / sqrt(1 − 1/p); flat: u.
+fn static_beta(P: vec3<f32>, u: vec3<f32>) -> vec3<f32> {
+  if (frame.clock.y < 0.5) { return u; }
+  let n = normalize(P);
+  let ur = dot(u, n);
+  let l2 = max(1.0 - 1.0 / length(P), 1e-6);
+  return (ur / l2) * n + (u - ur * n) / sqrt(l2);
+}
+
+// An event on a world line: position P (world), coordinate velocity u = dP/dt, rotation angle about
+// +z (orbit), ok = the object exists there.
+struct Emission { P: vec3<f32>, u: vec3<f32>, angle: f32, ok: bool };
+
+// Keyframes world line m of the vertex at P0, at coordinate time t.
+fn wl_keys(m: WorldLine, P0: vec3<f32>, t: f32) -> Emission {
+  let i0 = u32(m.kind.y + 0.5);
+  let n = u32(m.kind.z + 0.5);
+  let first = frame.keys[i0];
+  if (t <= first.x) { return Emission(P0 + first.yzw, vec3<f32>(0.0), 0.0, true); }
+  for (var j = 1u; j < n; j++) {
+    let a = frame.keys[i0 + j - 1u];
+    let b = frame.keys[i0 + j];
+    if (t <= b.x) {
+      let s = (t - a.x) / (b.x - a.x);
+      return Emission(P0 + mix(a.yzw, b.yzw, s), (b.yzw - a.yzw) / (b.x - a.x), 0.0, true);
+    }
+  }
+  return Emission(P0 + frame.keys[i0 + n - 1u].yzw, vec3<f32>(0.0), 0.0, true);
+}
+
+// Orbit, linear or keyframes world line m of the vertex at P0 (t = 0), at coordinate time t.
+fn wl_at(m: WorldLine, P0: vec3<f32>, t: f32) -> Emission {
+  if (m.kind.x > 3.5) { return wl_keys(m, P0, t); }
+  if (m.kind.x < 1.5) {
+    let a = m.kind.y * t;
+    let P = rotz(P0, a);
+    return Emission(P, m.kind.y * vec3<f32>(-P.y, P.x, 0.0), a, true);
+  }
+  let tc = clamp(t, m.kind.y, m.kind.z);
+  let moving = t > m.kind.y && t < m.kind.z;
+  return Emission(P0 + tc * m.dir.xyz, select(vec3<f32>(0.0), m.dir.xyz, moving), 0.0, true);
+}
+
+// Emission on an orbit / linear / keyframes world line: t_e + T(P(t_e)) = t_obs, two fixed-point steps
+// t <- t_obs − T(P(t)) then secant steps (d(t + T)/dt > 0 for an emitter slower than light).
+fn emit_timed(m: WorldLine, P0: vec3<f32>) -> Emission {
+  let tobs = frame.clock.x;
+  var t0 = tobs - travel_time(wl_at(m, P0, tobs).P);
+  var t1 = tobs - travel_time(wl_at(m, P0, t0).P);
+  var g0 = t0 - t1;  // residual g(t0) = t0 + T(P(t0)) − t_obs
+  for (var i = 0u; i < 5u; i++) {
+    let g1 = t1 + travel_time(wl_at(m, P0, t1).P) - tobs;
+    if (abs(g1) <= 1e-6 * max(1.0, abs(tobs))) { break; }
+    var t2 = t1 - g1;
+    if (abs(g1 - g0) > 0.0) { t2 = t1 - g1 * (t1 - t0) / (g1 - g0); }
+    t0 = t1;
+    g0 = g1;
+    t1 = t2;
+  }
+  return wl_at(m, P0, t1);
+}
+
+// Coordinate time of radial geodesic fall at centroid radius r (t = 0 at r0; units a = 1): from rest
+// at infinity t = F(r0) − F(r), F(r) = (2/3) r^(3/2) + 2√r − ln((√r + 1)/(√r − 1)); from rest at R,
+// r = (R/2)(1 + cos η): t = G(r) − G(r0), G = ln|(q + tan(η/2))/(q − tan(η/2))| + q (η + (R/2)(η + sin η)),
+// q = sqrt(R − 1) (MTW 31.10). m.dir.w holds F(r0) or G(r0).
+fn fall_time(m: WorldLine, r: f32) -> f32 {
+  let R = m.kind.y;
+  if (R <= 0.0) {
+    let s = sqrt(r);
+    return m.dir.w - ((2.0 / 3.0) * r * s + 2.0 * s - log((s + 1.0) / (s - 1.0)));
+  }
+  let q = sqrt(R - 1.0);
+  let eta = acos(clamp(2.0 * r / R - 1.0, -1.0, 1.0));
+  let th = tan(0.5 * eta);
+  return log(abs((q + th) / (q - th))) + q * (eta + 0.5 * R * (eta + sin(eta))) - m.dir.w;
+}
+
+// Fall world line m of the vertex at P0 at centroid radius r: local fall speed β² = 1/r (from infinity)
+// or (1/r − 1/R)/(1 − 1/R), coordinate velocity u = −β (1 − 1/r) n̂ for every vertex (rigid translation).
+fn wl_fall(m: WorldLine, P0: vec3<f32>, r: f32) -> Emission {
+  let R = m.kind.y;
+  var b2 = 1.0 / r;
+  if (R > 0.0) { b2 = max((1.0 / r - 1.0 / R) / (1.0 - 1.0 / R), 0.0); }
+  let n = m.dir.xyz;
+  return Emission(P0 + (r - m.kind.w) * n, -sqrt(b2) * (1.0 - 1.0 / r) * n, 0.0, true);
+}
+
+// Emission on a fall world line: g(r) = t(r) + T(P(r)) − t_obs decreases with r (slower than light);
+// Illinois regula falsi on [end radius, top] (top = R, or r_max from infinity).
+fn emit_fall(m: WorldLine, P0: vec3<f32>) -> Emission {
+  let tobs = frame.clock.x;
+  var a = m.kind.z;
+  var b = select(frame.params.z, m.kind.y, m.kind.y > 0.0);
+  var ga = fall_time(m, a) + travel_time(wl_fall(m, P0, a).P) - tobs;
+  var gb = fall_time(m, b) + travel_time(wl_fall(m, P0, b).P) - tobs;
+  if (ga <= 0.0) {  // the light of t_obs left after the end of the world line: gone into the hole
+    var e = wl_fall(m, P0, a);
+    e.ok = false;
+    return e;
+  }
+  if (gb >= 0.0) {  // it left before the release: at rest at R (or beyond r_max: not drawn)
+    var e = wl_fall(m, P0, b);
+    e.u = vec3<f32>(0.0);
+    e.ok = m.kind.y > 0.0;
+    return e;
+  }
+  for (var i = 0u; i < 16u; i++) {
+    let c = b - gb * (b - a) / (gb - ga);
+    let gc = fall_time(m, c) + travel_time(wl_fall(m, P0, c).P) - tobs;
+    if (gc * gb < 0.0) { a = b; ga = gb; } else { ga = 0.5 * ga; }
+    b = c;
+    gb = gc;
+    if (abs(b - a) <= 1e-6 * b) { break; }
+  }
+  return wl_fall(m, P0, b);
+}
+
+// Pipeline constant: false in the compute pipelines used for frames without moving objects, so that the
+// world-line code below is compiled out (CPU drivers execute a branch's code even when no invocation
+// takes it: it made the projection and the subdivision 2-3× slower on lavapipe).
+override WORLD_LINES: bool = true;
+
+// Projection of a world vertex: project_point of its position, or for a vertex on a world line, of
+// its position at the emission time, with the emitter's Doppler factor folded into f (view.w).
+fn project_vertex(w: WVert, k: u32) -> PVert {
+  let id = u32(max(w.vel.w, 0.0) + 0.5);
+  if (!WORLD_LINES || id == 0u || f32(id) > frame.clock.z + 0.5) { return project_point(w.pos.xyz, k); }
+  let m = frame.lines[id - 1u];
+  var e: Emission;
+  if (m.kind.x > 1.5 && m.kind.x < 2.5) { e = emit_fall(m, w.pos.xyz); } else { e = emit_timed(m, w.pos.xyz); }
+  var q = project_point(e.P, k);
+  if (!e.ok) { q.sky.w = 0.0; }
+  let b = static_beta(e.P, e.u);
+  q.view.w = q.view.w * sqrt(max(1.0 - dot(b, b), 0.0)) / max(1.0 - dot(b, q.view.xyz), 1e-6);
+  q.extra.w = e.angle;
+  return q;
 }
 
 // Frequency ratio nu_V / nu_emitter for the emitter of world vertex w, projected as q: the static

@@ -2,7 +2,9 @@
 // read by tables/lookup.wgsl's ray_lookup (explicit fp32 8-tap trilinear interpolation, textureLoad only:
 // hardware filtering would quantise the weights to 8 bits, see notes/interpolation.md §5).
 
-@group(1) @binding(0) var<uniform> table_map: TableMap;
+// (read-only storage, not uniform: lavapipe recompiles a shader whenever uniform values that steer its
+// branches change, here at every switch between image orders)
+@group(1) @binding(0) var<storage, read> table_map: TableMap;
 @group(1) @binding(1) var psi_tex: texture_3d<f32>;
 @group(1) @binding(2) var aux_tex: texture_3d<f32>;
 

@@ -18,7 +18,8 @@ fn fs_main(in: VOut) -> @location(0) vec4<f32> {
   let c = frame.screen.z;
   let x = (2.0 * in.pos.x / frame.screen.x - 1.0) / c;
   let y = (1.0 - 2.0 * in.pos.y / frame.screen.y) * frame.screen.y / (frame.screen.x * c);
-  let d = normalize(x * frame.right.xyz + y * frame.up.xyz + frame.fwd.xyz);
+  // A moving viewer's pixel direction is brought back to the static frame at V, where the cone lies.
+  let d = normalize(to_static(normalize(x * frame.right.xyz + y * frame.up.xyz + frame.fwd.xyz)));
   if (dot(d, -frame.eye.xyz / frame.eye.w) < frame.axis_perp.w) { discard; }
   return vec4<f32>(0.0, 0.0, 0.0, 1.0);
 }

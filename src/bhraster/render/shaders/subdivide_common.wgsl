@@ -9,14 +9,14 @@ struct Counters { verts: atomic<u32>, work: atomic<u32>, done: atomic<u32>, cull
 
 struct Caps { verts: u32, work: u32, done: u32, pad: u32 };
 
-@group(2) @binding(0) var<uniform> info: PassInfo;      // n = primitives in, order, final_level
+@group(2) @binding(0) var<storage, read> info: PassInfo;      // n = primitives in, order, final_level
 @group(2) @binding(1) var<storage, read_write> wverts: array<WVert>;
 @group(2) @binding(2) var<storage, read_write> pverts: array<PVert>;
 @group(2) @binding(3) var<storage, read> work_in: array<vec4<u32>>;
 @group(2) @binding(4) var<storage, read_write> work_out: array<vec4<u32>>;
 @group(2) @binding(5) var<storage, read_write> done: array<vec4<u32>>;
 @group(2) @binding(6) var<storage, read_write> counters: Counters;
-@group(2) @binding(7) var<uniform> caps: Caps;
+@group(2) @binding(7) var<storage, read> caps: Caps;
 
 // Distance in pixels between two sky directions (projected when both are well in front of the camera,
 // else their angle times the pixels per radian at the image centre).
@@ -49,7 +49,8 @@ fn edge_splits(a: PVert, b: PVert, m: PVert) -> bool {
 // (phi -> 0) for orders >= 1. Test: the plane normals V×Pa and V×Pb point to opposite sides.
 fn straddles_axis(Pa: vec3<f32>, Pb: vec3<f32>, a: PVert, b: PVert, k: u32) -> bool {
   let V = frame.eye.xyz;
-  if (dot(cross(V, Pa), cross(V, Pb)) >= 0.0) { return false; }
+  // (an orbiting vertex is tested where it was at emission: turned by its angle extra.w, 0 otherwise)
+  if (dot(cross(V, rotz(Pa, a.extra.w)), cross(V, rotz(Pb, b.extra.w))) >= 0.0) { return false; }
   let behind = a.extra.z > 1.5707964 && b.extra.z > 1.5707964;
   let front = a.extra.z < 1.5707964 && b.extra.z < 1.5707964;
   return behind || (front && k >= 1u);
@@ -75,38 +76,9 @@ fn mid_vertex(a: WVert, b: WVert) -> WVert {
   return m;
 }
 
-// Output slots are reserved in two steps so that a workgroup makes one global atomicAdd per list
-// instead of one per primitive: each invocation reserves a local offset in workgroup memory
-// (reserve_local), then one invocation adds the workgroup's totals to the global counters and every
-// invocation writes at base + offset (reserve_global, in uniform control flow).
-const SLOT_VERTS: u32 = 0u;
-const SLOT_WORK: u32 = 1u;
-const SLOT_DONE: u32 = 2u;
-const SLOT_CULLED: u32 = 3u;
-var<workgroup> wg_count: array<atomic<u32>, 4>;
-var<workgroup> wg_base: array<u32, 4>;
-
-// Zero the workgroup counters (not relied upon to be zero-initialised); call first, in uniform flow.
-fn reserve_begin(local_index: u32) {
-  if (local_index < 4u) { atomicStore(&wg_count[local_index], 0u); }
-  workgroupBarrier();
-}
-
-fn reserve_local(slot: u32, n: u32) -> u32 {
-  if (n == 0u) { return 0u; }
-  return atomicAdd(&wg_count[slot], n);
-}
-
-fn reserve_global(local_index: u32) {
-  workgroupBarrier();
-  if (local_index == 0u) {
-    wg_base[SLOT_VERTS] = atomicAdd(&counters.verts, atomicLoad(&wg_count[SLOT_VERTS]));
-    wg_base[SLOT_WORK] = atomicAdd(&counters.work, atomicLoad(&wg_count[SLOT_WORK]));
-    wg_base[SLOT_DONE] = atomicAdd(&counters.done, atomicLoad(&wg_count[SLOT_DONE]));
-    wg_base[SLOT_CULLED] = atomicAdd(&counters.culled, atomicLoad(&wg_count[SLOT_CULLED]));
-  }
-  workgroupBarrier();
-}
+// Output slots are reserved with one global atomicAdd per invocation and list. (Summing a workgroup's
+// requests first needs workgroupBarrier(), which CPU Vulkan drivers run as coroutine switches: the
+// two-step scheme made a level about 1.5× slower on lavapipe.)
 
 // Writes vertex i (world + projected) if it fits (the host sizes the lists so that it always does).
 fn put_vertex(i: u32, w: WVert, q: PVert) {
@@ -123,4 +95,18 @@ fn put_work(i: u32, t: vec4<u32>) {
 
 fn all_drawable3(a: PVert, b: PVert, c: PVert) -> bool {
   return a.sky.w > 0.5 && b.sky.w > 0.5 && c.sky.w > 0.5;
+}
+
+// True when the image of a triangle lies entirely outside the picture, so that neither it nor its
+// subdivisions can cover a pixel: its three projected vertices (all well in front of the camera) are
+// beyond one side of the image by more than `margin` pixels. The caller takes margin = the largest
+// midpoint deviation delta of its edges (how far an edge's curved image strays from its chord) + 2 Δ.
+fn off_screen3(a: PVert, b: PVert, c: PVert, margin: f32) -> bool {
+  if (min(a.clip.w, min(b.clip.w, c.clip.w)) <= 0.05) { return false; }
+  let pa = pixel_of(a);
+  let pb = pixel_of(b);
+  let pc = pixel_of(c);
+  let lo = min(pa, min(pb, pc));
+  let hi = max(pa, max(pb, pc));
+  return hi.x < -margin || hi.y < -margin || lo.x > frame.screen.x + margin || lo.y > frame.screen.y + margin;
 }

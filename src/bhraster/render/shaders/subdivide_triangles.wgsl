@@ -6,13 +6,13 @@
 // edges split (orientation kept), whose new midpoint vertices are interpolated in world space and
 // projected at once; the children go to work_out for the next level. At the last level
 // (final_level != 0) every triangle goes to `done` unless edge_culls() finds it has no continuous image.
+// A triangle whose image is outside the picture (off_screen3) is culled at any level. (Level 0 of a base
+// mesh runs in subdivide_edges.wgsl + subdivide_triangles0.wgsl instead.)
 
 @compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) li: u32) {
-  reserve_begin(li);
-  let t_raw = gid.x + gid.y * 65535u * 64u;
-  let live = t_raw < info.n;
-  let t = min(t_raw, info.n - 1u);  // idle invocations compute on a valid triangle, write nothing
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+  let t = gid.x + gid.y * 65535u * 64u;
+  if (t >= info.n) { return; }
   let tri = work_in[t];
   let id = array<u32, 3>(tri.x, tri.y, tri.z);
   var W: array<WVert, 3>;
@@ -24,39 +24,38 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation
   var split = array<bool, 3>(false, false, false);
   var n_split = 0u;
   var cull = false;
+  var deviation = 0.0;  // largest edge_delta (pixels)
   for (var j = 0u; j < 3u; j++) {
     let a = j;
     let b = (j + 1u) % 3u;
     MW[j] = mid_vertex(W[a], W[b]);
-    MQ[j] = project_point(MW[j].pos.xyz, info.order);
+    MQ[j] = project_vertex(MW[j], info.order);
     split[j] = edge_splits(Q[a], Q[b], MQ[j]);
     if (split[j]) { n_split++; }
+    deviation = max(deviation, edge_delta(Q[a], Q[b], MQ[j]));
     if (info.final_level != 0u) {
       cull = cull || edge_culls(W[a].pos.xyz, W[b].pos.xyz, Q[a], Q[b], MQ[j], info.order);
     }
   }
   let drawable = all_drawable3(Q[0], Q[1], Q[2]);
-  let finish = info.final_level != 0u || n_split == 0u;
-  let keep = live && finish && drawable && !cull;
-  let culled = live && finish && !keep;
-  let refine = live && !finish;
-
-  // Reserve output slots: local offsets now, global bases after the barrier.
-  let off_done = reserve_local(SLOT_DONE, select(0u, 1u, keep));
-  let off_cull = reserve_local(SLOT_CULLED, select(0u, 1u, culled));
-  let n_children = select(0u, n_split + 1u, refine);  // 1, 2, 3 splits -> 2, 3, 4 children
-  let off_work = reserve_local(SLOT_WORK, n_children);
-  let off_vert = reserve_local(SLOT_VERTS, select(0u, n_split, refine));
-  reserve_global(li);
-  if (keep) { put_done(wg_base[SLOT_DONE] + off_done, tri); }
-  if (!refine) { return; }
+  // Entirely outside the picture (edge midpoints drawable too, so that the deviations are meaningful):
+  // culled now instead of being refined and drawn.
+  let margin = deviation + 2.0 * frame.screen.w;
+  if (drawable && all_drawable3(MQ[0], MQ[1], MQ[2]) && off_screen3(Q[0], Q[1], Q[2], margin)) {
+    atomicAdd(&counters.culled, 1u);
+    return;
+  }
+  if (info.final_level != 0u || n_split == 0u) {  // finished: drawn, or culled
+    if (drawable && !cull) { put_done(atomicAdd(&counters.done, 1u), tri); } else { atomicAdd(&counters.culled, 1u); }
+    return;
+  }
 
   var m = array<u32, 3>(0u, 0u, 0u);
-  var k = wg_base[SLOT_VERTS] + off_vert;
+  var k = atomicAdd(&counters.verts, n_split);
   for (var j = 0u; j < 3u; j++) {
     if (split[j]) { m[j] = k; put_vertex(k, MW[j], MQ[j]); k++; }
   }
-  let w0 = wg_base[SLOT_WORK] + off_work;
+  let w0 = atomicAdd(&counters.work, n_split + 1u);  // 1, 2, 3 splits -> 2, 3, 4 children
   if (n_split == 3u) {
     put_work(w0, vec4<u32>(id[0], m[0], m[2], 0u));
     put_work(w0 + 1u, vec4<u32>(m[0], id[1], m[1], 0u));
