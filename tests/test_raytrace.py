@@ -1,15 +1,21 @@
 """The reference ray tracer (bhraster.raytrace): exact rays against the exact solver, the shadow, and
 image comparisons with the GPU rasterizer (two independent renderers of the same scenes).
 
-Thresholds were set from measured figures (lavapipe, the small "test" ray tables), with a margin:
-  scene (160×90)          class diff   edge p99   colour diff on objects (sRGB 0-255)
-  lattice, Δ = 0.25 px      1.6 %       1.0 px     —
-  earth (textured)          0.02 %      1.0 px     0.75
-  teapot                    0.6 %       1.0 px     4.8
-  disc (emissive, Doppler)  0.45 %      1.4 px     0.18
-  point sprites, order 0    0.37 %      1.0 px     2.8      (magnification = false)
-The lattice's lines are 1 px wide, so every sub-pixel shift flips pixels: with the scene's own
-subdivision_px = 1 the difference is 2.7 % (balanced between the two renderers), at 0.25 it is 1.6 %.
+The issue's targets are for 640×360: pixels classified differently ≤ 1 %, edge distance p99 ≤ 1 px and
+max ≤ 2 px. Tests run at 320×180 (CI time) with the small "test" tables; edge distances are in pixels
+and keep their targets, while the fraction of pixels that lie on edges doubles when the resolution
+halves, so the classification target becomes 2 %. Measured (320×180, test tables, lavapipe):
+  scene                     class diff   edge p99   edge max   colour diff on objects (sRGB 0-255)
+  lattice, Δ = 0.25 px        0.94 %      1.0 px     2.0 px     0.45
+  lattice, Δ = 1 (scene's)    1.95 %      1.0 px     2.0 px     0.77
+  earth (textured sphere)     0.045 %     1.0 px     1.0 px     0.75
+  teapot                      0.33 %      1.0 px     2.0 px     4.0
+  disc (emissive, Doppler)    0.18 %      1.0 px     1.4 px     0.24
+Point sprites (160×90) are checked separately (test_point_sprites).
+The lattice's lines are 1 px wide, so every sub-pixel error flips pixels; its difference is the
+rasterizer's subdivision tolerance (chords within Δ px of the exact curve, the paper's criterion) and
+falls with Δ (test_lattice_difference_is_the_subdivision_tolerance). Classification is geometric in both
+renderers (bhraster.raytrace.compare), so objects too cold to see still count as objects.
 """
 
 from __future__ import annotations
@@ -22,10 +28,11 @@ import pytest
 
 from bhraster.physics import solve_rays
 from bhraster.raytrace import raytrace
-from bhraster.raytrace.compare import compare, edge_distances, shadow_cone
-from bhraster.raytrace.kernel import BACKGROUND, CAPTURED, TRIANGLE
+from bhraster.raytrace.compare import (compare, edge_distances, geometry_mask, geometry_scene, metrics,
+                                       shadow_cone)
+from bhraster.raytrace.kernel import BACKGROUND, CAPTURED, LINE, TRIANGLE
 from bhraster.raytrace.tracer import trace_directions
-from bhraster.scene import Camera, Lines, Material, Mesh, Points, Scene
+from bhraster.scene import Camera, Material, Mesh, Points, Scene
 
 CAM = Camera((30.0, 0.0, 2.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 60.0, 160, 90)
 #: (P, image order): in front of the hole, behind it (primary and secondary images), close to it
@@ -115,7 +122,7 @@ def test_edge_distance_of_shifted_disc():
     assert edge_distances(a, a).max() == 0.0
 
 
-def _scene(name, w=160, h=90, **over):
+def _scene(name, w=320, h=180, **over):
     from bhraster.scene.builtin import BUILTIN
 
     s, c = BUILTIN[name](w, h)
@@ -125,37 +132,117 @@ def _scene(name, w=160, h=90, **over):
     return Scene(**kw), c
 
 
-@pytest.mark.parametrize("name,over,max_class,max_p99,max_colour", [
-    ("lattice", {"subdivision_px": 0.25}, 0.025, 1.5, None),
-    ("earth", {}, 0.005, 1.5, 3.0),
-    ("teapot", {}, 0.015, 1.5, 10.0),
-    ("disc", {}, 0.01, 2.0, 1.0),
+#: the issue's targets at 640×360, scaled to the tests' 320×180 (module docstring)
+TARGET_CLASS, TARGET_P99, TARGET_MAX = 0.02, 1.0, 2.0
+
+
+def _assert_targets(m, max_class):
+    assert m["object_fraction_trace"] > 0.05, m  # the scene is on screen
+    assert m["class_diff"] <= min(max_class, TARGET_CLASS), m
+    assert m["edge_p99_px"] <= TARGET_P99 and m["edge_max_px"] <= TARGET_MAX, m
+
+
+@pytest.mark.parametrize("name,max_class,max_colour", [
+    ("earth", 0.002, 1.5),   # the textured sphere
+    ("teapot", 0.006, 8.0),
+    ("disc", 0.004, 0.6),
 ])
-def test_rasterizer_agrees_with_ray_tracer(bh_renderer, name, over, max_class, max_p99, max_colour):
-    scene, cam = _scene(name, **over)
-    out = compare(scene, cam, renderer=bh_renderer)
+def test_rasterizer_agrees_with_ray_tracer(bh_renderer, name, max_class, max_colour):
+    scene, cam = _scene(name)
+    m = compare(scene, cam, renderer=bh_renderer)["metrics"]
+    _assert_targets(m, max_class)
+    assert m["colour_diff_mean_objects"] <= max_colour, m
+
+
+def test_lattice_difference_is_the_subdivision_tolerance(bh_renderer):
+    """The lattice (1-px lines, orders 0 and 1) meets the targets at Δ = 0.25 px; at the scene's Δ = 1 px
+    the rasterizer's chords lie up to 1 px from the exact curves and the difference is about twice as
+    large, while the ray tracer (independent of Δ) is the same image."""
+    from dataclasses import replace
+
+    scene, cam = _scene("lattice")
+    tr = raytrace(scene, cam, progress=False)
+    m = {}
+    for delta in (1.0, 0.25):
+        s = replace(scene, subdivision_px=delta)
+        m[delta] = metrics(bh_renderer.render(s, cam), tr, s, cam,
+                           raster_geometry=bh_renderer.render(geometry_scene(s), cam))
+    _assert_targets(m[0.25], 0.013)
+    assert m[0.25]["colour_diff_mean_objects"] <= 1.0, m[0.25]
+    assert m[0.25]["class_diff"] < 0.65 * m[1.0]["class_diff"], m
+
+
+def test_cold_objects_are_classified_by_geometry(bh_renderer):
+    """A sphere at 150 K is drawn black by both renderers (below the colour table): it still counts as an
+    object in both (the geometry frame), so the comparison measures where it is, not its colour."""
+    obj = Mesh.sphere((-14.0, 1.5, 1.0), 2.0, n_lat=24, n_lon=48, material=Material(temperature=150.0, emissive=True))
+    scene = Scene(orders=(0, 1)).add(obj)
+    out = compare(scene, CAM, renderer=bh_renderer)
     m = out["metrics"]
-    assert m["object_fraction_trace"] > 0.05  # the scene is on screen
-    assert m["class_diff"] <= max_class, m
-    assert m["edge_p99_px"] <= max_p99, m
-    if max_colour is not None:
-        assert m["colour_diff_mean_objects"] <= max_colour, m
+    assert np.all(out["raster"] == 0.0) and np.all(out["trace"].image == 0.0)
+    assert geometry_mask(out["raster_geometry"]).mean() > 0.01 and out["trace"].geometry.mean() > 0.01
+    assert m["class_diff"] <= 0.01 and m["edge_p99_px"] <= 1.0, m
 
 
-def test_point_sprites_without_magnification(bh_renderer):
-    """Sprites of size_px keep their size (magnification = false): same discs in both renderers. Primary
-    images only: in the strongly demagnified secondary images one pixel spans world units, where the
-    tracer's local (linearised) pixel distance is only approximate (measured 1.1 % with orders 0, 1)."""
+def _exact_pixels(P, k, cam):
+    """BRIEF pixel coordinates of the order-k images of world points P (N, 3), from solve_rays."""
+    V = np.asarray(cam.position, float)
+    v = np.linalg.norm(V)
+    p = np.linalg.norm(P, axis=1)
+    phi = np.arctan2(np.linalg.norm(np.cross(P, V), axis=1), P @ V)
+    sol = solve_rays(p, phi, v, k, full=False)
+    w = P - np.outer(P @ V / v ** 2, V)
+    w /= np.linalg.norm(w, axis=1, keepdims=True)
+    s = 1.0 if k % 2 == 0 else -1.0
+    sky = np.cos(sol.psi)[:, None] * (-V / v) + s * np.sin(sol.psi)[:, None] * w
+    px = cam.pixel_of_direction(sky)
+    px[sky @ cam.basis[2] <= 0] = np.nan
+    return px
+
+
+def test_line_pixels_lie_within_half_the_width_of_the_exact_curve():
+    """Lines of width_px = 1: a pixel is a line pixel iff its centre is within 0.51 px of the exact image
+    of a segment (lines.wgsl). Checked against the images of densely sampled lattice points from
+    solve_rays, both orders, including the order-1 images squeezed next to the photon ring (where one
+    pixel spans world units and a linearised width would be wrong)."""
+    from scipy.spatial import cKDTree
+
+    scene, cam = _scene("lattice", 160, 90)
+    res = raytrace(scene, cam, progress=False)
+    lines = scene.objects[0]
+    a, b = lines.positions[lines.segments[:, 0]], lines.positions[lines.segments[:, 1]]
+    t = np.linspace(0.0, 1.0, 513)  # on screen at most 0.12 px apart
+    P = (a[:, None] + t[None, :, None] * (b - a)[:, None]).reshape(-1, 3)
+    P = P[np.linalg.norm(P, axis=1) >= 1.01]
+    pts = np.concatenate([_exact_pixels(P, k, cam) for k in scene.orders])
+    pts = pts[np.all(np.isfinite(pts), axis=1)]
+    yy, xx = np.mgrid[0:cam.height, 0:cam.width]
+    centres = np.stack([xx.ravel() + 0.5, yy.ravel() + 0.5], axis=1)
+    dist = cKDTree(pts).query(centres)[0].reshape(cam.height, cam.width)  # ≤ 0.003 px above the truth
+    line = res.kind == LINE
+    assert line.mean() > 0.05
+    # no pixel drawn too far from a curve: 0.51 px across, 0.51·√2 at the corners of the square ends
+    # (where a line is cut at r = 1.01 next to the hole)
+    assert np.all(dist[line] <= 0.51 * math.sqrt(2.0) + 0.02) and np.mean(dist[line] > 0.53) < 0.002
+    assert np.all(line[(dist <= 0.49) & (res.kind != CAPTURED)])  # and none missed
+
+
+@pytest.mark.parametrize("orders,magnify,max_class", [((0,), False, 0.004), ((0, 1), True, 0.012)])
+def test_point_sprites(bh_renderer, orders, magnify, max_class):
+    """Sprites of size_px: discs around the image point in both renderers, the tracer's at the exact
+    image (solver) with the exact magnification (radius × sqrt(mag), clamped, and its gain), also for
+    the strongly demagnified secondary images. Measured (160×90): 0.18 % primary without magnification,
+    0.6 % with both orders and magnification."""
     rng = np.random.default_rng(3)
     right, up, fwd = CAM.basis
     d = fwd + rng.uniform(-0.55, 0.55, (300, 1)) * right + rng.uniform(-0.3, 0.3, (300, 1)) * up
     P = CAM.position + rng.uniform(15.0, 80.0, (300, 1)) * d / np.linalg.norm(d, axis=1, keepdims=True)
     P = P[np.linalg.norm(P, axis=1) > 4.0]
-    scene = Scene(orders=(0,), magnification=False).add(Points(P, temperature=6500.0, size_px=3.0))
+    scene = Scene(orders=orders, magnification=magnify).add(Points(P, temperature=6500.0, size_px=3.0))
     out = compare(scene, CAM, renderer=bh_renderer)
     m = out["metrics"]
     assert m["object_fraction_trace"] > 0.03
-    assert m["class_diff"] <= 0.008 and m["edge_p99_px"] <= 1.5 and m["colour_diff_mean_objects"] <= 5.0, m
+    assert m["class_diff"] <= max_class and m["edge_p99_px"] <= 1.0 and m["colour_diff_mean_objects"] <= 4.0, m
 
 
 def test_cli_raytrace_and_errors(tmp_path, capsys):
@@ -173,30 +260,42 @@ def test_cli_raytrace_and_errors(tmp_path, capsys):
     assert err.count("bhraster: error:") == 2 and not (tmp_path / "x.png").exists()
 
 
-def test_cli_compare_json(bh_renderer, monkeypatch, capsys):
+def test_cli_compare_json(bh_renderer, monkeypatch, capsys, tmp_path):
     import bhraster.render
+    from PIL import Image
 
     monkeypatch.setattr(bhraster.render, "Renderer", lambda: bh_renderer)
     from bhraster.cli.main import main
 
-    assert main(["compare", "earth", "--width", "96", "--height", "54", "--json"]) == 0
+    sbs = tmp_path / "sbs.jpg"
+    assert main(["compare", "earth", "--width", "96", "--height", "54", "--json", "--subdivision", "0.5",
+                 "--side-by-side", str(sbs)]) == 0
     lines = [ln for ln in capsys.readouterr().out.splitlines() if ln.strip()]
     assert len(lines) == 1
     m = json.loads(lines[0])
     for key in ("class_diff", "edge_p99_px", "edge_max_px", "colour_diff_mean", "raster_seconds", "trace_seconds"):
         assert key in m
-    assert m["class_diff"] < 0.01
+    assert m["class_diff"] < 0.01 and m["subdivision_px"] == 0.5
+    im = np.asarray(Image.open(sbs))  # rasterizer | ray tracer | difference, under a caption strip
+    assert im.shape == (54 + 16, 3 * 96 + 8, 3)
+    assert np.abs(im[16:, :96].astype(int) - im[16:, 100:196].astype(int)).mean() < 8  # the two renders
+    assert main(["compare", "earth", "--side-by-side", str(tmp_path / "x.gif")]) == 2
+    assert main(["compare", "earth", "--subdivision", "0.0"]) == 2
+    assert capsys.readouterr().err.count("bhraster: error:") == 2 and not (tmp_path / "x.gif").exists()
 
 
 def test_metrics_detect_a_small_error(bh_renderer):
     """Negative control: a tracer image from a camera turned by ~2 px fails the thresholds used above."""
     from bhraster.raytrace.compare import metrics
 
-    scene, cam = _scene("earth")
+    scene, cam = _scene("earth", 160, 90)
     img = bh_renderer.render(scene, cam)
     turn = 2.0 * 2.0 * cam.tan_half_fov / cam.width  # ~2 px
     right, up, fwd = cam.basis
     look = cam.position + 100.0 * (fwd + turn * right)
     other = Camera(cam.position, look, cam.up, cam.fov_deg, cam.width, cam.height)
-    m = metrics(img, raytrace(scene, other, progress=False), scene, cam)
+    geo = bh_renderer.render(geometry_scene(scene), cam)
+    m = metrics(img, raytrace(scene, other, progress=False), scene, cam, raster_geometry=geo)
+    assert m["class_diff"] > 0.005 and m["edge_p99_px"] >= 1.9, m
+    m = metrics(img, raytrace(scene, other, progress=False), scene, cam)  # the colour rule, both images
     assert m["class_diff"] > 0.005 and m["edge_p99_px"] >= 1.9, m

@@ -1,15 +1,18 @@
-"""`bhraster compare SCENE [--json] [--width W --height H] [--save PREFIX]`.
+"""`bhraster compare SCENE [--json] [--width W --height H] [--orders 0,1] [--subdivision PX] [--save PREFIX]
+[--side-by-side OUT.jpg]`.
 
 Renders SCENE with the rasterizer and with the reference ray tracer and reports how far apart they
 are: the fraction of pixels classified differently (object / no object), the 99th percentile and the
 maximum distance (px) between the two images' classification edges, the mean colour difference (sRGB
-8-bit units) and both run times. See bhraster.raytrace.compare for the definitions.
+8-bit units) and both run times. See bhraster.raytrace.compare for the definitions. --side-by-side
+writes rasterizer | ray tracer | difference into one image (.jpg, .jpeg or .png).
 """
 
 from __future__ import annotations
 
 import json
 import sys
+from pathlib import Path
 
 from ..errors import InputError
 
@@ -23,7 +26,11 @@ def add_parser(sub):
     p.add_argument("--height", type=int, help="image height in pixels (overrides the scene)")
     p.add_argument("--orders", help="image orders to draw, comma separated (overrides the scene)")
     p.add_argument("--json", action="store_true", help="print only one JSON object")
+    p.add_argument("--subdivision", type=float, metavar="PX",
+                   help="the rasterizer's subdivision threshold Δ in pixels (overrides the scene)")
     p.add_argument("--save", metavar="PREFIX", help="also write PREFIX_raster.png and PREFIX_trace.png")
+    p.add_argument("--side-by-side", metavar="OUT", dest="side_by_side",
+                   help="also write rasterizer | ray tracer | difference to OUT (.jpg, .jpeg or .png)")
     p.set_defaults(func=run)
     return p
 
@@ -32,6 +39,7 @@ _ROWS = [("class_diff", "pixels classified differently", "{:.4%}"),
          ("edge_p99_px", "edge distance p99 (px)", "{:.2f}"),
          ("edge_max_px", "edge distance max (px)", "{:.2f}"),
          ("edge_mean_px", "edge distance mean (px)", "{:.3f}"),
+         ("edge_pixels_over_2px", "edge pixels farther than 2 px", "{:d}"),
          ("colour_diff_mean", "mean |colour diff| (sRGB 0-255)", "{:.2f}"),
          ("colour_diff_mean_objects", "  … on object pixels", "{:.2f}"),
          ("object_fraction_raster", "object pixels, rasterizer", "{:.2%}"),
@@ -47,14 +55,26 @@ def run(args) -> int:
 
     import wgpu
 
+    if args.side_by_side:
+        sbs = Path(args.side_by_side)
+        if sbs.suffix.lower() not in (".jpg", ".jpeg", ".png"):
+            raise InputError(f"--side-by-side must name a .jpg, .jpeg or .png file, got {args.side_by_side!r}")
+        if not sbs.parent.resolve().is_dir():
+            raise InputError(f"output folder does not exist: {sbs.parent}")
     scene, camera = load_sized(args.scene, args.width, args.height, args.orders)
+    if args.subdivision is not None:
+        from dataclasses import replace
+
+        if not (0.05 <= args.subdivision <= 1000.0):
+            raise InputError(f"--subdivision must be in [0.05, 1000] pixels, got {args.subdivision}")
+        scene = replace(scene, subdivision_px=args.subdivision)
     try:
         out = compare(scene, camera, progress=not args.json)
     except (NoAdapterError, wgpu.GPUError) as e:
         first = str(e).strip().splitlines()
         print(f"bhraster: error: GPU: {first[0] if first else type(e).__name__}", file=sys.stderr)
         return 1
-    m = dict(out["metrics"], scene=args.scene)
+    m = dict(out["metrics"], scene=args.scene, subdivision_px=scene.subdivision_px)
     if args.save:
         from ..render.renderer import write_png
 
@@ -63,8 +83,16 @@ def run(args) -> int:
             write_png(out["trace"].image, f"{args.save}_trace.png")
         except OSError as e:
             raise InputError(f"cannot write {args.save}_*.png: {e.strerror or e}") from None
+    if args.side_by_side:
+        from ..raytrace.compare import side_by_side
+
+        try:
+            side_by_side(out["raster"], out["trace"], out["raster_geometry"], args.side_by_side)
+        except OSError as e:
+            raise InputError(f"cannot write {args.side_by_side}: {e.strerror or e}") from None
     if not args.json:
-        print(f"{args.scene}: {camera.width}x{camera.height}, orders {','.join(map(str, scene.orders))}")
+        print(f"{args.scene}: {camera.width}x{camera.height}, orders {','.join(map(str, scene.orders))}, "
+              f"subdivision {scene.subdivision_px:g} px")
         for key, label, fmt in _ROWS:
             print(f"  {label:<34} {fmt.format(m[key])}")
     print(json.dumps(m))

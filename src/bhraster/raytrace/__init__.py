@@ -3,22 +3,23 @@
 `raytrace(scene, camera)` traces, for every pixel centre, the exact light ray back from the static
 viewer (the orbit equation u'' = −u + (3/2)u² integrated with RK4 in the azimuth, not the renderer's
 tables), intersects the straight chords between orbit points with the scene (triangles through a small
-numba BVH, lines as tubes and point sprites as discs of their on-screen size) and shades the first hit
+numba BVH, lines and point sprites by their exact on-screen images, below) and shades the first hit
 with the rasterizer's material and colour model (kernel.py, tracer.py). `compare(scene, camera)`
 renders both and measures how far apart they are (compare.py; CLI: `bhraster raytrace`, `bhraster
 compare`).
 
+Lines and point sprites have screen sizes (width_px, size_px): the chord's local ray-bundle map (Jacobi
+field + camera Jacobian) only selects candidates near the chord; whether a pixel is covered is decided
+on the exact image of the primitive (physics.solver.solve_one, order of the chord): a pixel centre is a
+line pixel when it lies within width/2 (+0.01, the rasterizer's hw) of the exact image curve of a
+segment, with square ends extended by hw like lines.wgsl; a sprite is the rasterizer's disc around the
+exact image of its point, with the exact magnification. Primitives are clipped to the valid radii
+1.01 <= r <= 500 where they cross them (the rasterizer subdivides towards the boundary).
+
 Limitations:
-- Line widths and sprite sizes are in screen pixels; the tracer converts a world offset across the ray
-  to pixels with the exact first-order map of the ray bundle (Jacobi field + camera Jacobian), at the
-  pixel's own ray. Where an image is strongly demagnified (secondary images: one pixel spans several
-  world units) that linearisation is only approximate (sprites come out up to ~30 % narrower
-  radially); lines are tubes around the segments, their ends round caps (the rasterizer: square ends
-  extended by half the width).
-- Point sprites with magnification on: the disc radius and gain follow the rasterizer's clamp rules
-  with the magnification of the local ray bundle, but near Einstein rings (where the linearisation
-  fails) the image is not the rasterizer's round disc. Compare with `magnification = false`, or meshes
-  and lines only.
+- The depth of a line hit (against triangles) is the chord nearest to the segment in world space.
+- Point sprites with magnification on, next to an Einstein ring: the rasterizer's disc of clamped
+  radius around one image point is what both draw, not the physical ring.
 - Single-sided materials are culled with the chord direction (not the exact local view vector).
 - Up to 8 sprites are accumulated per pixel.
 """

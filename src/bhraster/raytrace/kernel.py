@@ -12,8 +12,12 @@ integrate the Jacobi field w = ∂u/∂ψ (w'' = −w + 3uw, w(0) = 0, w'(0) = �
 gives the exact local map from world offsets across the ray to offsets on the viewer's sky: in the
 orbit plane a change δψ moves the ray across itself by −(w/u²)(r̂·ê)·δψ (ê = n̂ × t̂), out of the plane
 a rotation about the axis O–V moves it by (r sin φ / sin ψ)·δχ (n̂ = plane normal, δχ = sky angle).
-With the pixel Jacobian of the camera formula this converts a world offset to pixels — used to give
-lines their `width_px` and point sprites their `size_px` on screen, and the sprites' magnification.
+With the pixel Jacobian of the camera formula this bounds the world size of a pixel along the chord,
+which selects the lines and sprites near it; coverage is then decided on their exact images (the
+solver's ψ for the chord's image order): lines within width/2 px of the exact image curve (Newton on
+the segment parameter), sprites as the rasterizer's discs around the exact image with the exact
+magnification. Near the photon sphere one pixel spans world units and the linear map is not accurate
+enough to decide coverage (it drew order-1 lattice lines 7 px from their exact images).
 
 RK4 with step Δφ = min(h, η·u/|u'|) (a fixed azimuth step, shortened for nearly radial stretches where
 u changes fast). Stops: r < 1 + 1e-6 (captured), r > R_ESC going outward (background), φ beyond the
@@ -27,11 +31,16 @@ import math
 import numba as nb
 import numpy as np
 
+from ..physics.solver import solve_one
+
 R_ESC = 600.0
 U_CAP = 1.0 / (1.0 + 1e-6)
 # kinds of pixel
 BACKGROUND, CAPTURED, TRIANGLE, LINE = 0, 1, 2, 3
 N_POINT_SLOTS = 8
+#: a line or sprite is tested on its exact image when it lies within (its reach + 1 + LIN_MARGIN_PX)
+#: pixels' worth of world length (the chord's linear bound, × 1.5) from the chord
+LIN_MARGIN_PX = 3.0
 
 _jit = nb.njit(cache=True, fastmath=False, error_model="numpy")
 
@@ -55,8 +64,9 @@ def _box_hit(lo, hi, o, inv, tmax):
 
 
 @_jit
-def _tri_chord(P0, D, best, tri_p, tri_n, tri_single, lo, hi, left, right, start, count, order, stack):
-    """Nearest triangle hit of P0 + s·D, s in [0, best). Returns (s, prim, a, b)."""
+def _tri_chord(P0, D, best, rlim, tri_p, tri_n, tri_single, lo, hi, left, right, start, count, order, stack):
+    """Nearest triangle hit of P0 + s·D, s in [0, best), at a radius within rlim = (r_min, r_max) (the
+    rasterizer draws the part of a primitive where r is valid). Returns (s, prim, a, b)."""
     inv = (1.0 / D[0], 1.0 / D[1], 1.0 / D[2])
     prim = -1
     ba = 0.0
@@ -104,6 +114,11 @@ def _tri_chord(P0, D, best, tri_p, tri_n, tri_single, lo, hi, left, right, start
             s = (e2x * qx + e2y * qy + e2z * qz) * idet
             if s < 0.0 or s >= best:
                 continue
+            hr = 0.0
+            for k in range(3):
+                hr += (P0[k] + s * D[k]) ** 2
+            if hr < rlim[0] * rlim[0] or hr > rlim[1] * rlim[1]:
+                continue
             if tri_single[i]:
                 # seen from the back (the light leaves against the interpolated normal): not drawn
                 c = 1.0 - a - b
@@ -117,35 +132,6 @@ def _tri_chord(P0, D, best, tri_p, tri_n, tri_single, lo, hi, left, right, start
             ba = a
             bb = b
     return best, prim, ba, bb
-
-
-@_jit
-def _to_pixels(dx, dy, dz, frame, s, J):
-    """Pixel offset (2,) of a world offset (dx, dy, dz) across the ray at chord parameter s.
-    frame: chord state rows (see _trace_pixel)."""
-    u = frame[0] + s * (frame[1] - frame[0])
-    w = frame[4] + s * (frame[5] - frame[4])
-    phi = frame[6] + s * (frame[7] - frame[6])
-    # frame[8:11] = t̂, [11:14] = ê, [14:17] = n̂, [17:20] = X̂, [20:23] = Ŷ, [23] = sin ψ
-    cp = math.cos(phi)
-    sph = math.sin(phi)
-    rdote = 0.0
-    de = 0.0
-    dn = 0.0
-    for k in range(3):
-        rk = cp * frame[17 + k] + sph * frame[20 + k]
-        rdote += rk * frame[11 + k]
-    de = dx * frame[11] + dy * frame[12] + dz * frame[13]
-    dn = dx * frame[14] + dy * frame[15] + dz * frame[16]
-    gpsi = -(w / (u * u)) * rdote
-    gchi = sph / (u * frame[23])
-    if gpsi == 0.0:
-        gpsi = 1e-300
-    if gchi == 0.0:
-        gchi = 1e-300
-    a = de / gpsi
-    c = dn / gchi
-    return J[0] * a + J[1] * c, J[2] * a + J[3] * c, abs(gpsi), abs(gchi)
 
 
 @_jit
@@ -163,16 +149,204 @@ def _world_per_px(frame, s, jmin):
 
 
 @_jit
-def _segs_chord(P0, D, best, frame, J, jmin, seg_a, seg_b, seg_hw, seg_kind, magnify, V, hwmax, rrange,
-                lo, hi, left, right, start, count, order, stack, pts_idx, pts_w, pts_s, n_pts, phase):
-    """Lines and point sprites near the chord P0 + s·D: returns (s, prim, t, n_pts) of the nearest line
-    hit with s < best (prim −1: none; t = parameter along the segment), and appends every sprite whose
-    disc covers the pixel centre to pts_* (its coverage × gain, and its chord parameter)."""
+def _image_pixel(qx, qy, qz, k, cam, params, sol, full):
+    """Exact image of the world point Q = (qx, qy, qz) of order k (physics.solver.solve_one, not a table)
+    in BRIEF pixel coordinates: returns (px, py, ok); sol[0:6] = (ψ, γ, length, time, magnification, b)
+    (length and magnification only when full). ok is False when Q has no ray of order k, lies on the axis
+    O–V (its image is a ring), or its image is behind the camera."""
+    V = cam[0:3]
+    v = math.sqrt(V[0] * V[0] + V[1] * V[1] + V[2] * V[2])
+    p = math.sqrt(qx * qx + qy * qy + qz * qz)
+    cx = qy * V[2] - qz * V[1]
+    cy = qz * V[0] - qx * V[2]
+    cz = qx * V[1] - qy * V[0]
+    qv = qx * V[0] + qy * V[1] + qz * V[2]
+    phi = math.atan2(math.sqrt(cx * cx + cy * cy + cz * cz), qv)
+    wx = qx - qv / (v * v) * V[0]
+    wy = qy - qv / (v * v) * V[1]
+    wz = qz - qv / (v * v) * V[2]
+    wl = math.sqrt(wx * wx + wy * wy + wz * wz)
+    if wl <= 1e-9 * p:
+        return 0.0, 0.0, False
+    solve_one(p, phi, v, k, sol, full)
+    psi = sol[0]
+    if psi != psi:
+        return 0.0, 0.0, False
+    sg = 1.0 if k % 2 == 0 else -1.0
+    a = -math.cos(psi) / v
+    b = sg * math.sin(psi) / wl
+    x = 0.0
+    y = 0.0
+    z = 0.0
+    for j in range(3):
+        sk = a * V[j] + b * (wx, wy, wz)[j]
+        x += sk * cam[3 + j]
+        y += sk * cam[6 + j]
+        z += sk * cam[9 + j]
+    if z <= 1e-6:
+        return 0.0, 0.0, False
+    W = params[3]
+    H = params[5]
+    tanh = params[4]
+    return (1.0 + x / (z * tanh)) * W / 2.0, (1.0 - y / (z * tanh) * W / H) * H / 2.0, True
+
+
+@_jit
+def _image_view(qx, qy, qz, k, cam, gamma, out):
+    """Unit direction (world) in which the light of the order-k image leaves Q towards the viewer, from
+    the solver's γ (angle from the outward radial P̂, towards ê = sin φ V̂ − cos φ ŵ for even k)."""
+    V = cam[0:3]
+    v = math.sqrt(V[0] * V[0] + V[1] * V[1] + V[2] * V[2])
+    p = math.sqrt(qx * qx + qy * qy + qz * qz)
+    qv = qx * V[0] + qy * V[1] + qz * V[2]
+    w = (qx - qv / (v * v) * V[0], qy - qv / (v * v) * V[1], qz - qv / (v * v) * V[2])
+    wl = max(math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]), 1e-300)
+    cphi = qv / (p * v)
+    sphi = wl / p
+    sg = 1.0 if k % 2 == 0 else -1.0
+    for j in range(3):
+        ph = (qx, qy, qz)[j] / p
+        eh = sphi * V[j] / v - cphi * w[j] / wl
+        out[j] = math.cos(gamma) * ph + sg * math.sin(gamma) * eh
+
+
+@_jit
+def _clip_pieces(ax, ay, az, ex, ey, ez, rlim, pieces):
+    """Parameter intervals of the segment a + t·e, t in [0, 1], where r_min <= r <= r_max (at most 2,
+    written to pieces[0:2, 0:2]); returns their number."""
+    ee = ex * ex + ey * ey + ez * ez
+    ae = ax * ex + ay * ey + az * ez
+    aa = ax * ax + ay * ay + az * az
+    lo = 0.0
+    hi = 1.0
+    # r <= r_max: inside the roots of |a + t e|² = r_max²
+    if ee > 0.0:
+        disc = ae * ae - ee * (aa - rlim[1] * rlim[1])
+        if disc <= 0.0:
+            return 0
+        sq = math.sqrt(disc)
+        lo = max(lo, (-ae - sq) / ee)
+        hi = min(hi, (-ae + sq) / ee)
+    elif aa > rlim[1] * rlim[1]:
+        return 0
+    if lo > hi:
+        return 0
+    # r >= r_min: outside the roots of |a + t e|² = r_min²
+    n = 0
+    disc = ae * ae - ee * (aa - rlim[0] * rlim[0]) if ee > 0.0 else -1.0
+    if disc <= 0.0:
+        if ee == 0.0 and aa < rlim[0] * rlim[0]:
+            return 0
+        pieces[0, 0] = lo
+        pieces[0, 1] = hi
+        return 1
+    sq = math.sqrt(disc)
+    t1 = (-ae - sq) / ee
+    t2 = (-ae + sq) / ee
+    if min(hi, t1) >= lo:
+        pieces[n, 0] = lo
+        pieces[n, 1] = min(hi, t1)
+        n += 1
+    if hi >= max(lo, t2):
+        pieces[n, 0] = max(lo, t2)
+        pieces[n, 1] = hi
+        n += 1
+    return n
+
+
+@_jit
+def _line_covers(i, t0, k, xp, yp, hw, seg_a, seg_b, cam, params, rlim, sol, pieces):
+    """Does the pixel centre (xp, yp) lie within hw pixels of the exact order-k image of segment i?
+    The rasterizer's rule (lines.wgsl): a band of half-width hw around the projected curve, extended by
+    hw beyond the ends of its drawn part (square ends); the drawn part is where r_min <= r <= r_max.
+    Minimises |pixel(a + t·e) − X| over t by Newton steps from t0 (finite-difference tangent).
+    Returns (covered, t)."""
+    ax = seg_a[i, 0]
+    ay = seg_a[i, 1]
+    az = seg_a[i, 2]
+    ex = seg_b[i, 0] - ax
+    ey = seg_b[i, 1] - ay
+    ez = seg_b[i, 2] - az
+    n = _clip_pieces(ax, ay, az, ex, ey, ez, rlim, pieces)
+    for q in range(n):
+        lo = pieces[q, 0]
+        hi = pieces[q, 1]
+        if hi - lo <= 0.0:
+            continue
+        t = min(max(t0, lo), hi)
+        dt = 1e-6 * max(hi - lo, 1e-3)
+        ok = True
+        fx = 0.0
+        fy = 0.0
+        gx = 0.0
+        gy = 0.0
+        for it in range(8):
+            px, py, ok = _image_pixel(ax + t * ex, ay + t * ey, az + t * ez, k, cam, params, sol, False)
+            if not ok:
+                break
+            t2 = t + dt if t + dt <= hi else t - dt
+            px2, py2, ok = _image_pixel(ax + t2 * ex, ay + t2 * ey, az + t2 * ez, k, cam, params, sol, False)
+            if not ok:
+                break
+            fx = px - xp
+            fy = py - yp
+            gx = (px2 - px) / (t2 - t)
+            gy = (py2 - py) / (t2 - t)
+            gg = gx * gx + gy * gy
+            if gg <= 0.0:
+                break
+            tn = t - (fx * gx + fy * gy) / gg
+            tn = min(max(tn, t - 0.5 * (hi - lo)), t + 0.5 * (hi - lo))  # damped
+            tn = min(max(tn, lo), hi)
+            if abs(tn - t) * math.sqrt(gg) < 1e-4:  # converged to 1e-4 px
+                t = tn
+                px, py, ok = _image_pixel(ax + t * ex, ay + t * ey, az + t * ez, k, cam, params, sol, False)
+                fx = px - xp
+                fy = py - yp
+                break
+            t = tn
+        if not ok:
+            continue
+        gl = math.sqrt(gx * gx + gy * gy)
+        if gl <= 0.0:
+            if fx * fx + fy * fy <= hw * hw:
+                return True, t
+            continue
+        # along / across the curve's tangent at the closest point (square ends at lo and hi)
+        along = (fx * gx + fy * gy) / gl
+        across = (fx * gy - fy * gx) / gl
+        if abs(across) > hw:
+            continue
+        if t <= lo and along > 0.0 and along > hw:  # X lies before the start of the drawn part
+            continue
+        if t >= hi and along < 0.0 and -along > hw:
+            continue
+        if lo < t < hi and abs(along) > hw:  # not converged: no decision
+            continue
+        return True, t
+    return False, t0
+
+
+@_jit
+def _segs_chord(P0, D, best, frame, J, jmin, seg_a, seg_b, seg_hw, seg_kind, magnify, V, hwmax, rrange, rlim,
+                k_order, xp, yp, cam, params, sol, pieces, hitq, memo,
+                lo, hi, left, right, start, count, order, stack, pts_idx, pts_w, pts_s, pts_view, n_pts):
+    """Lines and point sprites near the chord P0 + s·D (of image order k_order, traced back from the
+    pixel centre (xp, yp)): returns (s, prim, t, n_pts) of the nearest line hit with s < best (prim −1:
+    none; t = parameter along the segment; hitq[0:3] = the line's point, hitq[3:6] = the direction the
+    light leaves it), and appends every sprite whose disc covers the pixel centre to pts_* (coverage ×
+    gain, chord parameter, view direction). memo: the lines (and orders) already tested negative and the
+    sprites already tested for this pixel, skipped.
+
+    Candidates: primitives whose closest approach in world space belongs to this chord and lies within
+    (reach + 1 + LIN_MARGIN_PX) pixels' worth of world length (the chord's linear bound, × 1.5).
+    Coverage is then decided on the exact image (the solver), because near the photon sphere one pixel
+    spans world units and the chord's linear map is not accurate enough there."""
     # fat box of the chord
     rad = 1.5 * max(_world_per_px(frame, 0.0, jmin), _world_per_px(frame, 1.0, jmin))
     blo = (min(P0[0], P0[0] + D[0]), min(P0[1], P0[1] + D[1]), min(P0[2], P0[2] + D[2]))
     bhi = (max(P0[0], P0[0] + D[0]), max(P0[1], P0[1] + D[1]), max(P0[2], P0[2] + D[2]))
-    node_pad = rad * (hwmax + 1.0)
+    node_pad = rad * (hwmax + 1.0 + LIN_MARGIN_PX)
     # radial range of the chord (a straight chord dips below its ends by ~ r·Δφ²/8 at most)
     r_lo = 0.999 * min(1.0 / frame[0], 1.0 / frame[1])
     r_hi = max(1.0 / frame[0], 1.0 / frame[1])
@@ -203,7 +377,8 @@ def _segs_chord(P0, D, best, frame, J, jmin, seg_a, seg_b, seg_hw, seg_kind, mag
             i = order[j]
             kind = seg_kind[i]
             hw = seg_hw[i]
-            r_bound = rad * (hw + 1.0) * (4.0 if (kind == 1 and magnify) else 1.0)
+            reach = (4.0 * hw if (kind == 1 and magnify) else max(hw, 0.5)) + 0.5 if kind == 1 else hw
+            r_bound = rad * (reach + 1.0 + LIN_MARGIN_PX)
             skip = False
             for k in range(3):
                 if min(seg_a[i, k], seg_b[i, k]) > bhi[k] + r_bound or max(seg_a[i, k], seg_b[i, k]) < blo[k] - r_bound:
@@ -213,55 +388,85 @@ def _segs_chord(P0, D, best, frame, J, jmin, seg_a, seg_b, seg_hw, seg_kind, mag
             ax = seg_a[i, 0] - P0[0]
             ay = seg_a[i, 1] - P0[1]
             az = seg_a[i, 2] - P0[2]
-            # approximate chord parameter of the candidate, for the frame
-            s0 = (ax * D[0] + ay * D[1] + az * D[2]) / dd
-            sc = min(max(s0, 0.0), 1.0)
-            qx, qy, gp, gc = _to_pixels(ax - sc * D[0], ay - sc * D[1], az - sc * D[2], frame, sc, J)
+            s0 = (ax * D[0] + ay * D[1] + az * D[2]) / dd  # chord parameter nearest to seg_a
             if kind == 0:
+                # closest approach of the chord's line and the segment, in world space (3D)
                 ex = seg_b[i, 0] - seg_a[i, 0]
                 ey = seg_b[i, 1] - seg_a[i, 1]
                 ez = seg_b[i, 2] - seg_a[i, 2]
-                mx, my, _, _ = _to_pixels(ex, ey, ez, frame, sc, J)
-                mm = mx * mx + my * my
+                bb_ = D[0] * ex + D[1] * ey + D[2] * ez
+                cc_ = ex * ex + ey * ey + ez * ez
+                dw = -(D[0] * ax + D[1] * ay + D[2] * az)  # D·(P0 − A)
+                ew = -(ex * ax + ey * ay + ez * az)        # E·(P0 − A)
+                den = dd * cc_ - bb_ * bb_
                 t = 0.0
-                if mm > 1e-30:
-                    t = -(qx * mx + qy * my) / mm
-                    t = min(max(t, 0.0), 1.0)
-                # refine the frame at the closest point, once
-                lx = ax + t * ex
-                ly = ay + t * ey
-                lz = az + t * ez
-                s = (lx * D[0] + ly * D[1] + lz * D[2]) / dd
-                if s < -0.02 or s > 1.02:
+                if den > 1e-12 * dd * cc_:
+                    t = (dd * ew - bb_ * dw) / den
+                elif cc_ > 0.0:
+                    t = ew / cc_
+                t = min(max(t, 0.0), 1.0)
+                s = (t * bb_ - dw) / dd  # chord parameter of the point nearest to A + t·E
+                if s < -0.5 or s > 1.5:  # the approach belongs to another chord (the ray bends: overlap)
                     continue
                 sc = min(max(s, 0.0), 1.0)
-                qx, qy, _, _ = _to_pixels(ax - sc * D[0], ay - sc * D[1], az - sc * D[2], frame, sc, J)
-                mx, my, _, _ = _to_pixels(ex, ey, ez, frame, sc, J)
-                mm = mx * mx + my * my
-                if mm > 1e-30:
-                    t = -(qx * mx + qy * my) / mm
-                    t = min(max(t, 0.0), 1.0)
-                dx = qx + t * mx
-                dy = qy + t * my
-                if dx * dx + dy * dy > hw * hw:
-                    continue
                 if sc >= best:
+                    continue
+                gx_ = P0[0] + sc * D[0] - seg_a[i, 0] - t * ex
+                gy_ = P0[1] + sc * D[1] - seg_a[i, 1] - t * ey
+                gz_ = P0[2] + sc * D[2] - seg_a[i, 2] - t * ez
+                if gx_ * gx_ + gy_ * gy_ + gz_ * gz_ > r_bound * r_bound:
+                    continue
+                key = 4 * i + k_order
+                seen = False
+                for q in range(min(memo[0], memo.shape[0] - 1)):
+                    if memo[1 + q] == key:
+                        seen = True
+                        break
+                if seen:  # already found not to cover this pixel at an earlier chord
+                    continue
+                covered, t = _line_covers(i, t, k_order, xp, yp, hw, seg_a, seg_b, cam, params, rlim, sol, pieces)
+                if not covered:
+                    memo[1 + memo[0] % (memo.shape[0] - 1)] = key
+                    memo[0] += 1
                     continue
                 best = sc
                 prim = i
                 bt = t
+                for k in range(3):
+                    hitq[k] = seg_a[i, k] + t * (seg_b[i, k] - seg_a[i, k])
+                _image_pixel(hitq[0], hitq[1], hitq[2], k_order, cam, params, sol, False)
+                _image_view(hitq[0], hitq[1], hitq[2], k_order, cam, sol[1], hitq[3:6])
             else:
-                if s0 < 0.0 or s0 >= 1.0:
+                if s0 < -0.5 or s0 >= 1.5:  # overlapping neighbours: the memo counts a sprite once
+                    continue
+                gx_ = ax - s0 * D[0]
+                gy_ = ay - s0 * D[1]
+                gz_ = az - s0 * D[2]
+                if gx_ * gx_ + gy_ * gy_ + gz_ * gz_ > r_bound * r_bound:  # farther than the pixel's reach
+                    continue
+                key = 4 * i + k_order
+                seen = False
+                for q in range(min(memo[0], memo.shape[0] - 1)):
+                    if memo[1 + q] == key:
+                        seen = True
+                        break
+                if seen:
+                    continue
+                memo[1 + memo[0] % (memo.shape[0] - 1)] = key
+                memo[0] += 1
+                # exact image of the sprite's centre and its exact magnification (points.wgsl's rules)
+                px, py, okp = _image_pixel(seg_a[i, 0], seg_a[i, 1], seg_a[i, 2], k_order, cam, params, sol,
+                                           magnify)
+                if not okp:
                     continue
                 r0 = hw
-                dist = math.sqrt(qx * qx + qy * qy)
+                dist = math.sqrt((px - xp) ** 2 + (py - yp) ** 2)
                 gain = 1.0
                 r = max(r0, 0.5)
                 if magnify:
-                    ddx = seg_a[i, 0] - V[0]
-                    ddy = seg_a[i, 1] - V[1]
-                    ddz = seg_a[i, 2] - V[2]
-                    mag = (ddx * ddx + ddy * ddy + ddz * ddz) / max(gp * gc, 1e-300)
+                    mag = sol[4]
+                    if mag != mag:
+                        mag = 1e4
                     mag = min(max(mag, 0.0), 1e4)
                     r = min(max(r0 * math.sqrt(mag), 0.5), 4.0 * r0)
                     gain = mag * r0 * r0 / (r * r)
@@ -270,7 +475,8 @@ def _segs_chord(P0, D, best, frame, J, jmin, seg_a, seg_b, seg_hw, seg_kind, mag
                     continue
                 pts_idx[n_pts] = i
                 pts_w[n_pts] = cover * gain
-                pts_s[n_pts] = s0
+                pts_s[n_pts] = min(s0, 1.0 - 1e-12)  # beyond the chord: behind any surface on it
+                _image_view(seg_a[i, 0], seg_a[i, 1], seg_a[i, 2], k_order, cam, sol[1], pts_view[n_pts])
                 n_pts += 1
     return best, prim, bt, n_pts
 
@@ -318,6 +524,16 @@ def _trace_pixel(d, cam, params, omask, tri_p, tri_n, tri_single, tb, seg_a, seg
     y = dd[0] * up_[0] + dd[1] * up_[1] + dd[2] * up_[2]
     z = dd[0] * fwd[0] + dd[1] * fwd[1] + dd[2] * fwd[2]
     fpx = W / (2.0 * tanh)
+    # the ray's own pixel coordinates (BRIEF formula; NaN behind the camera: no line or sprite there)
+    xpix = math.nan
+    ypix = math.nan
+    if z > 0.0:
+        xpix = (1.0 + x / (z * tanh)) * W / 2.0
+        ypix = (1.0 - y / (z * tanh) * W / params[5]) * params[5] / 2.0
+    sol = np.empty(6)
+    pieces = np.empty((2, 2))
+    hitq = np.empty(6)
+    memo = np.zeros(65, np.int64)  # [0]: count; then 4·index + order: lines tested negative, sprites tested
     epsi = spsi * X + cpsi * Y
     J = np.empty(4)
     for col in range(2):
@@ -409,13 +625,15 @@ def _trace_pixel(d, cam, params, omask, tri_p, tri_n, tri_single, tb, seg_a, seg
             if kmid < 4 and omask[kmid]:
                 best, prim, ta, tb_ = 1.0, -1, 0.0, 0.0
                 if 0.999 * min(1.0 / u, 1.0 / ue) <= params[9]:
-                    best, prim, ta, tb_ = _tri_chord(P0, D, 1.0, tri_p, tri_n, tri_single, tb[0], tb[1], tb[2], tb[3],
+                    best, prim, ta, tb_ = _tri_chord(P0, D, 1.0, params[10:12], tri_p, tri_n, tri_single, tb[0], tb[1], tb[2], tb[3],
                                                   tb[4], tb[5], tb[6], stack)
                 kind = TRIANGLE if prim >= 0 else BACKGROUND
                 n0 = n_pts
                 best2, prim2, tt, n_pts = _segs_chord(P0, D, best, frame, J, jmin, seg_a, seg_b, seg_hw, seg_kind,
-                                                      magnify, V, params[6], params[7:9], sb[0], sb[1], sb[2], sb[3], sb[4],
-                                                      sb[5], sb[6], stack, pts_idx, pts_w, pts_s, n_pts, 0)
+                                                      magnify, V, params[6], params[7:9], params[10:12], kmid,
+                                                      xpix, ypix, cam, params, sol, pieces, hitq, memo,
+                                                      sb[0], sb[1], sb[2], sb[3], sb[4], sb[5], sb[6], stack,
+                                                      pts_idx, pts_w, pts_s, pts_view, n_pts)
                 if prim2 >= 0:
                     best, prim, ta, tb_, kind = best2, prim2, tt, 0.0, LINE
                 # sprites: only those in front of this chord's surface hit (depth test, additive)
@@ -425,7 +643,8 @@ def _trace_pixel(d, cam, params, omask, tri_p, tri_n, tri_single, tb, seg_a, seg
                         pts_idx[m] = pts_idx[q]
                         pts_w[m] = pts_w[q]
                         pts_s[m] = pts_s[q]
-                        _view_at(P0, D, pts_s[m], frame, pts_view[m])
+                        for c in range(3):
+                            pts_view[m, c] = pts_view[q, c]
                         m += 1
                 for q in range(m, n_pts):
                     pts_idx[q] = -1
@@ -436,9 +655,14 @@ def _trace_pixel(d, cam, params, omask, tri_p, tri_n, tri_single, tb, seg_a, seg
                     out_i[2] = int((phi + best * (pe - phi)) / math.pi)
                     out_f[0] = ta
                     out_f[1] = tb_
-                    for k in range(3):
-                        out_f[2 + k] = P0[k] + best * D[k]
-                    _view_at(P0, D, best, frame, out_f[5:8])
+                    if kind == LINE:  # the line's own point, and the exact direction its light leaves
+                        for k in range(3):
+                            out_f[2 + k] = hitq[k]
+                            out_f[5 + k] = hitq[3 + k]
+                    else:
+                        for k in range(3):
+                            out_f[2 + k] = P0[k] + best * D[k]
+                        _view_at(P0, D, best, frame, out_f[5:8])
                     out_f[8] = phi + best * (pe - phi)
                     out_i[3] = n_pts
                     return

@@ -5,10 +5,12 @@ vertex colour × texture(uv, bilinear in linear light, u repeats, v clamps) × b
 (T interpolated, f = sqrt((1 − 1/p)/(1 − 1/v)) at the exact hit point times the Doppler factor of the
 interpolated velocity); emissive: base; otherwise Phong per light (at most 4; a default light when the
 scene has none) with the view vector = the direction in which the light leaves the hit point towards
-the viewer, exact from the orbit. Lines: colour × black body. Point sprites: discs whose radius on
-screen is size_px/2 (clamped and scaled by the magnification when it is on, computed from the exact
-Jacobian of the ray bundle), coverage ramp 1 px wide, added on top like the rasterizer's blending.
+the viewer, exact from the orbit. Lines: colour × black body at the line's own point (light leaving
+it in the solver's direction γ). Point sprites: discs around the exact image whose radius on screen is
+size_px/2 (scaled by sqrt of the solver's magnification and clamped when it is on, with the
+rasterizer's gain), coverage ramp 1 px wide, added on top like the rasterizer's blending.
 The shadow (captured rays) is black; escaped rays show the background; × exposure at the end.
+`geometry` (for compare.py) marks every pixel an object covers, whatever its colour.
 """
 
 from __future__ import annotations
@@ -42,6 +44,7 @@ class TraceResult:
     object_id: np.ndarray  # (H, W) index into scene.objects of the surface hit (−1: none)
     points: np.ndarray     # (H, W, 3) linear RGB added by point sprites (before exposure)
     mask: np.ndarray       # (H, W) bool: an object is seen (surface hit, or a visible sprite)
+    geometry: np.ndarray   # (H, W) bool: an object covers the pixel centre, whatever its colour (compare.py)
     seconds: float
 
 
@@ -110,7 +113,7 @@ class _Prepared:
                     continue
                 nrm = o.normals if o.normals is not None else _vertex_normals(o)
                 self.normals[j] = nrm
-                ok = np.all(_valid(o.positions)[o.faces], axis=1)
+                ok = np.any(_valid(o.positions)[o.faces], axis=1)  # hits are clipped to valid radii
                 f = o.faces[ok]
                 tri_p.append(o.positions[f])
                 tri_n.append(nrm[f])
@@ -121,7 +124,7 @@ class _Prepared:
                 if len(o.segments) == 0:
                     continue
                 s = o.segments
-                ok = np.all(_valid(o.positions)[s], axis=1)
+                ok = np.any(_valid(o.positions)[s], axis=1)  # hits are clipped to valid radii
                 hw = 0.5 * max(o.width_px, 1.0) + 0.01
                 seg_a.append(o.positions[s[ok, 0]])
                 seg_b.append(o.positions[s[ok, 1]])
@@ -184,7 +187,7 @@ def raytrace(scene, camera, h: float = H_STEP, eta: float = ETA, progress: bool 
     cam = np.concatenate([camera.position, right, up, fwd]).astype(np.float64)
     sweep = (max(scene.orders) + 1) * math.pi
     params = np.array([h, eta, sweep, W, camera.tan_half_fov, H, prep.hwmax,
-                       *prep.seg_rrange, prep.tri_rmax], np.float64)
+                       *prep.seg_rrange, prep.tri_rmax, R_MIN, R_MAX], np.float64)
     omask = np.array([k in scene.orders for k in range(4)], np.bool_)
     NP = K.N_POINT_SLOTS
     out_f = np.full((H, W, 9), np.nan)
@@ -218,7 +221,7 @@ def trace_directions(scene, camera, directions, h: float = H_STEP, eta: float = 
     dirs = np.ascontiguousarray(dirs / np.linalg.norm(dirs, axis=1, keepdims=True))
     n = len(dirs)
     params = np.array([h, eta, (max(scene.orders) + 1) * math.pi, camera.width, camera.tan_half_fov,
-                       camera.height, prep.hwmax, *prep.seg_rrange, prep.tri_rmax], np.float64)
+                       camera.height, prep.hwmax, *prep.seg_rrange, prep.tri_rmax, R_MIN, R_MAX], np.float64)
     omask = np.array([k in scene.orders for k in range(4)], np.bool_)
     NP = K.N_POINT_SLOTS
     out_f = np.full((n, 9), np.nan)
@@ -331,8 +334,28 @@ def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> Trace
         contrib[have] = rgb
         add = contrib.sum(axis=2)
     img = (img + add) * scene.exposure
+    geometry = (kind == K.TRIANGLE) | (kind == K.LINE)
+    if have.any():
+        # sprites drawn white at T_MASK, as compare.geometry_scene draws them for the rasterizer
+        from .compare import T_MASK, TOL
+
+        p = np.linalg.norm(_sprite_positions(scene, prep, pts_idx[have]), axis=1)
+        f = np.sqrt((1.0 - 1.0 / p) / (1.0 - 1.0 / v))  # static redshift (the mask scene has no velocities)
+        white = np.zeros(have.shape + (3,))
+        white[have] = blackbody(np.full(len(f), T_MASK), f) * pts_w[have][:, None]
+        geometry |= white.sum(axis=2).max(axis=2) > TOL
     order = np.where((kind == K.TRIANGLE) | (kind == K.LINE), out_i[..., 2], -1)
     posn = np.where(((kind == K.TRIANGLE) | (kind == K.LINE))[..., None], pos, np.nan)
     mask = (kind == K.TRIANGLE) | (kind == K.LINE) | (np.max(add * scene.exposure, axis=2) > 1e-3)
     return TraceResult(image=img.astype(np.float32), kind=kind, order=order, position=posn, view=view,
-                       object_id=obj_id, points=add, mask=mask, seconds=0.0)
+                       object_id=obj_id, points=add, mask=mask, geometry=geometry, seconds=0.0)
+
+
+def _sprite_positions(scene, prep, idx):
+    """World positions (N, 3) of the sprites with kernel indices idx (into prep.seg_*)."""
+    out = np.empty((len(idx), 3))
+    objs = prep.seg_obj[idx]
+    for j in np.unique(objs):
+        s = objs == j
+        out[s] = scene.objects[j].positions[prep.seg_loc[idx[s]]]
+    return out
