@@ -41,6 +41,9 @@ class OrderTable:
 
 @dataclass
 class TableSet:
+    """The tables of several image orders: `ts[k]` is the OrderTable of order k (`k in ts`, `ts.orders`);
+    spec: their grids, path: the cache file they came from, meta: its build metadata."""
+
     spec: TableSpec
     tables: dict
     path: object = None
@@ -57,6 +60,7 @@ class TableSet:
         return k in self.tables
 
     def nbytes(self):
+        """Bytes of all the tables (ψ and auxiliary grids of every order)."""
         return sum(t.psi.nbytes + t.aux.nbytes for t in self.tables.values())
 
 

@@ -76,6 +76,7 @@ class VideoWriter:
         return self
 
     def write(self, frame: np.ndarray) -> None:
+        """Append one frame: (height, width, 3) uint8 sRGB."""
         frame = np.ascontiguousarray(frame, dtype=np.uint8)
         if frame.shape != (self.height, self.width, 3):
             raise ValueError(f"frame shape {frame.shape} != {(self.height, self.width, 3)}")

@@ -1,0 +1,92 @@
+"""Binding of a LiveView to a rendercanvas canvas (glfw window or Jupyter widget alike): input events
+go to the view's controller, draws render a frame and hand it to the canvas's bitmap context."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+#: The input events a live view listens to.
+EVENT_TYPES = ("key_down", "key_up", "pointer_down", "pointer_move", "pointer_up", "wheel")
+
+
+def next_screenshot_path(folder) -> Path:
+    """folder/bhraster-view-NNN.png with the first NNN (from 001) not taken."""
+    folder = Path(folder)
+    n = 1
+    while (folder / f"bhraster-view-{n:03d}.png").exists():
+        n += 1
+    return folder / f"bhraster-view-{n:03d}.png"
+
+
+class CanvasBinding:
+    """Drives `canvas` (a rendercanvas canvas) from `view` (a LiveView).
+
+    Draws happen on demand: after an input that changes the picture, while a fly key is held, on a
+    resize. The screenshot key writes screenshot_dir/bhraster-view-NNN.png after the next frame (so it
+    shows every earlier input) and reports the path through `on_message`. frames: close the canvas
+    after that many frames, writing the last to `output` (a PNG) if given. quit_closes: whether Esc
+    closes the canvas (the window; a notebook widget stays). An exception in a callback closes the
+    canvas and is kept in `error` (rendercanvas would only log it).
+    """
+
+    def __init__(self, canvas, view, screenshot_dir=".", frames: int | None = None, output=None,
+                 on_message=print, quit_closes: bool = True):
+        self.canvas, self.view = canvas, view
+        self.screenshot_dir = Path(screenshot_dir)
+        self.frames, self.output = frames, output
+        self.on_message, self.quit_closes = on_message, quit_closes
+        self.context = canvas.get_bitmap_context()
+        self.error: Exception | None = None
+        self.last_bitmap = None  # the last frame shown, (h, w, 4) uint8 with the overlay
+        self._screenshot = False
+        canvas.add_event_handler(self.on_event, *EVENT_TYPES)
+        canvas.request_draw(self.draw)
+
+    def _fail(self, exc: Exception) -> None:
+        self.error = exc
+        self.canvas.close()
+
+    def on_event(self, ev: dict) -> None:
+        """Input event handler: apply it to the controller and schedule what follows."""
+        if self.error is not None:
+            return
+        try:
+            todo = self.view.controller.handle_event(ev)
+            if "quit" in todo and self.quit_closes:
+                self.canvas.close()
+                return
+            if "screenshot" in todo:
+                self._screenshot = True
+            if todo - {"quit"}:
+                self.canvas.request_draw()
+        except Exception as exc:
+            self._fail(exc)
+
+    def draw(self) -> None:
+        """Draw function: render a frame at the canvas's physical size and present it."""
+        if self.error is not None:
+            return
+        try:
+            self._draw()
+        except Exception as exc:
+            self._fail(exc)
+
+    def _draw(self) -> None:
+        w, h = self.canvas.get_physical_size()
+        if w < 1 or h < 1:
+            return
+        moving = self.view.controller.tick()
+        self.last_bitmap = self.view.frame(w, h)
+        self.context.set_bitmap(self.last_bitmap)
+        self.canvas.set_title(self.view.title())
+        if self._screenshot:
+            self._screenshot = False
+            path = next_screenshot_path(self.screenshot_dir)
+            self.view.screenshot(path)
+            self.on_message(f"bhraster view: screenshot {path}")
+        if self.frames is not None and self.view.frames >= self.frames:
+            if self.output is not None:
+                self.view.screenshot(self.output)
+            self.canvas.close()
+        elif moving or self.frames is not None:
+            self.canvas.request_draw()
