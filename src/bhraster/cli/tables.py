@@ -29,7 +29,25 @@ def add_parser(sub):
     i.add_argument("--size", default="default")
     i.add_argument("--orders", type=_orders, default=(0, 1))
     i.set_defaults(func=run_info)
+    e = tsub.add_parser("export", help="write the tables in the web page's compact format")
+    e.add_argument("--size", default="small", help="table size preset: small (default, ~4 MB), test, default")
+    e.add_argument("--orders", type=_orders, default=(0, 1), help="image orders, e.g. 0,1")
+    e.add_argument("--encoding", default="u16", choices=("u16", "f32"),
+                   help="u16: 16-bit per channel over its range (default); f32: as built")
+    e.add_argument("-o", "--output", required=True, help="output folder (manifest.json + one file per table)")
+    e.set_defaults(func=run_export)
     return p
+
+
+def run_export(args):
+    from ..web.export import export_tables
+
+    m = export_tables(args.output, size=args.size, orders=args.orders, encoding=args.encoding)
+    err = ", ".join(f"order {k}: ψ {e['psi_deg_max']:.2e}°, γ {e['gamma_deg_max']:.2e}°"
+                    for k, e in m["added_error"].items())
+    print(f"tables {m['key']} ({m['encoding']}): {m['bytes'] / 2**20:.2f} MiB -> {args.output}; "
+          f"error added by the encoding (max): {err}")
+    return 0
 
 
 def run_build(args):

@@ -1,0 +1,298 @@
+"""Export for the web page: ray tables in a compact browser format, and scenes as glTF + PNG + JSON.
+
+Tables (`export_tables`): per image order two files, ψ (n_v, n_φ, n_p) and aux (m_v, m_φ, m_p, 4), and
+a manifest.json holding their grids, the TableMap uniform (the 20 float32 of OrderTable.map_uniform,
+coordinate-map parameters included), the encoding and a sha256 per file. Encoding "u16" (default):
+each channel c is stored as little-endian uint16 q with x = offset_c + q·scale_c, offset/scale chosen
+from the channel's range (the tables hold smooth residuals with no NaN); "f32": the float32 arrays as
+they are. The page decodes to float32 with exactly `decode()` below (float64 product, one rounding to
+float32) and uploads the same r32float / rgba32float textures the Python renderer uses, so the shader
+arithmetic is unchanged. The error u16 adds is measured at export time through tables/interp.py (the
+numpy mirror of lookup.wgsl) and written into the manifest.
+
+Scenes (`export_scene`): scene.glb (glTF 2.0; one glTF mesh per renderer chunk of each object: triangles,
+lines or points with POSITION, NORMAL, TEXCOORD_0, COLOR_0 and the application attributes _TEMPERATURE
+(kelvin, rest frame), _VELOCITY (3-velocity / c in the static frame, the disc's Doppler), _BRIGHTNESS),
+textures/*.png (sRGB), blackbody.bin (the colour model's float32 (T_MIN..T_MAX, 4) table) and
+scene.json (camera, orders, thresholds, background, lights, materials, sprite/line styles). The vertex
+attributes are exactly the WVert columns the Python renderer uploads (render/renderer.py _wverts).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..atomic import write_atomic
+from .gltf import GlbWriter
+
+TABLES_FORMAT = "bhraster-web-tables"
+SCENE_FORMAT = "bhraster-web-scene"
+VERSION = 1
+ENCODINGS = ("u16", "f32")
+
+
+# -- tables -----------------------------------------------------------------------------------------
+
+def encode(a: np.ndarray, encoding: str) -> tuple[bytes, list, list]:
+    """(payload, offset per channel, scale per channel) of a float32 array (..., C) or (...) ."""
+    a = np.asarray(a, np.float32)
+    chans = a.reshape(-1, 1) if a.ndim == 3 else a.reshape(-1, a.shape[-1])
+    if not np.all(np.isfinite(chans)):
+        raise InputError("the tables hold non-finite values; rebuild them (bhraster tables build --force)")
+    if encoding == "f32":
+        return chans.astype("<f4").tobytes(), [0.0] * chans.shape[1], [1.0] * chans.shape[1]
+    lo = chans.min(axis=0).astype(np.float64)
+    hi = chans.max(axis=0).astype(np.float64)
+    scale = np.where(hi > lo, (hi - lo) / 65535.0, 1.0)
+    q = np.clip(np.rint((chans - lo) / scale), 0, 65535).astype("<u2")
+    return q.tobytes(), [float(x) for x in lo], [float(x) for x in scale]
+
+
+def decode(payload: bytes, shape, offset, scale, encoding: str) -> np.ndarray:
+    """float32 array of `shape` from a payload: what the page computes (Float32Array of offset + q·scale)."""
+    if encoding == "f32":
+        return np.frombuffer(payload, "<f4").reshape(shape).copy()
+    c = len(offset)
+    q = np.frombuffer(payload, "<u2").reshape(-1, c).astype(np.float64)
+    return (np.asarray(offset) + q * np.asarray(scale)).astype(np.float32).reshape(shape)
+
+
+def measure_added_error(ts, decoded: dict, n: int = 200_000, seed: int = 1) -> dict:
+    """Largest difference, over n random (and stress) points of tables/report.py, between the lookup
+    through the original float32 tables and through the decoded ones: ψ, γ in degrees, length
+    relative. Both through tables/interp.py, i.e. the GPU's arithmetic."""
+    from ..tables import OrderTable
+    from ..tables.interp import lookup
+    from ..tables.report import sample_points
+
+    p, phi, v = sample_points(n, seed=seed)
+    out = {}
+    for k in ts.orders:
+        t = ts[k]
+        a = lookup(t, p, phi, v)
+        b = lookup(OrderTable(t.spec, *decoded[k]), p, phi, v)
+        ok = np.isfinite(a["psi"]) & np.isfinite(b["psi"])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            rel = np.abs(b["length"][ok] - a["length"][ok]) / np.maximum(np.abs(a["length"][ok]), 1.0)
+        out[str(k)] = {"psi_deg_max": float(np.degrees(np.max(np.abs(b["psi"][ok] - a["psi"][ok])))),
+                       "gamma_deg_max": float(np.degrees(np.max(np.abs(b["gamma"][ok] - a["gamma"][ok])))),
+                       "length_rel_max": float(np.max(rel)), "points": int(ok.sum())}
+    return out
+
+
+def export_tables(out_dir, size: str = "small", orders=(0, 1), encoding: str = "u16", measure: bool = True,
+                  tables=None) -> dict:
+    """Write the browser tables of `orders` (built or loaded with get_tables) into out_dir; returns the
+    manifest. Each file is written atomically; manifest.json last, so a page never sees it before its
+    files."""
+    if encoding not in ENCODINGS:
+        raise InputError(f"unknown table encoding {encoding!r} (known: {', '.join(ENCODINGS)})")
+    from ..tables import get_tables
+
+    ts = tables if tables is not None else get_tables(orders=tuple(orders), size=size)
+    missing = [k for k in orders if k not in ts]
+    if missing:
+        raise InputError(f"the tables lack image order(s) {', '.join(map(str, missing))}")
+    out = Path(out_dir)
+    _make_dir(out)
+    manifest = {"format": TABLES_FORMAT, "version": VERSION, "size": ts.spec.name, "key": ts.spec.key(),
+                "encoding": encoding, "orders": []}
+    decoded = {}
+    total = 0
+    for k in sorted(set(orders)):
+        t = ts[k]
+        entry = {"order": k, "map": [float(x) for x in np.frombuffer(t.map_uniform(), "<f4")]}
+        arrays = []
+        for name, arr in (("psi", t.psi), ("aux", t.aux)):
+            payload, off, sc = encode(arr, encoding)
+            fname = f"order{k}-{name}.{encoding}"
+            _write(out / fname, payload)
+            total += len(payload)
+            d, h, w = arr.shape[:3]
+            entry[name] = {"file": fname, "width": w, "height": h, "depth": d,
+                           "channels": 1 if arr.ndim == 3 else arr.shape[3], "offset": off, "scale": sc,
+                           "bytes": len(payload), "sha256": hashlib.sha256(payload).hexdigest()}
+            arrays.append(decode(payload, arr.shape, off, sc, encoding))
+        decoded[k] = arrays
+        manifest["orders"].append(entry)
+    manifest["bytes"] = total
+    if measure:
+        sub = type(ts)(ts.spec, {k: ts[k] for k in sorted(set(orders))}, ts.path, ts.meta)
+        manifest["added_error"] = measure_added_error(sub, decoded)
+    _write(out / "manifest.json", (json.dumps(manifest, indent=1) + "\n").encode())
+    return manifest
+
+
+def _make_dir(path: Path):
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):
+        raise InputError(f"{path} exists and is not a folder") from None
+    except OSError as exc:
+        raise InputError(f"cannot create the folder {path} ({exc.strerror or exc})") from None
+    if not os.access(path, os.W_OK):
+        raise InputError(f"cannot write into {path} (permission denied)")
+
+
+def _write(path: Path, data: bytes) -> None:
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_atomic(path, data)
+    except OSError as exc:
+        raise InputError(f"cannot write {path}: {exc.strerror or exc}") from None
+
+
+# -- scenes -----------------------------------------------------------------------------------------
+
+def _png_bytes(image: np.ndarray) -> bytes:
+    import io
+
+    from PIL import Image
+
+    buf = io.BytesIO()
+    mode = "RGBA" if image.shape[2] == 4 else "RGB"
+    Image.fromarray(np.ascontiguousarray(image), mode).save(buf, format="PNG")
+    return buf.getvalue()
+
+
+def _attributes(wv: np.ndarray, kind: str) -> dict:
+    """glTF attributes of packed WVerts (N, 20): the columns the renderer uploads."""
+    a = {"POSITION": wv[:, 0:3], "_TEMPERATURE": wv[:, 3]}
+    if kind == "tri":
+        a["NORMAL"] = wv[:, 4:7]
+        a["TEXCOORD_0"] = wv[:, 8:10]
+        a["COLOR_0"] = wv[:, 12:15]
+    elif kind == "point":
+        a["_BRIGHTNESS"] = wv[:, 12]
+    if np.any(wv[:, 16:19] != 0):
+        a["_VELOCITY"] = wv[:, 16:19]
+    if np.any(wv[:, 19] != 0):
+        a["_WORLDLINE"] = wv[:, 19]  # 1-based index into scene.json "worldlines"
+    return a
+
+
+def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
+    """(scene.json content, the glTF writer, {relative path: bytes} of textures) of a Scene + Camera."""
+    from ..colour import LUT_T_MAX, LUT_T_MIN
+    from ..render.renderer import _chunks, _vertex_normals, _wverts
+    from ..scene.objects import DirectionalLight, Lines, Mesh, Points
+
+    g = GlbWriter()
+    files = {}
+    objects = []
+    textures = {}
+    objs = [o for o in scene.objects if o.n_primitives > 0 and len(o.positions) > 0]
+    # moving objects (issue 7): world lines by scene order, WVert.vel.w = line id (renderer._worldlines)
+    lines, line_ids = [], []
+    for o in objs:
+        m = getattr(o, "motion", None)
+        if m is not None:
+            lines.append(m)
+        line_ids.append(0 if m is None else len(lines))
+    from ..render import projection
+
+    most = getattr(projection, "MAX_WORLDLINES", 0)
+    if len(lines) > most:
+        raise InputError(f"the scene has {len(lines)} moving objects; the renderer draws at most {most}")
+    for i, obj in enumerate(objs):
+        if isinstance(obj, Points):
+            kind, mode = "point", 0
+            wv, prims = _wverts(obj.positions, obj.temperature, colors=obj.brightness[:, None],
+                                velocities=obj.velocities), None
+            desc = {"kind": "points", "color": list(obj.color), "size_px": obj.size_px}
+            material = None
+        elif isinstance(obj, Lines):
+            kind, mode = "line", 1
+            wv, prims = _wverts(obj.positions, obj.temperature, velocities=obj.velocities), obj.segments
+            desc = {"kind": "lines", "color": list(obj.color), "width_px": obj.width_px}
+            material = None
+        elif isinstance(obj, Mesh):
+            kind, mode = "tri", 4
+            m = obj.material
+            t = obj.temperatures if obj.temperatures is not None else (m.temperature or 0.0)
+            wv = _wverts(obj.positions, t, obj.normals if obj.normals is not None else _vertex_normals(obj),
+                         obj.uvs, obj.colors, obj.velocities)
+            prims = obj.faces
+            tex_uri, tex_index = None, None
+            if m.texture is not None:  # one PNG per distinct image
+                key = id(m.texture)
+                if key not in textures:
+                    uri = f"textures/tex{len(textures)}.png"
+                    files[uri] = _png_bytes(m.texture)
+                    textures[key] = (uri, g.add_image_uri(uri))
+                tex_uri, tex_index = textures[key]
+            mat = {"color": list(m.color), "texture": tex_uri,
+                   "blackbody": m.temperature is not None or obj.temperatures is not None,
+                   "emissive": m.emissive, "ambient": m.ambient, "diffuse": m.diffuse, "specular": m.specular,
+                   "shininess": m.shininess, "double_sided": m.double_sided}
+            material = g.add_material(m.color, tex_index, m.double_sided, {"bhraster": mat})
+            desc = {"kind": "mesh", "material": mat}
+        else:
+            raise InputError(f"cannot export scene object {type(obj).__name__}")
+        wv[:, 19] = line_ids[i]
+        desc["worldline"] = line_ids[i]
+        desc["pieces"] = []
+        desc["vertices"] = int(len(wv))
+        desc["primitives"] = int(obj.n_primitives)
+        for w, p in _chunks(wv, None if prims is None else np.asarray(prims, np.uint32)):
+            desc["pieces"].append(g.add_primitive(mode, _attributes(w, kind), p,
+                                                  {"bhraster": {"object": i, "kind": desc["kind"]}}, material))
+        objects.append(desc)
+    # world lines as frame_uniform() packs them: 8 float32 each; keyframed ones index a shared key pool
+    packed_lines, keys = [], []
+    for m in lines:
+        k = getattr(m, "keys", None)
+        if k is None:
+            packed_lines.append([float(x) for x in np.asarray(m.pack(), np.float32)])
+        else:
+            packed_lines.append([float(x) for x in np.asarray(m.pack(len(keys)), np.float32)])
+            keys.extend(np.asarray(k, np.float32).reshape(-1, 4))
+    lights = list(scene.lights) or [DirectionalLight()]
+    beta = getattr(camera, "velocity", None)
+    beta = np.zeros(3) if beta is None else np.asarray(beta, float)
+    doc = {
+        "format": SCENE_FORMAT, "version": VERSION, "name": name,
+        "camera": {"position": [float(x) for x in camera.position], "look_at": [float(x) for x in camera.look_at],
+                   "up": [float(x) for x in camera.up], "fov_deg": camera.fov_deg,
+                   "width": camera.width, "height": camera.height,
+                   # moving viewer (issue 7): static-frame 3-velocity β (units of c) and coordinate time
+                   "velocity": [float(x) for x in beta],
+                   "time": float(getattr(camera, "time", 0.0))},
+        "worldlines": packed_lines,
+        "keyframes": [[float(x) for x in row] for row in keys],
+        "render": {"orders": list(scene.orders), "subdivision_px": scene.subdivision_px,
+                   "background": list(scene.background), "magnification": scene.magnification,
+                   "exposure": scene.exposure},
+        "lights": [{"direction": [float(x) for x in li.direction], "color": [float(x) for x in li.color],
+                    "intensity": li.intensity} for li in lights],
+        "objects": objects,
+        "glb": "scene.glb",
+        "blackbody": {"file": "blackbody.bin", "t_min": LUT_T_MIN, "t_max": LUT_T_MAX},
+    }
+    return doc, g, files
+
+
+def export_scene(scene, camera, out_dir, name: str = "scene") -> dict:
+    """Write scene.glb, textures/*.png, blackbody.bin and scene.json (last) into out_dir; returns the
+    scene.json document (with a sha256 per file)."""
+    from ..colour import blackbody_lut
+
+    out = Path(out_dir)
+    _make_dir(out)
+    doc, g, files = scene_document(scene, camera, name)
+    files["scene.glb"] = g.to_bytes()
+    lut = np.ascontiguousarray(blackbody_lut(), "<f4")
+    files["blackbody.bin"] = lut.tobytes()
+    doc["blackbody"]["size"] = int(len(lut))
+    doc["files"] = {}
+    for rel, data in files.items():
+        _write(out / rel, data)
+        doc["files"][rel] = {"bytes": len(data), "sha256": hashlib.sha256(data).hexdigest()}
+    _write(out / "scene.json", (json.dumps(doc, indent=1) + "\n").encode())
+    return doc

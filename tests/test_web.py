@@ -1,0 +1,306 @@
+"""The web page (web/) and its data: tables export, scene export (glTF), `bhraster serve`, and the page in
+headless Chromium compared with the Python renderer (same scene, camera and tables)."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import sys
+import threading
+import urllib.request
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+WEB = ROOT / "web"
+SRC = str(ROOT / "src")
+W, H = 320, 180
+MOVING = "teapot-fast"  # a teapot crossing behind the hole at 0.87 c (world line, light delay, Doppler)
+
+
+def _cli(*args, timeout=300):
+    env = dict(os.environ, PYTHONPATH=SRC, XDG_RUNTIME_DIR="/tmp")
+    return subprocess.run([sys.executable, "-m", "bhraster.cli.main", *args], capture_output=True, text=True,
+                          env=env, timeout=timeout)
+
+
+# -- export: tables -------------------------------------------------------------------------------
+
+def test_tables_export_round_trip(tmp_path, test_tables):
+    """Every exported array decodes (as the page does) to the float32 table within half a quantum, the
+    checksums match the files, and the TableMap uniform is the renderer's."""
+    from bhraster.web.export import decode, export_tables
+
+    m = export_tables(tmp_path, tables=test_tables, size="test", measure=False)
+    assert json.loads((tmp_path / "manifest.json").read_text()) == m
+    for o in m["orders"]:
+        t = test_tables[o["order"]]
+        assert np.array_equal(np.asarray(o["map"], np.float32), np.frombuffer(t.map_uniform(), np.float32))
+        for name, ref in (("psi", t.psi), ("aux", t.aux)):
+            e = o[name]
+            raw = (tmp_path / e["file"]).read_bytes()
+            assert hashlib.sha256(raw).hexdigest() == e["sha256"] and len(raw) == e["bytes"] == ref.size * 2
+            got = decode(raw, ref.shape, e["offset"], e["scale"], "u16")
+            err = np.abs(got.astype(float) - ref).reshape(-1, e["channels"]).max(axis=0)
+            # half a quantum + the float32 rounding of the decoded value
+            bound = 0.5 * np.asarray(e["scale"]) + np.abs(ref).reshape(-1, e["channels"]).max(axis=0) * 2 ** -23
+            assert np.all(err <= bound * 1.0001), (name, err, bound)
+    f32 = export_tables(tmp_path / "f32", tables=test_tables, size="test", encoding="f32", measure=False)
+    e = f32["orders"][0]["psi"]
+    assert np.array_equal(np.frombuffer((tmp_path / "f32" / e["file"]).read_bytes(), "<f4"),
+                          test_tables[0].psi.ravel())
+
+
+def test_tables_export_cli_reports_added_error(tmp_path):
+    res = _cli("tables", "export", "--size", "test", "-o", str(tmp_path / "t"))
+    assert res.returncode == 0, res.stderr
+    m = json.loads((tmp_path / "t" / "manifest.json").read_text())
+    # the u16 encoding adds far less than a pixel (0.047° at 1280 px over 60°) to ψ
+    assert all(e["psi_deg_max"] < 0.005 for e in m["added_error"].values()), m["added_error"]
+    bad = _cli("tables", "export", "--size", "nosuch", "-o", str(tmp_path / "u"))
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr
+
+
+# -- export: scenes --------------------------------------------------------------------------------
+
+def test_export_scene_gltf_read_by_trimesh(tmp_path):
+    """scene.glb is standard glTF: trimesh (an independent reader) finds the same triangles, vertices and
+    texture coordinates as the scene's mesh; per-vertex temperatures and velocities come through."""
+    import trimesh
+
+    from bhraster.scene import Camera, Material, Mesh, Scene
+    from bhraster.web.export import export_scene
+
+    mesh = Mesh.sphere(center=(-8.0, 1.0, 0.5), radius=2.0, n_lat=6, n_lon=12, material=Material(temperature=5000.0))
+    mesh.velocities = np.tile([0.0, 0.3, 0.0], (len(mesh.positions), 1))
+    tex = np.zeros((8, 16, 3), np.uint8)
+    tex[:, :8] = 255
+    textured = Mesh.sphere(center=(5.0, -6.0, 0.0), radius=1.0, n_lat=4, n_lon=8,
+                           material=Material(temperature=None, texture=tex))
+    scene = Scene(orders=(0, 1)).add(mesh, textured)
+    doc = export_scene(scene, Camera(position=(25.0, 0.0, 2.0), width=W, height=H), tmp_path, name="t")
+    assert doc["camera"]["width"] == W and doc["render"]["orders"] == [0, 1]
+    for rel, f in doc["files"].items():
+        assert hashlib.sha256((tmp_path / rel).read_bytes()).hexdigest() == f["sha256"]
+    loaded = trimesh.load(tmp_path / "scene.glb", force="scene", process=False)
+    geoms = list(loaded.geometry.values())
+    assert sorted(len(g.faces) for g in geoms) == sorted([len(mesh.faces), len(textured.faces)])
+    g = next(g for g in geoms if len(g.faces) == len(mesh.faces))
+    assert np.allclose(g.vertices, mesh.positions, atol=1e-5)
+    assert np.array_equal(np.asarray(g.faces), mesh.faces)
+    gt = next(g for g in geoms if len(g.faces) == len(textured.faces))
+    assert np.allclose(np.asarray(gt.visual.uv)[:, 0], textured.uvs[:, 0], atol=1e-6)
+    # the application attributes, read straight from the glTF JSON + binary chunk
+    raw = (tmp_path / "scene.glb").read_bytes()
+    jlen = int.from_bytes(raw[12:16], "little")
+    gltf = json.loads(raw[20:20 + jlen])
+    binary = raw[28 + jlen:]
+    prim = gltf["meshes"][doc["objects"][0]["pieces"][0]]["primitives"][0]
+
+    def attr(name):
+        a = gltf["accessors"][prim["attributes"][name]]
+        v = gltf["bufferViews"][a["bufferView"]]
+        return np.frombuffer(binary, "<f4", a["count"] * {"SCALAR": 1, "VEC3": 3}[a["type"]], v["byteOffset"])
+
+    assert np.all(attr("_TEMPERATURE") == 5000.0)
+    assert np.allclose(attr("_VELOCITY").reshape(-1, 3), [0.0, 0.3, 0.0])
+    assert doc["objects"][1]["material"]["texture"] == "textures/tex0.png"
+    from PIL import Image
+
+    assert np.array_equal(np.asarray(Image.open(tmp_path / "textures" / "tex0.png")), tex)
+
+
+def test_export_scene_cli_errors_are_one_line(tmp_path):
+    res = _cli("export-scene", "nosuchscene", "-o", str(tmp_path / "x"))
+    assert res.returncode == 2 and res.stderr.startswith("bhraster: error: ") and res.stderr.count("\n") == 1
+    assert not (tmp_path / "x").exists()
+
+
+# -- the page in headless Chromium --------------------------------------------------------------------
+
+def _chromium():
+    return os.environ.get("CHROMIUM") or shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+def _browser_missing() -> str | None:
+    """Why the page cannot be built and driven here (None: it can)."""
+    if not _chromium():
+        return "Debian's chromium is not installed (setup.sh installs it with apt)"
+    if not (shutil.which("node") and shutil.which("npm")):
+        return "Node.js and npm are not installed (setup.sh installs them with apt)"
+    out = subprocess.run(["node", "--version"], capture_output=True, text=True).stdout.strip().lstrip("v")
+    try:
+        version = tuple(int(x) for x in out.split(".")[:2])
+    except ValueError:
+        return f"cannot read the Node.js version ({out!r})"
+    if version < (20, 19):
+        return f"Node.js {out} is too old for the page's build (Vite 7 needs 20.19 or newer)"
+    return None
+
+
+needs_browser = pytest.mark.skipif(_browser_missing() is not None, reason=str(_browser_missing()))
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory, test_tables):
+    """The built page served on 127.0.0.1 with the test tables and the default scene at 320×180."""
+    from bhraster.scene.builtin import default_scene
+    from bhraster.web.export import export_scene, export_tables
+    from bhraster.web.serve import build_page, make_server, web_root
+
+    build_page(web_root(), log=lambda m: None, modules=True)  # playwright-core for tests/page.mjs
+    data = tmp_path_factory.mktemp("webdata")
+    export_tables(data / "tables", tables=test_tables, size="test", measure=False)
+    scene, camera = default_scene(W, H)
+    export_scene(scene, camera, data / "scenes" / "default", name="default")
+    from bhraster.scene.builtin import BUILTIN
+
+    if MOVING in BUILTIN:  # a moving scene (issue 7), when the package has it
+        export_scene(*BUILTIN[MOVING](W, H), data / "scenes" / MOVING, name=MOVING)
+    server = make_server(0, data, WEB / "dist", quiet=True)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    yield f"http://127.0.0.1:{server.server_address[1]}/", scene, camera
+    server.shutdown()
+    server.server_close()
+
+
+def _page(url, *extra, timeout=150):
+    env = dict(os.environ, CHROMIUM=_chromium())
+    res = subprocess.run(["node", str(WEB / "tests" / "page.mjs"), url, *extra], capture_output=True, text=True,
+                         cwd=WEB, env=env, timeout=timeout)
+    lines = [ln for ln in res.stdout.splitlines() if ln.startswith("{")]
+    assert lines, (res.returncode, res.stdout[-2000:], res.stderr[-2000:])
+    return json.loads(lines[-1])
+
+
+@needs_browser
+@pytest.mark.slow
+def test_page_matches_python_renderer(site, bh_renderer, tmp_path):
+    """The page's canvas and the Python renderer's image of the same scene, camera and tables classify
+    ≥ 99 % of the pixels alike (object vs background), and the page packs the same Frame uniform."""
+    from PIL import Image
+
+    from bhraster.render.projection import frame_uniform
+    from bhraster.render.renderer import encode_srgb
+
+    url, scene, camera = site
+    shot = tmp_path / "page.png"
+    info = _page(f"{url}?scene=default&width={W}&height={H}", "--screenshot", str(shot))
+    assert info["state"] == "ready", info
+    page = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+    assert page.shape == (H, W, 3)
+    ref = encode_srgb(bh_renderer.render(scene, camera)).astype(int)
+    # classification: anything drawn (sum of sRGB channels above a faint-star level) vs background
+    obj_page, obj_ref = page.sum(-1) > 12, ref.sum(-1) > 12
+    agree = float((obj_page == obj_ref).mean())
+    assert obj_ref.mean() > 0.1  # the scene covers a good part of the frame
+    assert agree >= 0.99, f"same classification in {agree:.4f} of the pixels"
+    # the same colour model (black body, redshift, Phong, sRGB): sRGB levels differ by ~1.5 on average
+    assert np.abs(page - ref).mean() < 4.0
+    # the same subdivision, within a few primitives (float rounding differs between GPUs)
+    st = bh_renderer.last_stats
+    assert abs(info["stats"]["primitivesOut"] - st.primitives_out) <= 0.01 * st.primitives_out
+    py = np.frombuffer(frame_uniform(camera, scene.subdivision_px, bh_renderer.cull_px, False), np.float32)
+    assert np.allclose(np.asarray(info["frame"], np.float32), py, rtol=1e-6, atol=1e-7)
+
+
+@needs_browser
+@pytest.mark.slow
+def test_page_moving_objects_match_python_renderer(site, bh_renderer, tmp_path):
+    """A scene with a moving object: the page packs the same Frame (world lines, clock) and its canvas
+    classifies ≥ 99 % of the pixels as the Python renderer's image does."""
+    from PIL import Image
+
+    from bhraster.render.projection import frame_uniform
+    from bhraster.render.renderer import encode_srgb
+    from bhraster.scene.builtin import BUILTIN
+
+    if MOVING not in BUILTIN:
+        pytest.skip(f"no built-in scene {MOVING!r} in this version")
+    url = site[0]
+    scene, camera = BUILTIN[MOVING](W, H)
+    shot = tmp_path / "moving.png"
+    info = _page(f"{url}?scene={MOVING}&width={W}&height={H}", "--screenshot", str(shot))
+    assert info["state"] == "ready", info
+    ref = encode_srgb(bh_renderer.render(scene, camera)).astype(int)
+    page = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+    lines = bh_renderer._worldlines([o for o in scene.objects if o.n_primitives > 0])[0]
+    py = np.frombuffer(frame_uniform(camera, scene.subdivision_px, bh_renderer.cull_px, False, lines), np.float32)
+    assert np.allclose(np.asarray(info["frame"], np.float32), py, rtol=1e-6, atol=1e-7)
+    obj_page, obj_ref = page.sum(-1) > 12, ref.sum(-1) > 12
+    assert obj_ref.mean() > 0.01
+    assert float((obj_page == obj_ref).mean()) >= 0.99
+
+
+@needs_browser
+@pytest.mark.slow
+def test_page_flat_space_matches_python_renderer(site, flat_renderer, tmp_path):
+    """flat=1 (rays_flat.wgsl, one image): the page and Renderer(flat=True) classify ≥ 99 % of the
+    pixels alike up to one pixel (straight 1-px lattice lines lying on pixel boundaries move by one pixel
+    with the GPU's rounding: 98.7 % agree exactly), and draw the same number of primitives ± 1 %."""
+    from PIL import Image
+
+    from bhraster.render.renderer import encode_srgb
+
+    url, scene, camera = site
+    shot = tmp_path / "flat.png"
+    info = _page(f"{url}?scene=default&width={W}&height={H}&flat=1", "--screenshot", str(shot))
+    assert info["state"] == "ready", info
+    ref = encode_srgb(flat_renderer.render(scene, camera)).astype(int)
+    page = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+    a, b = page.sum(-1) > 12, ref.sum(-1) > 12
+
+    def grow(m):  # the pixel or one of its 8 neighbours
+        g = m.copy()
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                g |= np.roll(np.roll(m, dy, 0), dx, 1)
+        return g
+
+    exact = float((a == b).mean())
+    within_1px = float(((a == b) | (a & grow(b)) | (b & grow(a))).mean())
+    assert exact >= 0.98 and within_1px >= 0.99, (exact, within_1px)
+    n_ref = flat_renderer.last_stats.primitives_out
+    assert abs(info["stats"]["primitivesOut"] - n_ref) <= 0.01 * n_ref
+
+
+@needs_browser
+def test_page_without_webgpu_says_so(site):
+    """WebGPU disabled in Chromium (no adapter), and a browser without navigator.gpu: a message, no blank page."""
+    url, _, _ = site
+    info = _page(f"{url}?scene=default&width={W}&height={H}", "--no-webgpu", timeout=90)
+    assert info["state"] == "error" and info["message"] and "WebGPU" in info["message"], info
+    info = _page(f"{url}?scene=default&width={W}&height={H}", "--no-gpu-api", timeout=90)
+    assert info["state"] == "error" and "navigator.gpu is missing" in (info["message"] or ""), info
+
+
+@needs_browser
+def test_serve_prints_url_and_serves_page_and_data(tmp_path, site):
+    """`bhraster serve --port 0` (page already built by the fixture) exports the tables, serves the page at
+    the printed URL and exports a built-in scene on its first request."""
+    env = dict(os.environ, PYTHONPATH=SRC, XDG_RUNTIME_DIR="/tmp")
+    proc = subprocess.Popen([sys.executable, "-m", "bhraster.cli.main", "serve", "--port", "0", "--no-build", "--quiet",
+                             "--tables", "test", "--data", str(tmp_path)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        line = ""
+        while "http://" not in line:
+            line = proc.stdout.readline()
+            assert line or proc.poll() is None, proc.stderr.read()
+        url = line[line.index("http://"):].split()[0]
+        assert url.startswith("http://127.0.0.1:")
+        assert b"<canvas" in urllib.request.urlopen(url, timeout=30).read()
+        m = json.loads(urllib.request.urlopen(url + "data/tables/manifest.json", timeout=30).read())
+        assert m["size"] == "test" and [o["order"] for o in m["orders"]] == [0, 1]
+        doc = json.loads(urllib.request.urlopen(url + "data/scenes/triangle/scene.json", timeout=120).read())
+        assert doc["name"] == "triangle" and (tmp_path / "scenes" / "triangle" / "scene.glb").is_file()
+        names = json.loads(urllib.request.urlopen(url + "data/scenes/index.json", timeout=30).read())["scenes"]
+        assert "default" in names and "earth" in names
+    finally:
+        proc.terminate()
+        proc.wait(timeout=30)

@@ -1,0 +1,125 @@
+// The per-frame uniform `struct Frame` of render/shaders/project.wgsl, packed as
+// bhraster.render.projection.frame_uniform() packs it. The layout (field offsets, total size) is read
+// from the WGSL source itself with the uniform address-space rules, so fields appended to Frame need no
+// change here: unknown ones stay zero. The moving-viewer fields of issue 7 (boost: β, γ; clock: t_obs,
+// curved, world-line count; lines: world lines; keys: keyframes) are filled as frame_uniform() fills
+// them; β = 0, γ = 1 is the static viewer (all-zero would not be: γ = 0, clock.y = 0 = flat space).
+import { PROJECT_WGSL } from "./shaders";
+
+export type Vec3 = [number, number, number];
+
+export interface CameraDesc {
+  position: Vec3;
+  look_at: Vec3;
+  up: Vec3;
+  fov_deg: number;
+  width: number;
+  height: number;
+  velocity?: Vec3; // moving viewer: 3-velocity β in the static frame at V (units of c); absent: static
+  time?: number;   // coordinate time t of the frame at the viewer (moving objects)
+}
+
+export const R_MIN = 1.01; // bhraster.R_MIN / R_MAX: valid radii of viewer and vertices
+export const R_MAX = 500.0;
+
+interface Layout { size: number; align: number; fields?: Map<string, number> }
+
+const roundUp = (k: number, n: number) => Math.ceil(n / k) * k;
+
+/** Size, alignment and field offsets of a WGSL type in the uniform address space. */
+function typeLayout(type: string, src: string): Layout {
+  const t = type.replace(/\s+/g, "");
+  const scalar = /^(f32|u32|i32|atomic<(u32|i32)>)$/.exec(t);
+  if (scalar) return { size: 4, align: 4 };
+  const vec = /^vec([234])(<(f32|u32|i32)>|[fui])$/.exec(t);
+  if (vec) { const n = Number(vec[1]); return { size: 4 * n, align: n === 2 ? 8 : 16 }; }
+  const mat = /^mat([234])x([234])(<f32>|f)$/.exec(t);
+  if (mat) { const c = Number(mat[1]), r = Number(mat[2]); const a = r === 2 ? 8 : 16; return { size: c * a, align: a }; }
+  const arr = /^array<(.+),(\d+)u?>$/.exec(t);
+  if (arr) {
+    const e = typeLayout(arr[1], src);
+    const stride = roundUp(16, roundUp(e.align, e.size)); // uniform arrays: 16-byte stride
+    return { size: stride * Number(arr[2]), align: roundUp(16, e.align) };
+  }
+  return structLayout(t, src);
+}
+
+/** Layout of `struct name` declared in src (uniform address space: struct alignment rounded to 16;
+ * for structs of 4-byte scalars, as SubState, the storage layout is the same). */
+export function structLayout(name: string, src: string = PROJECT_WGSL): Layout {
+  const m = new RegExp(`struct\\s+${name}\\s*\\{([\\s\\S]*?)\\}`).exec(src);
+  if (!m) throw new Error(`project.wgsl: no struct ${name}`);
+  const body = m[1].replace(/\/\/.*$/gm, "");
+  let offset = 0, align = 16;
+  const fields = new Map<string, number>();
+  for (const f of body.matchAll(/(\w+)\s*:\s*((?:[^,<]|<[^<>]*(?:<[^<>]*>[^<>]*)*>)+?)\s*(?:,|$)/g)) {
+    const l = typeLayout(f[2], src);
+    offset = roundUp(l.align, offset);
+    fields.set(f[1], offset);
+    offset += l.size;
+    align = Math.max(align, l.align);
+  }
+  return { size: roundUp(align, offset), align: roundUp(16, align), fields };
+}
+
+export function frameBytes(src: string = PROJECT_WGSL): number { return structLayout("Frame", src).size; }
+
+export const sub = (a: Vec3, b: Vec3): Vec3 => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+export const add = (a: Vec3, b: Vec3): Vec3 => [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
+export const scale = (a: Vec3, s: number): Vec3 => [a[0] * s, a[1] * s, a[2] * s];
+export const dot = (a: Vec3, b: Vec3): number => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+export const cross = (a: Vec3, b: Vec3): Vec3 =>
+  [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+export const norm = (a: Vec3): number => Math.sqrt(dot(a, a));
+export const normalize = (a: Vec3): Vec3 => scale(a, 1 / norm(a));
+
+/** (right, up, forward) world unit vectors of the BRIEF camera (scene/camera.py _make_basis). */
+export function cameraBasis(c: CameraDesc): [Vec3, Vec3, Vec3] {
+  const fwd = normalize(sub(c.look_at, c.position));
+  const right = normalize(cross(fwd, c.up));
+  return [right, cross(right, fwd), fwd];
+}
+
+/** cos of the shadow's angular radius for a static viewer at radius v (projection.py shadow_cos). */
+export function shadowCos(v: number): number {
+  const s = Math.min(1, 1.5 * Math.sqrt(3) * Math.sqrt(1 - 1 / v) / v);
+  const c = Math.sqrt(1 - s * s);
+  return v >= 1.5 ? c : -c;
+}
+
+/** struct Frame for a camera and the subdivision / cull thresholds (pixels), as frame_uniform(). */
+export function packFrame(cam: CameraDesc, subdivisionPx: number, cullPx: number, flat: boolean,
+                          worldlines: number[][] = [], keyframes: number[][] = [],
+                          src: string = PROJECT_WGSL): Float32Array<ArrayBuffer> {
+  const layout = structLayout("Frame", src);
+  const [right, up, fwd] = cameraBasis(cam);
+  const V = cam.position;
+  const v = norm(V);
+  const vhat = scale(V, 1 / v);
+  let perp = cross(vhat, cam.up);
+  if (norm(perp) < 1e-6) perp = cross(vhat, Math.abs(vhat[0]) < 0.9 ? [1, 0, 0] : [0, 1, 0]);
+  perp = normalize(cross(perp, vhat));
+  const tanHalf = Math.tan((cam.fov_deg * (Math.PI / 180)) / 2); // as math.radians(fov) / 2
+  const a = new Float32Array(layout.size / 4);
+  const put = (field: string, values: number[]) => {
+    const off = layout.fields!.get(field);
+    if (off === undefined) throw new Error(`project.wgsl: struct Frame has no field ${field}`);
+    a.set(values, off / 4);
+  };
+  put("eye", [...V, v]);
+  put("right", [...right, 0]);
+  put("up", [...up, 0]);
+  put("fwd", [...fwd, 0]);
+  put("screen", [cam.width, cam.height, 1 / tanHalf, subdivisionPx]);
+  put("params", [Math.max(v, 1), R_MIN, R_MAX, cullPx]);
+  put("axis_perp", [...perp, flat ? 2 : shadowCos(v)]);
+  const beta = cam.velocity ?? [0, 0, 0];
+  const moving = beta.some((x) => x !== 0) || (cam.time ?? 0) !== 0 || worldlines.length > 0;
+  const has = (f: string) => layout.fields!.has(f);
+  if (has("boost")) put("boost", [...beta, 1 / Math.sqrt(1 - dot(beta, beta))]);
+  if (has("clock")) put("clock", [cam.time ?? 0, flat ? 0 : 1, worldlines.length, 0]);
+  if (worldlines.length) put("lines", worldlines.flat());
+  if (keyframes.length) put("keys", keyframes.flat()); // (t, X) rows of the keyframed world lines
+  if (moving && !has("boost")) throw new Error("this page's project.wgsl has no moving viewer (struct Frame lacks boost)");
+  return a; // every other field (world lines, …) stays 0
+}

@@ -1,0 +1,555 @@
+// One frame = projection -> adaptive subdivision -> raster, with the project's WGSL passes, as
+// bhraster/render/renderer.py, subdivision.py and raster.py do it (same bind-group layouts, same host
+// side). Subdivision follows whichever design the package's shaders implement (shaders.ts SUBDIVISION):
+// "gpu-levels": one submission runs every level of every job, subdivide_level.wgsl sizing each level's
+// indirect dispatch on the GPU, the SubStates read back once (lists grown and the run repeated when
+// short); "host-levels": every job advances one level per submission, its counters read back to size
+// the next level.
+// Device: WebGPU default limits (128 MiB storage bindings, 8 storage buffers per stage, 3D textures
+// up to 2048), no optional feature.
+import { frameBytes, packFrame, structLayout, type CameraDesc } from "./frame";
+import { Budget, dispatchSize, GPU_LEVELS, Job, type Kind, LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP, MAX_RUNS, PVERT_BYTES,
+  S, STATE_WORDS } from "./jobs";
+import { computeSource, declaredEntries, PROJECT_WGSL, renderSource, shader } from "./shaders";
+import type { LoadedScene, SceneObject } from "./scene";
+import type { Tables } from "./tables";
+import presentWgsl from "./present.wgsl?raw";
+
+const COLOR_FORMAT: GPUTextureFormat = "rgba16float";
+const DEPTH_FORMAT: GPUTextureFormat = "depth32float";
+
+
+export interface FrameStats {
+  primitivesIn: number; primitivesOut: number; culled: number; levels: number; budgetHits: number;
+  verticesProjected: number; ms: { projection: number; subdivision: number; raster: number; total: number };
+  jobs?: (string | number)[][]; // per job: kind, order, base primitives, drawn, culled, levels, budget hit
+}
+
+
+/** GPU copies of one scene object: per image order its jobs, and its style / material bind group. */
+class ObjectGPU {
+  jobs = new Map<number, Job[]>();
+  group1: GPUBindGroup;
+  style: GPUBuffer | null = null;
+  material: GPUBuffer | null = null;
+
+  constructor(r: Renderer, readonly obj: SceneObject, orders: number[]) {
+    const d = r.device;
+    const desc = obj.desc;
+    if (obj.kind === "tri") {
+      this.material = d.createBuffer({ size: r.materialStruct.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+      this.group1 = r.materialGroup(this.material, obj.texture);
+    } else {
+      const size = obj.kind === "point" ? desc.size_px! : desc.width_px!;
+      const style = new Float32Array([...desc.color!, 1, size, 0, 0, 0]);
+      this.style = d.createBuffer({ size: 32, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+      d.queue.writeBuffer(this.style, 0, style);
+      this.group1 = r.styleGroup(this.style);
+    }
+    this.addOrders(r, orders);
+  }
+
+  addOrders(r: Renderer, orders: number[]) {
+    for (const k of orders) {
+      if (!this.jobs.has(k)) this.jobs.set(k, this.obj.pieces.map((p) => new Job(r.device, r.budget, this.obj.kind, k, p)));
+    }
+  }
+
+  /** The Material uniform of mesh.wgsl (fields after `lights` zero: e.g. wire.w = 0, no wireframe). */
+  updateMaterial(device: GPUDevice, lights: LoadedScene["doc"]["lights"], layout: ReturnType<typeof structLayout>, wire: number[] | null) {
+    const m = this.obj.desc.material!;
+    const a = new Float32Array(layout.size / 4);
+    const at = (f: string) => { const o = layout.fields!.get(f); if (o === undefined) throw new Error(`mesh.wgsl: Material has no ${f}`); return o / 4; };
+    a.set([...m.color, m.texture ? 1 : 0], at("color"));
+    a.set([m.blackbody ? 1 : 0, m.emissive ? 1 : 0, m.shininess, m.double_sided ? 0 : 1], at("bb"));
+    a.set([m.ambient, m.diffuse, m.specular, Math.min(lights.length, 4)], at("phong"));
+    lights.slice(0, 4).forEach((l, i) => {
+      a.set(l.direction.map((x) => -x), at("lights") + 8 * i);
+      a.set(l.color.map((x) => x * l.intensity), at("lights") + 4 + 8 * i);
+    });
+    const w = layout.fields!.get("wire");
+    if (wire && w !== undefined) a.set([...wire, 1], w / 4);
+    device.queue.writeBuffer(this.material!, 0, a);
+  }
+
+  release() { for (const js of this.jobs.values()) for (const j of js) j.release(); }
+}
+
+const VS = GPUShaderStage.VERTEX, VF = GPUShaderStage.VERTEX | GPUShaderStage.FRAGMENT, CS = GPUShaderStage.COMPUTE;
+const storageEntry = (binding: number, readOnly: boolean, visibility = CS): GPUBindGroupLayoutEntry =>
+  ({ binding, visibility, buffer: { type: readOnly ? "read-only-storage" : "storage" } });
+
+export class Renderer {
+  readonly budget: Budget;
+  readonly frameLayout: GPUBindGroupLayout;
+  readonly frameBuf: GPUBuffer;
+  readonly frameGroup: GPUBindGroup;
+  readonly frameBytes = frameBytes();
+  private projectLayout: GPUBindGroupLayout;
+  /** Compute pipelines of each ray model: curved (tables, group 1 per order) or flat (rays_flat.wgsl). */
+  private modes = new Map<boolean, { project: GPUComputePipeline; subdiv: Record<"tri" | "line", GPUComputePipeline>; group1: (order: number) => GPUBindGroup }>();
+  /** Flat space (straight rays, image order 0 only), for comparison. */
+  flat = false;
+  private subdivLayout: GPUBindGroupLayout;
+  private levelLayout: GPUBindGroupLayout;
+  private levelPipeline: GPUComputePipeline | null;
+  private styleLayout: GPUBindGroupLayout;
+  private materialLayout: GPUBindGroupLayout;
+  readonly materialStruct = structLayout("Material", shader("mesh.wgsl"));
+  /** Overlay the edges of the drawn (subdivided) triangles, when mesh.wgsl offers it (Material.wire). */
+  wireframe = false;
+  readonly hasWireframe = this.materialStruct.fields!.has("wire");
+  private data3Layout: GPUBindGroupLayout;
+  private data2Layout: GPUBindGroupLayout;
+  private rasterPipelines: Record<Kind, GPURenderPipeline>;
+  private shadowPipeline: GPURenderPipeline;
+  private presentPipeline: GPURenderPipeline;
+  private presentLayout: GPUBindGroupLayout;
+  private exposureBuf: GPUBuffer;
+  private lutView: GPUTextureView;
+  private sampler: GPUSampler;
+  private whiteView: GPUTextureView;
+  private textureViews = new Map<ImageBitmap, GPUTextureView>();
+  private objects = new Map<SceneObject, ObjectGPU>();
+  private targets: { w: number; h: number; color: GPUTexture; depth: GPUTexture; present: GPUBindGroup } | null = null;
+  private gather: GPUBuffer | null = null;
+  levelCap = 12;
+  cullPx = 8.0;
+  lastStats: FrameStats | null = null;
+  private lastJobs: Job[] = [];
+
+  constructor(readonly device: GPUDevice, readonly tables: Tables, lut: Float32Array<ArrayBuffer>, tMin: number, tMax: number,
+              readonly canvasFormat: GPUTextureFormat, budgetMiB = 512) {
+    const d = device;
+    const binding = Math.min(d.limits.maxStorageBufferBindingSize, d.limits.maxBufferSize);
+    this.budget = new Budget(budgetMiB * 2 ** 20, binding);
+    const ALL = CS | VS | GPUShaderStage.FRAGMENT;
+    // group 0: struct Frame, bound as project.wgsl declares it (uniform or read-only storage)
+    this.frameLayout = d.createBindGroupLayout({ label: "frame", entries: declaredEntries(PROJECT_WGSL, 0, ALL) });
+    this.frameBuf = d.createBuffer({ size: this.frameBytes, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
+    this.frameGroup = d.createBindGroup({ layout: this.frameLayout, entries: [{ binding: 0, resource: { buffer: this.frameBuf } }] });
+    // projection (projection.py ProjectionPass)
+    // group 2 of the compute passes as their WGSL declares it (project_vertices.wgsl, subdivide_common.wgsl)
+    this.projectLayout = d.createBindGroupLayout({ label: "project", entries: declaredEntries(shader("project_vertices.wgsl"), 2, CS) });
+    this.subdivLayout = d.createBindGroupLayout({ label: "subdivide", entries: declaredEntries(shader("subdivide_common.wgsl"), 2, CS) });
+    this.modes.set(false, this.buildMode(false));
+    this.levelLayout = d.createBindGroupLayout({ label: "subdivide_level",
+      entries: GPU_LEVELS ? declaredEntries(shader("subdivide_level.wgsl"), 0, CS) : [storageEntry(0, false), storageEntry(1, false)] });
+    this.levelPipeline = GPU_LEVELS ? this.compute(shader("subdivide_state.wgsl") + "\n" + shader("subdivide_level.wgsl"),
+      d.createPipelineLayout({ bindGroupLayouts: [this.levelLayout] }), "subdivide_level") : null;
+    // raster (raster.py Raster)
+    const lutTex = d.createTexture({ size: [lut.length / 4, 1, 1], dimension: "1d", format: "rgba32float",
+      usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST });
+    d.queue.writeTexture({ texture: lutTex }, lut, { bytesPerRow: lut.byteLength }, [lut.length / 4, 1, 1]);
+    this.lutView = lutTex.createView();
+    // groups 1 (style / material) and 2 (vertex data) of the render passes, as their WGSL declares them
+    const same = (a: string, b: string, g: number) => {
+      const [x, y] = [a, b].map((f) => JSON.stringify(declaredEntries(shader(f), g, VF)));
+      if (x !== y) throw new Error(`${a} and ${b} declare different bindings in group ${g}; the page shares one layout`);
+    };
+    same("lines.wgsl", "points.wgsl", 1);
+    same("lines.wgsl", "mesh.wgsl", 2);
+    this.styleLayout = d.createBindGroupLayout({ label: "style", entries: declaredEntries(shader("lines.wgsl"), 1, VF) });
+    this.materialLayout = d.createBindGroupLayout({ label: "material", entries: declaredEntries(shader("mesh.wgsl"), 1, VF) });
+    this.data3Layout = d.createBindGroupLayout({ label: "data3", entries: declaredEntries(shader("mesh.wgsl"), 2, VS) });
+    this.data2Layout = d.createBindGroupLayout({ label: "data2", entries: declaredEntries(shader("points.wgsl"), 2, VS) });
+    this.sampler = d.createSampler({ magFilter: "linear", minFilter: "linear", addressModeU: "repeat", addressModeV: "clamp-to-edge" });
+    const white = d.createTexture({ size: [1, 1, 1], format: "rgba8unorm-srgb", usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST });
+    d.queue.writeTexture({ texture: white }, new Uint8Array([255, 255, 255, 255]), { bytesPerRow: 4 }, [1, 1, 1]);
+    this.whiteView = white.createView();
+    const add: GPUBlendComponent = { operation: "add", srcFactor: "one", dstFactor: "one" };
+    const raster = (file: string, g1: GPUBindGroupLayout, g2: GPUBindGroupLayout, depthWrite: boolean, blend: GPUBlendState | undefined, label: string) => {
+      const module = d.createShaderModule({ label, code: renderSource(file, tMin, tMax) });
+      return d.createRenderPipeline({
+        label, layout: d.createPipelineLayout({ bindGroupLayouts: [this.frameLayout, g1, g2] }),
+        vertex: { module, entryPoint: "vs_main" },
+        primitive: { topology: "triangle-list", cullMode: "none" },
+        depthStencil: { format: DEPTH_FORMAT, depthWriteEnabled: depthWrite, depthCompare: depthWrite ? "less" : "less-equal" },
+        fragment: { module, entryPoint: "fs_main", targets: [{ format: COLOR_FORMAT, blend }] },
+      });
+    };
+    this.rasterPipelines = {
+      tri: raster("mesh.wgsl", this.materialLayout, this.data3Layout, true, undefined, "mesh"),
+      line: raster("lines.wgsl", this.styleLayout, this.data3Layout, true, undefined, "lines"),
+      point: raster("points.wgsl", this.styleLayout, this.data2Layout, false, { color: add, alpha: add }, "points"),
+    };
+    const smod = d.createShaderModule({ label: "shadow", code: renderSource("shadow.wgsl", tMin, tMax, false) });
+    this.shadowPipeline = d.createRenderPipeline({
+      label: "shadow", layout: d.createPipelineLayout({ bindGroupLayouts: [this.frameLayout] }),
+      vertex: { module: smod, entryPoint: "vs_main" }, primitive: { topology: "triangle-list", cullMode: "none" },
+      depthStencil: { format: DEPTH_FORMAT, depthWriteEnabled: true, depthCompare: "less" },
+      fragment: { module: smod, entryPoint: "fs_main", targets: [{ format: COLOR_FORMAT }] },
+    });
+    // the page's own last step: linear frame -> sRGB canvas
+    this.presentLayout = d.createBindGroupLayout({ label: "present", entries: [
+      { binding: 0, visibility: GPUShaderStage.FRAGMENT, texture: { sampleType: "unfilterable-float" } },
+      { binding: 1, visibility: GPUShaderStage.FRAGMENT, buffer: { type: "uniform" } }] });
+    const pmod = d.createShaderModule({ label: "present", code: presentWgsl });
+    this.presentPipeline = d.createRenderPipeline({
+      label: "present", layout: d.createPipelineLayout({ bindGroupLayouts: [this.presentLayout] }),
+      vertex: { module: pmod, entryPoint: "vs_main" }, primitive: { topology: "triangle-list" },
+      fragment: { module: pmod, entryPoint: "fs_main", targets: [{ format: canvasFormat }] },
+    });
+    this.exposureBuf = d.createBuffer({ size: 16, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+  }
+
+  private compute(code: string, layout: GPUPipelineLayout, label: string): GPUComputePipeline {
+    return this.device.createComputePipeline({ label, layout, compute: { module: this.device.createShaderModule({ label, code }), entryPoint: "main" } });
+  }
+
+  /** Projection and subdivision pipelines of one ray model (projection.py compute_source(..., flat)). */
+  private buildMode(flat: boolean) {
+    const d = this.device;
+    let g1 = this.tables.layout;
+    let group1 = (order: number) => this.tables.group(order);
+    if (flat) {
+      g1 = d.createBindGroupLayout({ label: "flat rays", entries: declaredEntries(shader("rays_flat.wgsl"), 1, CS) });
+      const empty = d.createBindGroup({ layout: g1, entries: [] });
+      group1 = () => empty;
+    }
+    const playout = (g2: GPUBindGroupLayout) => d.createPipelineLayout({ bindGroupLayouts: [this.frameLayout, g1, g2] });
+    const sub = (file: string) => computeSource([...(GPU_LEVELS ? ["subdivide_state.wgsl"] : []), "subdivide_common.wgsl", file], flat);
+    const sl = playout(this.subdivLayout);
+    return {
+      project: this.compute(computeSource(["project_vertices.wgsl"], flat), playout(this.projectLayout), "project_vertices"),
+      subdiv: { tri: this.compute(sub("subdivide_triangles.wgsl"), sl, "subdivide_triangles"),
+                line: this.compute(sub("subdivide_lines.wgsl"), sl, "subdivide_lines") },
+      group1,
+    };
+  }
+
+  private get mode() {
+    let m = this.modes.get(this.flat);
+    if (!m) { m = this.buildMode(this.flat); this.modes.set(this.flat, m); }
+    return m;
+  }
+
+  styleGroup(buf: GPUBuffer): GPUBindGroup {
+    return this.device.createBindGroup({ layout: this.styleLayout, entries: [
+      { binding: 0, resource: { buffer: buf } }, { binding: 1, resource: this.lutView }] });
+  }
+
+  materialGroup(buf: GPUBuffer, image: ImageBitmap | null): GPUBindGroup {
+    return this.device.createBindGroup({ layout: this.materialLayout, entries: [
+      { binding: 0, resource: { buffer: buf } }, { binding: 1, resource: this.lutView },
+      { binding: 2, resource: this.textureView(image) }, { binding: 3, resource: this.sampler }] });
+  }
+
+  /** An sRGB texture of a PNG (rgba8unorm-srgb, one level, as raster.py texture_view). */
+  private textureView(image: ImageBitmap | null): GPUTextureView {
+    if (!image) return this.whiteView;
+    let v = this.textureViews.get(image);
+    if (!v) {
+      const lim = this.device.limits.maxTextureDimension2D;
+      if (image.width > lim || image.height > lim) throw new Error(`texture ${image.width}×${image.height} exceeds this device's limit ${lim}`);
+      const tex = this.device.createTexture({ size: [image.width, image.height, 1], format: "rgba8unorm-srgb",
+        usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST | GPUTextureUsage.RENDER_ATTACHMENT });
+      this.device.queue.copyExternalImageToTexture({ source: image }, { texture: tex }, [image.width, image.height]);
+      v = tex.createView();
+      this.textureViews.set(image, v);
+    }
+    return v;
+  }
+
+  private object(obj: SceneObject, orders: number[]): ObjectGPU {
+    let og = this.objects.get(obj);
+    if (!og) { og = new ObjectGPU(this, obj, orders); this.objects.set(obj, og); }
+    else og.addOrders(this, orders);
+    return og;
+  }
+
+  /** Free the GPU copies of objects not in `keep` (objects of an earlier scene). */
+  retain(keep: SceneObject[]) {
+    for (const [o, og] of this.objects) if (!keep.includes(o)) { og.release(); this.objects.delete(o); }
+  }
+
+  private projectGroup(j: Job): GPUBindGroup {
+    const key = `p${j.version}`;
+    let g = j.groups.get(key);
+    if (!g) {
+      g = this.device.createBindGroup({ layout: this.projectLayout, entries: [
+        { binding: 0, resource: { buffer: j.info } }, { binding: 1, resource: { buffer: j.buf("wverts") } },
+        { binding: 2, resource: { buffer: j.buf("pverts") } }] });
+      j.groups.set(key, g);
+    }
+    return g;
+  }
+
+  private subdivGroup(j: Job, src: string, dst: string): GPUBindGroup {
+    const key = `s${src}${dst}`;
+    let g = j.groups.get(key);
+    if (!g) {
+      const res = [j.info, j.buf("wverts"), j.buf("pverts"), src === "base" ? j.base! : j.buf(src), j.buf(dst), j.buf("done"),
+        ...(GPU_LEVELS ? [j.state!] : [j.counters!, j.capsBuf!])];
+      g = this.device.createBindGroup({ layout: this.subdivLayout, entries: res.map((b, i) => ({ binding: i, resource: { buffer: b } })) });
+      j.groups.set(key, g);
+    }
+    return g;
+  }
+
+  private levelGroupOf(j: Job): GPUBindGroup {
+    if (!j.levelGroup) j.levelGroup = this.device.createBindGroup({ layout: this.levelLayout, entries: [
+      { binding: 0, resource: { buffer: j.state! } }, { binding: 1, resource: { buffer: j.dispatch! } }] });
+    return j.levelGroup;
+  }
+
+  private drawGroup(j: Job): GPUBindGroup {
+    const key = "d";
+    let g = j.groups.get(key);
+    if (!g) {
+      const names = j.kind === "point" ? ["wverts", "pverts"] : ["wverts", "pverts", "done"];
+      g = this.device.createBindGroup({ layout: j.kind === "point" ? this.data2Layout : this.data3Layout,
+        entries: names.map((n, i) => ({ binding: i, resource: { buffer: j.buf(n) } })) });
+      j.groups.set(key, g);
+    }
+    return g;
+  }
+
+  private targetsFor(w: number, h: number) {
+    if (!this.targets || this.targets.w !== w || this.targets.h !== h) {
+      this.targets?.color.destroy(); this.targets?.depth.destroy();
+      const usage = GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC | GPUTextureUsage.TEXTURE_BINDING;
+      const color = this.device.createTexture({ size: [w, h, 1], format: COLOR_FORMAT, usage });
+      const depth = this.device.createTexture({ size: [w, h, 1], format: DEPTH_FORMAT, usage: GPUTextureUsage.RENDER_ATTACHMENT });
+      const present = this.device.createBindGroup({ layout: this.presentLayout, entries: [
+        { binding: 0, resource: color.createView() }, { binding: 1, resource: { buffer: this.exposureBuf } }] });
+      this.targets = { w, h, color, depth, present };
+    }
+    return this.targets;
+  }
+
+  /** Draw the scene from `camera` with image `orders` into the canvas texture `out()` (taken after the
+   * subdivision's read-back, in the task that submits to it). */
+  async render(scene: LoadedScene, camera: CameraDesc, orders: number[], out: () => GPUTexture): Promise<FrameStats> {
+    const d = this.device;
+    const r = scene.doc.render;
+    const t0 = performance.now();
+    d.queue.writeBuffer(this.frameBuf, 0, packFrame(camera, r.subdivision_px, this.cullPx, this.flat, scene.doc.worldlines ?? [], scene.doc.keyframes ?? []));
+    const objs = scene.objects.filter((o) => o.desc.primitives > 0 && o.desc.vertices > 0);
+    const ogs = objs.map((o) => this.object(o, orders));
+    const stats: FrameStats = { primitivesIn: 0, primitivesOut: 0, culled: 0, levels: 0, budgetHits: 0, verticesProjected: 0,
+                                ms: { projection: 0, subdivision: 0, raster: 0, total: 0 } };
+    // 1. projection of the base vertices, every order
+    const enc = d.createCommandEncoder();
+    const cp = enc.beginComputePass();
+    const mode = this.mode;
+    cp.setPipeline(mode.project);
+    const jobs: Job[] = [];
+    for (const og of ogs) {
+      if (og.obj.kind === "point") d.queue.writeBuffer(og.style!, 16, new Float32Array([og.obj.desc.size_px!, r.magnification ? 1 : 0]));
+      stats.primitivesIn += og.obj.desc.primitives * orders.length;
+      for (const k of orders) for (const j of og.jobs.get(k)!) {
+        j.reset();
+        jobs.push(j);
+        d.queue.writeBuffer(j.info, 0, new Uint32Array([j.nBaseVerts, j.order, 0, 0]));
+        cp.setBindGroup(0, this.frameGroup);
+        cp.setBindGroup(1, mode.group1(j.order));
+        cp.setBindGroup(2, this.projectGroup(j));
+        const [gx, gy] = dispatchSize(j.nBaseVerts);
+        cp.dispatchWorkgroups(gx, gy);
+        stats.verticesProjected += j.nBaseVerts;
+      }
+    }
+    cp.end();
+    d.queue.submit([enc.finish()]);
+    const t1 = performance.now();
+    // 2. subdivision of lines and triangles
+    await this.subdivide(jobs.filter((j) => j.kind !== "point"));
+    const t2 = performance.now();
+    // 3. raster, all orders into one frame, then the sRGB canvas
+    const lights = scene.doc.lights;
+    const draws: [Kind, GPUBindGroup, GPUBindGroup, number, number][] = [];
+    for (const og of ogs) {
+      if (og.obj.kind === "tri") og.updateMaterial(d, lights, this.materialStruct, this.wireframe ? [0.1, 1.0, 0.25] : null);
+      for (const k of orders) for (const j of og.jobs.get(k)!) {
+        if (j.kind === "point") { draws.push(["point", og.group1, this.drawGroup(j), 6, j.nBaseVerts]); stats.primitivesOut += j.nBaseVerts; continue; }
+        const [nv, ni] = j.kind === "tri" ? [3 * j.nDone, 1] : [6, j.nDone];
+        draws.push([j.kind, og.group1, this.drawGroup(j), nv, ni]);
+        stats.primitivesOut += j.nDone; stats.culled += j.nCulled; stats.levels = Math.max(stats.levels, j.levels);
+        stats.budgetHits += j.budgetHit ? 1 : 0; stats.verticesProjected += j.nVerts - j.nBaseVerts;
+      }
+    }
+    const tg = this.targetsFor(camera.width, camera.height);
+    d.queue.writeBuffer(this.exposureBuf, 0, new Float32Array([r.exposure, 0, 0, 0]));
+    const e2 = d.createCommandEncoder();
+    const bg = r.background;
+    const rp = e2.beginRenderPass({
+      colorAttachments: [{ view: tg.color.createView(), loadOp: "clear", storeOp: "store", clearValue: { r: bg[0], g: bg[1], b: bg[2], a: 1 } }],
+      depthStencilAttachment: { view: tg.depth.createView(), depthLoadOp: "clear", depthStoreOp: "store", depthClearValue: 1 },
+    });
+    rp.setPipeline(this.shadowPipeline);
+    rp.setBindGroup(0, this.frameGroup);
+    rp.draw(3, 1);
+    const rank = { tri: 0, line: 1, point: 2 };
+    for (const [kind, g1, g2, nv, ni] of draws.sort((a, b) => rank[a[0]] - rank[b[0]])) {
+      if (nv === 0 || ni === 0) continue;
+      rp.setPipeline(this.rasterPipelines[kind]);
+      rp.setBindGroup(0, this.frameGroup);
+      rp.setBindGroup(1, g1);
+      rp.setBindGroup(2, g2);
+      rp.draw(nv, ni);
+    }
+    rp.end();
+    const pp = e2.beginRenderPass({ colorAttachments: [{ view: out().createView(), loadOp: "clear", storeOp: "store", clearValue: { r: 0, g: 0, b: 0, a: 1 } }] });
+    pp.setPipeline(this.presentPipeline);
+    pp.setBindGroup(0, tg.present);
+    pp.draw(3, 1);
+    pp.end();
+    d.queue.submit([e2.finish()]);
+    await d.queue.onSubmittedWorkDone();
+    const t3 = performance.now();
+    stats.ms = { projection: t1 - t0, subdivision: t2 - t1, raster: t3 - t2, total: t3 - t0 };
+    this.lastJobs = jobs;
+    stats.jobs = jobs.map((j) => [j.kind, j.order, j.nBasePrims, j.nDone, j.nCulled, j.levels, j.budgetHit ? 1 : 0]);
+    this.lastStats = stats;
+    return stats;
+  }
+
+  /** One command buffer: every level of every job, then the SubStates copied to the gather buffer
+   * (subdivision.py Subdivider._encode). */
+  private encodeLevels(jobs: Job[]) {
+    const d = this.device;
+    for (const j of jobs) d.queue.writeBuffer(j.state!, 0, j.stateWords(this.levelCap));
+    const enc = d.createCommandEncoder();
+    const cp = enc.beginComputePass();
+    for (let level = 0; level <= this.levelCap; level++) {
+      cp.setPipeline(this.levelPipeline!);
+      for (const j of jobs) { cp.setBindGroup(0, this.levelGroupOf(j)); cp.dispatchWorkgroups(1); }
+      // ping-pong: base -> work_a -> work_b -> work_a ...
+      const src = level === 0 ? "base" : level % 2 === 1 ? "work_a" : "work_b";
+      const dst = src === "work_a" ? "work_b" : "work_a";
+      for (const j of jobs) {
+        cp.setPipeline(this.mode.subdiv[j.kind as "tri" | "line"]);
+        cp.setBindGroup(0, this.frameGroup);
+        cp.setBindGroup(1, this.mode.group1(j.order));
+        cp.setBindGroup(2, this.subdivGroup(j, src, dst));
+        cp.dispatchWorkgroupsIndirect(j.dispatch!, 0);
+      }
+    }
+    cp.end();
+    jobs.forEach((j, i) => enc.copyBufferToBuffer(j.state!, 0, this.gather!, 4 * STATE_WORDS * i, 4 * STATE_WORDS));
+    d.queue.submit([enc.finish()]);
+  }
+
+  private async subdivide(all: Job[]) {
+    return GPU_LEVELS ? this.subdivideGpuLevels(all) : this.subdivideHostLevels(all);
+  }
+
+  /** host-levels (subdivision.py Subdivider.run): every job one level per submit, counters read back. */
+  private async subdivideHostLevels(jobs: Job[]) {
+    const d = this.device;
+    for (let level = 0; level <= this.levelCap; level++) {
+      const active = jobs.filter((j) => j.nIn > 0);
+      if (!active.length) break;
+      const finals: number[] = [];
+      for (const j of active) {
+        let final = level === this.levelCap ? LEVEL_FINAL_CAP : LEVEL_CONTINUE;
+        if (final === LEVEL_CONTINUE) {
+          const keepWork = j.src !== "base" ? j.nIn : 0;
+          const ok = j.ensure("verts", j.nVerts + 3 * j.nIn, j.nVerts) && j.ensure("work", 4 * j.nIn, keepWork)
+            && j.ensure("done", j.nDone + j.nIn, j.nDone);
+          if (!ok) { final = LEVEL_FINAL_BUDGET; j.budgetHit = true; }
+        }
+        if (final !== LEVEL_CONTINUE) j.ensure("done", j.nDone + j.nIn, j.nDone, true);
+        finals.push(final);
+        d.queue.writeBuffer(j.info, 0, new Uint32Array([j.nIn, j.order, final, 0]));
+        d.queue.writeBuffer(j.capsBuf!, 0, new Uint32Array([j.caps.verts, j.caps.work, j.caps.done, 0]));
+        d.queue.writeBuffer(j.counters!, 0, new Uint32Array([j.nVerts, 0, j.nDone, j.nCulled]));
+      }
+      const size = 16 * active.length;
+      if (!this.gather || this.gather.size < size) {
+        this.gather?.destroy();
+        this.gather = d.createBuffer({ size: Math.max(2 * size, 256), usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ });
+      }
+      const enc = d.createCommandEncoder();
+      const cp = enc.beginComputePass();
+      for (const j of active) {
+        cp.setPipeline(this.mode.subdiv[j.kind as "tri" | "line"]);
+        cp.setBindGroup(0, this.frameGroup);
+        cp.setBindGroup(1, this.mode.group1(j.order));
+        cp.setBindGroup(2, this.subdivGroup(j, j.src, j.dst()));
+        const [gx, gy] = dispatchSize(j.nIn);
+        cp.dispatchWorkgroups(gx, gy);
+      }
+      cp.end();
+      active.forEach((j, i) => enc.copyBufferToBuffer(j.counters!, 0, this.gather!, 16 * i, 16));
+      d.queue.submit([enc.finish()]);
+      await this.gather.mapAsync(GPUMapMode.READ, 0, size);
+      const c = new Uint32Array(this.gather.getMappedRange(0, size).slice(0));
+      this.gather.unmap();
+      active.forEach((j, i) => {
+        j.levels = level + 1;
+        j.nVerts = Math.min(c[4 * i], j.caps.verts);
+        j.nDone = Math.min(c[4 * i + 2], j.caps.done);
+        j.nCulled = c[4 * i + 3];
+        if (finals[i] !== LEVEL_CONTINUE) j.nIn = 0;
+        else { j.nIn = Math.min(c[4 * i + 1], j.caps.work); j.src = j.dst(); }
+      });
+    }
+  }
+
+  /** gpu-levels (subdivision.py Subdivider.run): all levels in one submission, repeated for the jobs
+   * whose lists grew. */
+  private async subdivideGpuLevels(all: Job[]) {
+    const jobs = all.filter((j) => j.nBasePrims > 0);
+    if (!jobs.length) return;
+    const nbytes = 4 * STATE_WORDS;
+    if (!this.gather || this.gather.size < nbytes * jobs.length) {
+      this.gather?.destroy();
+      this.gather = this.device.createBuffer({ size: Math.max(2 * nbytes * jobs.length, 256), usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ });
+    }
+    let todo = jobs;
+    for (let run = 0; run < MAX_RUNS; run++) {
+      this.encodeLevels(todo);
+      const size = nbytes * todo.length;
+      await this.gather.mapAsync(GPUMapMode.READ, 0, size);
+      const states = new Uint32Array(this.gather.getMappedRange(0, size).slice(0));
+      this.gather.unmap();
+      const again: Job[] = [];
+      todo.forEach((j, i) => {
+        const st = states.subarray(STATE_WORDS * i, STATE_WORDS * (i + 1));
+        j.readState(st);
+        if (st[S.flags] && j.grow(st)) again.push(j);
+      });
+      if (!again.length) break;
+      todo = again;
+    }
+  }
+
+  /** Projected vertices (PVert, 16 float32 each) of job `index` of the last frame, for tests. */
+  async readPverts(index: number, count: number): Promise<Float32Array> {
+    const j = this.lastJobs[index];
+    const size = Math.min(count, j.caps.verts) * PVERT_BYTES;
+    const buf = this.device.createBuffer({ size, usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ });
+    const enc = this.device.createCommandEncoder();
+    enc.copyBufferToBuffer(j.buf("pverts"), 0, buf, 0, size);
+    this.device.queue.submit([enc.finish()]);
+    await buf.mapAsync(GPUMapMode.READ);
+    const out = new Float32Array(buf.getMappedRange().slice(0));
+    buf.unmap(); buf.destroy();
+    return out;
+  }
+
+  /** The linear frame of the last render as float16 → float32 (H, W, 4) values (for tests). */
+  async readLinear(): Promise<{ width: number; height: number; data: Float32Array }> {
+    const t = this.targets!;
+    const row = t.w * 8, padded = Math.ceil(row / 256) * 256;
+    const buf = this.device.createBuffer({ size: padded * t.h, usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ });
+    const enc = this.device.createCommandEncoder();
+    enc.copyTextureToBuffer({ texture: t.color }, { buffer: buf, bytesPerRow: padded, rowsPerImage: t.h }, [t.w, t.h, 1]);
+    this.device.queue.submit([enc.finish()]);
+    await buf.mapAsync(GPUMapMode.READ);
+    const raw = new Uint16Array(buf.getMappedRange().slice(0));
+    buf.unmap(); buf.destroy();
+    const out = new Float32Array(t.w * t.h * 4);
+    for (let y = 0; y < t.h; y++) for (let x = 0; x < t.w * 4; x++) out[y * t.w * 4 + x] = half(raw[(y * padded) / 2 + x]);
+    return { width: t.w, height: t.h, data: out };
+  }
+}
+
+function half(h: number): number {
+  const s = h & 0x8000 ? -1 : 1, e = (h >> 10) & 0x1f, f = h & 0x3ff;
+  if (e === 0) return s * 2 ** -14 * (f / 1024);
+  if (e === 31) return f ? NaN : s * Infinity;
+  return s * 2 ** (e - 15) * (1 + f / 1024);
+}

@@ -1,0 +1,59 @@
+// Drive the page in headless Debian Chromium (playwright-core, no downloaded browser) and report what
+// it shows: node tests/page.mjs URL [--screenshot OUT.png] [--linear OUT.json] [--no-webgpu]
+// [--no-gpu-api] [--bench N] [--timeout MS]. Prints one JSON line: {state, error, message, frames, stats, console}.
+// Flags: ../shared/notes/wgpu.md (SwiftShader WebGPU; without them, and with WebGPU disabled, the
+// page must say so).
+import { chromium } from "playwright-core";
+import { mkdtempSync, rmSync, writeFileSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join } from "node:path";
+
+const args = process.argv.slice(2);
+const url = args[0];
+const opt = (name, dflt) => { const i = args.indexOf(name); return i >= 0 ? args[i + 1] : dflt; };
+const noWebgpu = args.includes("--no-webgpu");
+const timeout = Number(opt("--timeout", "90000"));
+const exe = process.env.CHROMIUM || "/usr/bin/chromium";
+const profile = mkdtempSync(join(tmpdir(), "bhraster-chromium-"));
+const flags = ["--headless=new", "--no-sandbox", "--disable-background-networking", "--disable-component-update",
+  "--disable-sync", "--no-first-run", "--remote-debugging-pipe", `--user-data-dir=${profile}`, "--disable-gpu-sandbox"];
+if (noWebgpu) flags.push("--disable-features=WebGPU", "--disable-webgpu");
+// Vulkan SwiftShader: without it, presenting a WebGPU canvas crashes the GPU process of headless
+// Chromium 156 (no shared-image backing for the swap chain; "A valid external Instance reference no
+// longer exists").
+else flags.push("--enable-unsafe-webgpu", "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
+                "--enable-features=Vulkan", "--use-vulkan=swiftshader");
+
+const logs = [];
+let browser;
+try {
+  browser = await chromium.launch({ executablePath: exe, ignoreDefaultArgs: true, args: flags, timeout: 60000 });
+  const page = await browser.newPage({ viewport: { width: 1000, height: 700 }, deviceScaleFactor: 1 });
+  page.on("console", (m) => logs.push(`${m.type()}: ${m.text()}`));
+  // --no-gpu-api: a browser without WebGPU at all (navigator.gpu undefined)
+  if (args.includes("--no-gpu-api")) await page.addInitScript(() => { delete Navigator.prototype.gpu; });
+  page.on("pageerror", (e) => logs.push(`pageerror: ${e.message}`));
+  await page.goto(url, { timeout });
+  await page.waitForFunction(() => document.body.dataset.state === "ready" || document.body.dataset.state === "error",
+    null, { timeout });
+  const info = await page.evaluate(() => {
+    const b = window.bhraster || {};
+    const m = document.getElementById("message");
+    return { state: b.state, error: b.error ?? null, errors: b.errors ?? [], frames: b.frames, stats: b.stats ?? null,
+             message: m && !m.hidden ? m.textContent : null,
+             frame: b.packFrame && b.camera ? b.packFrame(b.camera) : null, camera: b.camera ?? null };
+  });
+  const nb = Number(opt("--bench", "0"));
+  if (nb > 0 && info.state === "ready") info.bench = await page.evaluate((n) => window.bhraster.bench(n), nb);
+  const shot = opt("--screenshot");
+  if (shot && info.state === "ready") await page.locator("#canvas").screenshot({ path: shot });
+  const lin = opt("--linear");
+  if (lin && info.state === "ready") writeFileSync(lin, JSON.stringify(await page.evaluate(() => window.bhraster.readLinear())));
+  console.log(JSON.stringify({ ...info, console: logs }));
+} catch (e) {
+  console.log(JSON.stringify({ state: "driver-error", error: String(e.message || e), console: logs }));
+  process.exitCode = 1;
+} finally {
+  await browser?.close();
+  rmSync(profile, { recursive: true, force: true });
+}
