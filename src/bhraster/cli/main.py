@@ -6,7 +6,8 @@ import sys
 
 from ..errors import InputError
 
-_SUBCOMMANDS = ("render", "solve", "tables", "bench", "gallery", "video", "raytrace", "compare")
+_SUBCOMMANDS = ("render", "solve", "tables", "bench", "gallery", "video", "raytrace", "compare",
+               "export-scene", "serve", "view", "docs")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -17,7 +18,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Rasterize ordinary 3D scenes as seen near a Schwarzschild black hole.")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in _SUBCOMMANDS:
-        importlib.import_module(f"{__package__}.{name}").add_parser(sub)
+        importlib.import_module(f"{__package__}.{name.replace('-', '_')}").add_parser(sub)
     return parser
 
 
