@@ -154,22 +154,24 @@ def test_rasterizer_agrees_with_ray_tracer(bh_renderer, name, max_class, max_col
     assert m["colour_diff_mean_objects"] <= max_colour, m
 
 
-def test_lattice_difference_is_the_subdivision_tolerance(bh_renderer):
-    """The lattice (1-px lines, orders 0 and 1) meets the targets at Δ = 0.25 px; at the scene's Δ = 1 px
-    the rasterizer's chords lie up to 1 px from the exact curves and the difference is about twice as
-    large, while the ray tracer (independent of Δ) is the same image."""
+def test_lattice_meets_the_targets_at_the_scenes_threshold(bh_renderer):
+    """The lattice (1-px lines, orders 0 and 1) at the scene's own Δ = 1 px. The paper's criterion leaves
+    chords up to Δ from the exact curve, a whole line width; bhraster draws each finished segment as the
+    two chords through its (already projected) midpoint, within about Δ/4 (before: 1.55 % of pixels
+    classified differently at 640×360, after 0.44 %). Finer Δ changes little now."""
     from dataclasses import replace
 
     scene, cam = _scene("lattice")
+    assert scene.subdivision_px == 1.0
     tr = raytrace(scene, cam, progress=False)
     m = {}
     for delta in (1.0, 0.25):
         s = replace(scene, subdivision_px=delta)
         m[delta] = metrics(bh_renderer.render(s, cam), tr, s, cam,
                            raster_geometry=bh_renderer.render(geometry_scene(s), cam))
-    _assert_targets(m[0.25], 0.013)
-    assert m[0.25]["colour_diff_mean_objects"] <= 1.0, m[0.25]
-    assert m[0.25]["class_diff"] < 0.65 * m[1.0]["class_diff"], m
+    _assert_targets(m[1.0], 0.009)
+    assert m[1.0]["colour_diff_mean_objects"] <= 1.0, m[1.0]
+    assert m[1.0]["class_diff"] <= m[0.25]["class_diff"] + 0.003, m
 
 
 def test_cold_objects_are_classified_by_geometry(bh_renderer):

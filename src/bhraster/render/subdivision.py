@@ -263,7 +263,7 @@ class Subdivider:
                     keep_work = j.n_in if j.src != "base" else 0
                     ok = (j.ensure("verts", j.n_verts + 3 * j.n_in, j.n_verts)
                           and j.ensure("work", 4 * j.n_in, keep_work)
-                          and j.ensure("done", j.n_done + j.n_in, j.n_done))
+                          and j.ensure("done", j.n_done + (2 if j.kind == "line" else 1) * j.n_in, j.n_done))
                     if not ok:
                         final = LEVEL_FINAL_BUDGET
                         j.budget_hit = True
