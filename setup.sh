@@ -10,13 +10,16 @@ python3 -c 'import venv, ensurepip' 2>/dev/null || need_apt+=(python3-venv)
 [ -e /usr/share/vulkan/icd.d/lvp_icd.x86_64.json ] || ls /usr/share/vulkan/icd.d/lvp_icd*.json >/dev/null 2>&1 \
   || need_apt+=(mesa-vulkan-drivers)
 ldconfig -p 2>/dev/null | grep -q 'libvulkan.so.1' || need_apt+=(libvulkan1)
-# `bhraster view` headless (and its test): an X server in memory, and X input events for the test.
-command -v Xvfb >/dev/null 2>&1 || need_apt+=(xvfb)
-command -v xdotool >/dev/null 2>&1 || need_apt+=(xdotool)
-# The web page (web/) and its tests: Debian's Chromium (WebGPU on SwiftShader) and Node.js >= 20.19 + npm.
-command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1 || need_apt+=(chromium)
-command -v node >/dev/null 2>&1 || need_apt+=(nodejs)
-command -v npm >/dev/null 2>&1 || need_apt+=(npm)
+# Only for the tests, the headless viewer and the web page (BHRASTER_SETUP_EXTRAS=1, set by test.sh):
+# an X server in memory and X input events (`bhraster view` under Xvfb), Debian's Chromium (WebGPU on
+# SwiftShader) and Node.js >= 20.19 + npm (`bhraster serve`, web/).
+if [ "${BHRASTER_SETUP_EXTRAS:-0}" = "1" ]; then
+  command -v Xvfb >/dev/null 2>&1 || need_apt+=(xvfb)
+  command -v xdotool >/dev/null 2>&1 || need_apt+=(xdotool)
+  command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1 || need_apt+=(chromium)
+  command -v node >/dev/null 2>&1 || need_apt+=(nodejs)
+  command -v npm >/dev/null 2>&1 || need_apt+=(npm)
+fi
 if [ ${#need_apt[@]} -gt 0 ]; then
   echo "setup: installing system packages: ${need_apt[*]}"
   $SUDO apt-get update -qq
