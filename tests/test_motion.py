@@ -10,7 +10,7 @@ import pytest
 
 from test_render_helpers import sky_direction
 from bhraster.errors import InputError
-from bhraster.scene import Camera, Mesh, Points, Scene
+from bhraster.scene import Camera, Material, Mesh, Points, Scene
 from bhraster.scene.motion import Fall, Keyframes, Linear, Orbit
 
 
@@ -375,3 +375,121 @@ def test_motion_scenes_render(bh_renderer, name):
     assert cam.moving or any(getattr(o, "motion", None) is not None for o in scene.objects)
     img = bh_renderer.render(scene, cam)
     assert np.isfinite(img).all() and (img.sum(axis=2) > 0.05).sum() > 20
+
+
+# -- rotating matter: the accretion disc's flow ---------------------------------------------------------
+
+def test_keplerian_flow_has_the_circular_geodesic_speed():
+    """Rotation's default law is the circular geodesic's: the static observer at radius r in the plane
+    z = 0 measures β = sqrt(M/(r − 2M)) = 1/sqrt(2 (r − 1)) (units a = 1), tangential, counter-clockwise;
+    a flow that would reach c is rejected."""
+    from bhraster.scene.motion import Rotation
+
+    r = np.array([1.6, 3.0, 7.5, 40.0])
+    a = np.array([0.3, 2.0, -1.0, 4.0])
+    P = np.stack([r * np.cos(a), r * np.sin(a), np.zeros(4)], 1)
+    b = Rotation().bind(P).beta_at(P)
+    assert np.allclose(np.linalg.norm(b, axis=1), 1.0 / np.sqrt(2.0 * (r - 1.0)), rtol=1e-12)
+    assert np.allclose(np.sum(b * P, axis=1), 0.0, atol=1e-12) and np.all(np.cross(P, b)[:, 2] > 0)
+    assert np.allclose(Rotation(direction=-1).bind(P).beta_at(P), -b)
+    with pytest.raises(InputError, match="slower than light"):
+        Rotation().bind(np.array([[1.4, 0.0, 0.0]]))
+
+
+@pytest.mark.gpu
+def test_disc_flow_renders_as_the_per_vertex_keplerian_velocities(bh_renderer):
+    """The disc is rotating matter (a stationary Rotation world line, GPU wl_flow) and no special case:
+    its image equals the one drawn from hand-set per-vertex Keplerian velocities 1/sqrt(2 (r − 1)) φ̂
+    (the pre-issue-7 disc, WVert.vel), and the flow scene costs no moving-object pipeline."""
+    from dataclasses import replace
+
+    from bhraster.assets.disc import keplerian_beta
+    from bhraster.render.projection import FLOW, world_line_mode
+    from bhraster.scene.builtin import BUILTIN
+
+    scene, cam = BUILTIN["disc"](160, 90)
+    disc = scene.objects[0]
+    assert disc.motion is not None and disc.velocities is None
+    assert world_line_mode([disc.motion]) == FLOW
+    P = disc.positions
+    phat = np.stack([-P[:, 1], P[:, 0], np.zeros(len(P))], 1) / np.hypot(P[:, 0], P[:, 1])[:, None]
+    old = replace(disc, motion=None, velocities=keplerian_beta(np.hypot(P[:, 0], P[:, 1]))[:, None] * phat)
+    a = bh_renderer.render(scene, cam)
+    b = bh_renderer.render(replace(scene, objects=[old]), cam)
+    lum = a.sum(axis=2)
+    assert (lum > 0.05).mean() > 0.05  # the disc is on screen
+    # the flow's velocity is exact at subdivision midpoints, the old one interpolated: ≤ 1e-3 relative
+    assert np.abs(a - b).max() <= 0.02 * a.max(), np.abs(a - b).max() / a.max()
+    assert np.abs(a - b).mean() <= 1e-3 * a.mean()
+    # and the flow does shift the colours (Doppler): without it the image differs
+    assert not np.allclose(a, bh_renderer.render(replace(scene, objects=[replace(disc, motion=None)]), cam))
+
+
+# -- the ray tracer: a moving viewer, and no moving objects yet ----------------------------------------
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("name,ahead,max_class,max_colour", [("teapot", 0.8, 0.006, 8.0), ("teapot", -0.8, 0.006, 8.0),
+                                                             ("disc", -0.8, 0.004, 0.8)])
+def test_ray_tracer_agrees_with_rasterizer_for_a_viewer_at_half_c(bh_renderer, name, ahead, max_class, max_colour):
+    """A viewer moving at β = 0.5 (obliquely: forwards or backwards, and sideways) sees the scene aberrated
+    and Doppler-shifted; the ray tracer (inverse aberration per pixel, exact orbits) and the rasterizer
+    (aberration per vertex, tables) meet the static scenes' targets at 320×180 (test_raytrace.py).
+    (The disc is seen moving away: moving towards it shrinks its order-1 arc over the shadow to 1 px,
+    whose tips the two renderers' pixel-centre coverage ends up to 3 px apart.)"""
+    from bhraster.raytrace.compare import compare
+    from bhraster.scene.builtin import BUILTIN
+
+    scene, cam = BUILTIN[name](320, 180)
+    right, up, fwd = cam.basis
+    beta = 0.5 * _unit(ahead * fwd + 0.6 * right)
+    moving = cam.moved(velocity=beta)
+    out = compare(scene, moving, renderer=bh_renderer)
+    m = out["metrics"]
+    print(name, {k: m[k] for k in ("object_fraction_trace", "class_diff", "edge_p99_px", "edge_max_px",
+                                   "colour_diff_mean_objects")})
+    assert m["object_fraction_trace"] > 0.03, m  # on screen (smaller than seen at rest: aberration)
+    assert m["class_diff"] <= max_class, m
+    assert m["edge_p99_px"] <= 1.0 and m["edge_max_px"] <= 2.0, m
+    assert m["colour_diff_mean_objects"] <= max_colour, m
+    # the motion is seen: the moving viewer's picture is not the static one
+    static = bh_renderer.render(scene, cam)
+    assert np.abs(out["raster"] - static).mean() > 0.05 * static.mean()
+
+
+def test_ray_tracer_rejects_moving_objects():
+    from bhraster.raytrace import raytrace
+
+    pot = Mesh.sphere((-12.0, 0.0, 0.0), 1.0, n_lat=4, n_lon=8)
+    pot.motion = Linear(velocity=(0.5, 0.0, 0.0)).bind(pot.positions)
+    cam = Camera(position=V, look_at=(0, 0, 0), up=(0, 0, 1), fov_deg=60, width=16, height=9)
+    with pytest.raises(InputError, match="does not support moving objects"):
+        raytrace(Scene(orders=(0,)).add(pot), cam, progress=False)
+
+
+@pytest.mark.gpu
+def test_translated_object_on_the_axis_behind_the_hole_is_cut_like_a_static_one(gpu_device, test_tables):
+    """The subdivision's Einstein-ring cut (straddles_axis) judges the vertices where they were at emission,
+    read off their images, not at their t = 0 positions: a sphere at rest off the axis until its keyframes
+    (t = 1000, long after the frame) but translated by them onto the axis behind the hole is subdivided and
+    drawn exactly as the static sphere there (its Einstein ring). With the t = 0 positions (the shader
+    before this test) 8 triangles across the axis were kept, smeared over the ring. The length cut at cull_px hides this at the default 8 px: it is switched off here (1e4 px), so
+    only the ring cut removes them. Vertices on a 1/64 grid (exact float32 translations and midpoints);
+    the viewer a little off the x axis, so that no subdivision vertex lands exactly on the axis O–V."""
+    from dataclasses import replace
+
+    from bhraster.render import Renderer
+
+    r = Renderer(flat=False, tables=test_tables, device=gpu_device, cull_px=1e4)
+    cam = Camera(position=(30.0, 0.01, 0.003), look_at=(0, 0, 0), up=(0, 0, 1), fov_deg=40, width=160, height=90)
+    X = np.array([0.0, 0.0, -4.0])
+    sphere = Mesh.sphere((-12.0, 0.0, 0.0), 1.0, n_lat=12, n_lon=24)
+    ref = Mesh(np.round(sphere.positions * 64) / 64, sphere.faces, Material(temperature=6500.0, emissive=True))
+    moved = replace(ref, positions=ref.positions - X, motion=Keyframes(times=(1000.0, 1001.0), translations=(X, X)))
+    a = r.render(Scene(orders=(0, 1), objects=[ref]), cam)
+    sa = r.last_stats
+    b = r.render(Scene(orders=(0, 1), objects=[moved]), cam)
+    sb = r.last_stats
+    assert (a.sum(axis=2) > 0.05).mean() > 0.05  # the ring is on screen
+    assert sa.primitives_culled > 0  # the ring cut does remove triangles across the axis
+    assert (sa.primitives_out, sa.primitives_culled) == (sb.primitives_out, sb.primitives_culled), (sa, sb)
+    assert np.abs(a - b).max() <= 1e-3 * a.max(), np.abs(a - b).max()

@@ -90,6 +90,8 @@ class TriMesh:
     texture     path of the texture image, or None
     velocity_static  (N, 3) float32 per-vertex 3-velocity in units of c in the local static frame
                 (only for moving matter, e.g. the accretion disc), or None
+    flow        the matter's world line (bhraster.scene.motion, e.g. the disc's Rotation), or None;
+                when given, velocity_static is flow.beta_at(positions) and renderers use the flow
     emissive    True for self-luminous geometry (no shading)
     colors      (N, 3) float32 linear-RGB albedo per vertex in [0, 1], or None (an alternative to
                 ``temperature`` for painted models such as the train)
@@ -106,6 +108,7 @@ class TriMesh:
     emissive: bool = False
     colors: np.ndarray | None = None
     parts: dict[str, slice] = field(default_factory=dict)
+    flow: object | None = None
 
     def __post_init__(self):
         self.positions = _f32(self.positions, (3,))

@@ -21,8 +21,11 @@ the renderer applies the Doppler and gravitational shifts.
 Velocity: gas on circular geodesics. Its 3-velocity measured by the local static observer is
 ``beta(r) phi_hat`` with ``beta(r) = sqrt(M / (r - 2M)) = 1 / sqrt(2 (r - 1))`` for r_s = 2M = 1
 (beta = 1/2 at the ISCO, 1 at the photon sphere r = 1.5), ``phi_hat = (-sin phi, cos phi, 0)``
-(counter-clockwise seen from +z; ``direction=-1`` reverses it). Returned per vertex as
-``TriMesh.velocity_static`` (units of c). The Lorentz factor is ``1 / sqrt(1 - beta^2)``.
+(counter-clockwise seen from +z; ``direction=-1`` reverses it). The gas's world line is
+``TriMesh.flow``, a stationary Keplerian ``bhraster.scene.motion.Rotation`` (Ω = sqrt(M/r³)): the
+renderers take the emitter's 4-velocity from it (issue 7: the disc is rotating matter, no special
+case); ``TriMesh.velocity_static`` (units of c, per vertex, for exports) is ``flow.beta_at(positions)``.
+The Lorentz factor is ``1 / sqrt(1 - beta^2)``.
 """
 
 from __future__ import annotations
@@ -105,11 +108,11 @@ def accretion_disc(r_in: float = R_ISCO, r_out: float = 15.0, n_r: int = 58, n_p
     c = ((i + 1) * n_phi + jn).ravel()
     d = (i * n_phi + jn).ravel()
     idx = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
-    beta = keplerian_beta(R).ravel()
-    sgn = 1.0 if direction >= 0 else -1.0
-    vel = sgn * beta[:, None] * np.stack([-np.sin(PH).ravel(), np.cos(PH).ravel(),
-                                          np.zeros(R.size)], 1)
+    from ..scene.motion import keplerian_flow
+
+    flow = keplerian_flow(1 if direction >= 0 else -1).bind(pos, "accretion disc")
+    vel = flow.beta_at(pos)
     temp = disc_temperature(R.ravel(), t_peak)
     uv = np.stack([((R - r_in) / (r_out - r_in)).ravel(), (PH / (2 * np.pi)).ravel()], 1)
     nrm = np.tile([0.0, 0.0, 1.0], (len(pos), 1))
-    return TriMesh(pos, idx, nrm, uvs=uv, temperature=temp, velocity_static=vel, emissive=True)
+    return TriMesh(pos, idx, nrm, uvs=uv, temperature=temp, velocity_static=vel, emissive=True, flow=flow)

@@ -1,7 +1,9 @@
 """Ground truth: an independent CPU ray tracer of bhraster scenes, and image comparisons.
 
-`raytrace(scene, camera)` traces, for every pixel centre, the exact light ray back from the static
-viewer (the orbit equation u'' = −u + (3/2)u² integrated with RK4 in the azimuth, not the renderer's
+`raytrace(scene, camera)` traces, for every pixel centre, the exact light ray back from the viewer
+(static, or moving: the pixel's direction is turned into the static frame by the inverse aberration and
+its light gets the viewer's Doppler factor; objects on world lines other than stationary flows such as
+the disc's are refused with InputError) (the orbit equation u'' = −u + (3/2)u² integrated with RK4 in the azimuth, not the renderer's
 tables), intersects the straight chords between orbit points with the scene (triangles through a small
 numba BVH, lines and point sprites by their exact on-screen images, below) and shades the first hit
 with the rasterizer's material and colour model (kernel.py, tracer.py). `compare(scene, camera)`

@@ -31,6 +31,18 @@ TOL = 1e-3
 T_MASK = LUT_T_MAX
 
 
+def static_directions(camera, d) -> np.ndarray:
+    """Unit directions d (..., 3) in the moving viewer's frame -> the static frame at V (inverse boost;
+    identity for a static viewer)."""
+    beta = getattr(camera, "velocity", None)
+    if beta is None or not np.any(beta):
+        return d
+    beta = np.asarray(beta, float)
+    g = 1.0 / math.sqrt(1.0 - float(beta @ beta))
+    bd = -(d @ beta)[..., None]
+    return (d - (g * g / (g + 1.0) * bd + g) * beta) / (g * (1.0 + bd))
+
+
 def shadow_cone(camera) -> np.ndarray:
     """(H, W) bool: pixel centres whose direction lies inside the hole's shadow (BRIEF / shadow.wgsl)."""
     W, H = camera.width, camera.height
@@ -40,6 +52,7 @@ def shadow_cone(camera) -> np.ndarray:
     ys = (1.0 - 2.0 * (np.arange(H) + 0.5) / H) * t * H / W
     d = xs[None, :, None] * right + ys[:, None, None] * up + fwd
     d /= np.linalg.norm(d, axis=2, keepdims=True)
+    d = static_directions(camera, d)  # a moving viewer's pixel directions -> the static frame at V
     V = np.asarray(camera.position, float)
     v = float(np.linalg.norm(V))
     s = 1.5 * math.sqrt(3.0) * math.sqrt(1.0 - 1.0 / v) / v
@@ -142,8 +155,9 @@ def metrics(raster_image, trace, scene, camera, raster_geometry=None) -> dict:
 def compare(scene, camera, renderer=None, progress: bool = False, **trace_kw) -> dict:
     """Render with the rasterizer and the ray tracer; returns metrics + run times + both images."""
     from ..render import Renderer
-    from .tracer import raytrace
+    from .tracer import check_static, raytrace
 
+    check_static(scene)  # moving objects: refused before any rendering
     r = renderer or Renderer()
     r.render(scene, camera)  # warm-up (tables, pipelines), not timed
     t0 = time.perf_counter()

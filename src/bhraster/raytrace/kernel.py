@@ -19,6 +19,12 @@ the segment parameter), sprites as the rasterizer's discs around the exact image
 magnification. Near the photon sphere one pixel spans world units and the linear map is not accurate
 enough to decide coverage (it drew order-1 lattice lines 7 px from their exact images).
 
+Moving viewer (issue 7): cam = (V, right, up, fwd, β, γ), the camera axes in the viewer's rest frame
+(β its 3-velocity in the static frame at V, units of c). A pixel's direction d' (viewer's frame) is
+turned into the static-frame direction d that the orbit starts along by the inverse boost; images of
+points (lines, sprites) are aberrated forwards, d → d' = (d + (γ²/(γ+1)(β·d) + γ) β)/D with
+D = γ (1 + β·d), and the sprites' magnification gets the solid-angle factor 1/D² (project.wgsl).
+
 RK4 with step Δφ = min(h, η·u/|u'|) (a fixed azimuth step, shortened for nearly radial stretches where
 u changes fast). Stops: r < 1 + 1e-6 (captured), r > R_ESC going outward (background), φ beyond the
 sweep of the highest requested image order (background).
@@ -149,6 +155,29 @@ def _world_per_px(frame, s, jmin):
 
 
 @_jit
+def _to_viewer(sx, sy, sz, cam):
+    """Unit sky direction (sx, sy, sz) in the static frame at V -> the moving viewer's frame (aberration,
+    β = cam[12:15], γ = cam[15]); returns (x', y', z', D), D = ν_viewer/ν_static = γ (1 + β·d)."""
+    g = cam[15]
+    bd = cam[12] * sx + cam[13] * sy + cam[14] * sz
+    D = g * (1.0 + bd)
+    c = g * g / (g + 1.0) * bd + g
+    return (sx + c * cam[12]) / D, (sy + c * cam[13]) / D, (sz + c * cam[14]) / D, D
+
+
+@_jit
+def _to_static(d, cam):
+    """Unit direction d (3,) in the moving viewer's frame -> the static frame at V, in place (the inverse
+    boost, β -> −β)."""
+    g = cam[15]
+    bd = -(cam[12] * d[0] + cam[13] * d[1] + cam[14] * d[2])
+    D = g * (1.0 + bd)
+    c = g * g / (g + 1.0) * bd + g
+    for j in range(3):
+        d[j] = (d[j] - c * cam[12 + j]) / D
+
+
+@_jit
 def _image_pixel(qx, qy, qz, k, cam, params, sol, full):
     """Exact image of the world point Q = (qx, qy, qz) of order k (physics.solver.solve_one, not a table)
     in BRIEF pixel coordinates: returns (px, py, ok); sol[0:6] = (ψ, γ, length, time, magnification, b)
@@ -175,14 +204,13 @@ def _image_pixel(qx, qy, qz, k, cam, params, sol, full):
     sg = 1.0 if k % 2 == 0 else -1.0
     a = -math.cos(psi) / v
     b = sg * math.sin(psi) / wl
-    x = 0.0
-    y = 0.0
-    z = 0.0
-    for j in range(3):
-        sk = a * V[j] + b * (wx, wy, wz)[j]
-        x += sk * cam[3 + j]
-        y += sk * cam[6 + j]
-        z += sk * cam[9 + j]
+    # the static-frame sky direction of the image, aberrated to the viewer's frame
+    sx, sy, sz, Dv = _to_viewer(a * V[0] + b * wx, a * V[1] + b * wy, a * V[2] + b * wz, cam)
+    if full:
+        sol[4] = sol[4] / (Dv * Dv)  # magnification in the viewer's frame (dΩ'/dΩ = 1/D²)
+    x = sx * cam[3] + sy * cam[4] + sz * cam[5]
+    y = sx * cam[6] + sy * cam[7] + sz * cam[8]
+    z = sx * cam[9] + sy * cam[10] + sz * cam[11]
     if z <= 1e-6:
         return 0.0, 0.0, False
     W = params[3]
@@ -519,10 +547,14 @@ def _trace_pixel(d, cam, params, omask, tri_p, tri_n, tri_single, tb, seg_a, seg
     right = cam[3:6]
     up_ = cam[6:9]
     fwd = cam[9:12]
-    dd = cpsi * (-X) + spsi * Y  # d reconstructed (unit)
-    x = dd[0] * right[0] + dd[1] * right[1] + dd[2] * right[2]
-    y = dd[0] * up_[0] + dd[1] * up_[1] + dd[2] * up_[2]
-    z = dd[0] * fwd[0] + dd[1] * fwd[1] + dd[2] * fwd[2]
+    dd = cpsi * (-X) + spsi * Y  # d reconstructed (unit, static frame)
+    # the viewer's direction d' = aberrated d (identity for a static viewer), camera components
+    dmx, dmy, dmz, Dv = _to_viewer(dd[0], dd[1], dd[2], cam)
+    x = dmx * right[0] + dmy * right[1] + dmz * right[2]
+    y = dmx * up_[0] + dmy * up_[1] + dmz * up_[2]
+    z = dmx * fwd[0] + dmy * fwd[1] + dmz * fwd[2]
+    gv = cam[15]
+    kv = gv * gv / (gv + 1.0)
     fpx = W / (2.0 * tanh)
     # the ray's own pixel coordinates (BRIEF formula; NaN behind the camera: no line or sprite there)
     xpix = math.nan
@@ -537,7 +569,13 @@ def _trace_pixel(d, cam, params, omask, tri_p, tri_n, tri_single, tb, seg_a, seg
     epsi = spsi * X + cpsi * Y
     J = np.empty(4)
     for col in range(2):
-        e = epsi if col == 0 else n
+        e0 = epsi if col == 0 else n
+        # tangent e at d -> de' = (e + kv (β·e) β − γ (β·e) d')/D at d' (differential of the aberration)
+        be = cam[12] * e0[0] + cam[13] * e0[1] + cam[14] * e0[2]
+        e = np.empty(3)
+        e[0] = (e0[0] + kv * be * cam[12] - gv * be * dmx) / Dv
+        e[1] = (e0[1] + kv * be * cam[13] - gv * be * dmy) / Dv
+        e[2] = (e0[2] + kv * be * cam[14] - gv * be * dmz) / Dv
         ex = e[0] * right[0] + e[1] * right[1] + e[2] * right[2]
         ey = e[0] * up_[0] + e[1] * up_[1] + e[2] * up_[2]
         ez = e[0] * fwd[0] + e[1] * fwd[1] + e[2] * fwd[2]
@@ -719,6 +757,7 @@ def trace_rows(row0, row1, cam, params, omask, tri_p, tri_n, tri_single, tb, seg
             nd = math.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
             for k in range(3):
                 d[k] /= nd
+            _to_static(d, cam)  # the viewer's pixel direction -> the static frame the orbit starts in
             for q in range(pts_idx.shape[2]):
                 pts_idx[row, col, q] = -1
             _trace_pixel(d, cam, params, omask, tri_p, tri_n, tri_single, tb, seg_a, seg_b, seg_hw, seg_kind,
@@ -729,7 +768,8 @@ def trace_rows(row0, row1, cam, params, omask, tri_p, tri_n, tri_single, tb, seg
 @nb.njit(cache=True, parallel=True, error_model="numpy")
 def trace_dirs(dirs, cam, params, omask, tri_p, tri_n, tri_single, tb, seg_a, seg_b, seg_hw, seg_kind,
                magnify, sb, out_f, out_i, pts_idx, pts_w, pts_view):
-    """Trace arbitrary unit world directions dirs (N, 3) from the viewer (outputs indexed [i, ...])."""
+    """Trace arbitrary unit world directions dirs (N, 3), static frame at V, from the viewer (outputs
+    indexed [i, ...])."""
     for i in nb.prange(dirs.shape[0]):
         depth = max(tb[0].shape[0], sb[0].shape[0]) + 8
         stack = np.empty(depth, np.int64)

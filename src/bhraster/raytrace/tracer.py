@@ -3,10 +3,12 @@
 Shading follows render/shaders/{mesh,lines,points,blackbody}.wgsl: base colour = material colour ×
 vertex colour × texture(uv, bilinear in linear light, u repeats, v clamps) × black body at T' = f·T
 (T interpolated, f = sqrt((1 − 1/p)/(1 − 1/v)) at the exact hit point times the Doppler factor of the
-interpolated velocity); emissive: base; otherwise Phong per light (at most 4; a default light when the
-scene has none) with the view vector = the direction in which the light leaves the hit point towards
-the viewer, exact from the orbit. Lines: colour × black body at the line's own point (light leaving
-it in the solver's direction γ). Point sprites: discs around the exact image whose radius on screen is
+interpolated velocity, or of the exact velocity of a stationary flow such as the disc's Rotation, times
+a moving viewer's Doppler factor D = 1/(γ (1 − β·d')) at the pixel's direction d'); emissive: base;
+otherwise Phong per light (at most 4; a default light when the scene has none) with the view vector =
+the direction in which the light leaves the hit point towards the viewer, exact from the orbit. Lines:
+colour × black body at the line's own point (light leaving it in the solver's direction γ). Point
+sprites: discs around the exact image whose radius on screen is
 size_px/2 (scaled by sqrt of the solver's magnification and clamped when it is on, with the
 rasterizer's gain), coverage ramp 1 px wide, added on top like the rasterizer's blending.
 The shadow (captured rays) is black; escaped rays show the background; × exposure at the end.
@@ -87,6 +89,53 @@ def _shift(p, v, vel, view):
     return f * np.sqrt(np.maximum(1.0 - b2, 0.0)) / np.maximum(1.0 - np.einsum("ij,ij->i", vel, view), 1e-6)
 
 
+def _velocity(o, P, interpolated):
+    """Static-frame 3-velocity (units of c) of object o's emitter at the hit points P (N, 3): its
+    stationary flow's (scene.motion.Rotation.beta_at, the GPU's definition), else the interpolated
+    per-vertex velocities (`interpolated()`, None when the object has none)."""
+    m = getattr(o, "motion", None)
+    if m is not None:
+        return m.beta_at(P)
+    return interpolated() if o.velocities is not None else None
+
+
+def _cam_array(camera) -> np.ndarray:
+    """The kernel's camera: (V, right, up, fwd, β, γ), β the viewer's static-frame 3-velocity (units of c)."""
+    right, up, fwd = camera.basis
+    beta = np.asarray(getattr(camera, "velocity", None) if getattr(camera, "velocity", None) is not None
+                      else (0.0, 0.0, 0.0), float)
+    g = 1.0 / math.sqrt(1.0 - float(beta @ beta))
+    return np.concatenate([camera.position, right, up, fwd, beta, [g]]).astype(np.float64)
+
+
+def viewer_doppler(camera) -> np.ndarray:
+    """(H, W) frequency ratio ν_viewer/ν_static of each pixel centre's light, D = 1/(γ (1 − β·d')), d' the
+    pixel's direction in the moving viewer's frame (1 for a static viewer); it multiplies f."""
+    beta = np.asarray(getattr(camera, "velocity", None) if getattr(camera, "velocity", None) is not None
+                      else (0.0, 0.0, 0.0), float)
+    W, H = camera.width, camera.height
+    if not np.any(beta):
+        return np.ones((H, W))
+    right, up, fwd = camera.basis
+    t = camera.tan_half_fov
+    xs = (2.0 * (np.arange(W) + 0.5) / W - 1.0) * t
+    ys = (1.0 - 2.0 * (np.arange(H) + 0.5) / H) * t * H / W
+    d = xs[None, :, None] * right + ys[:, None, None] * up + fwd
+    d /= np.linalg.norm(d, axis=2, keepdims=True)
+    g = 1.0 / math.sqrt(1.0 - float(beta @ beta))
+    return 1.0 / (g * (1.0 - d @ beta))
+
+
+def check_static(scene) -> None:
+    """InputError for scene objects on world lines other than stationary flows (retarded-time tracing is
+    not implemented)."""
+    for o in scene.objects:
+        m = getattr(o, "motion", None)
+        if m is not None and not getattr(m, "stationary", False):
+            raise InputError(f"the ray tracer does not support moving objects yet (a {type(o).__name__.lower()} "
+                             f"has a {type(m).__name__} world line); render this scene with bhraster render")
+
+
 def _vertex_normals(mesh):
     from ..render.renderer import _vertex_normals as vn  # the rasterizer's own normals
 
@@ -102,6 +151,7 @@ class _Prepared:
     """Scene geometry flattened for the kernel."""
 
     def __init__(self, scene):
+        check_static(scene)
         tri_p, tri_n, tri_single, tri_obj, tri_face = [], [], [], [], []
         seg_a, seg_b, seg_hw, seg_kind, seg_obj, seg_loc = [], [], [], [], [], []
         self.normals = {}
@@ -184,7 +234,7 @@ def raytrace(scene, camera, h: float = H_STEP, eta: float = ETA, progress: bool 
     prep = _Prepared(scene)
     W, H = camera.width, camera.height
     right, up, fwd = camera.basis
-    cam = np.concatenate([camera.position, right, up, fwd]).astype(np.float64)
+    cam = _cam_array(camera)
     sweep = (max(scene.orders) + 1) * math.pi
     params = np.array([h, eta, sweep, W, camera.tan_half_fov, H, prep.hwmax,
                        *prep.seg_rrange, prep.tri_rmax, R_MIN, R_MAX], np.float64)
@@ -216,7 +266,7 @@ def trace_directions(scene, camera, directions, h: float = H_STEP, eta: float = 
     hit position (N, 3), view (N, 3), order (N,), object_id (N,) and azimuth swept phi (N,)."""
     prep = _Prepared(scene)
     right, up, fwd = camera.basis
-    cam = np.concatenate([camera.position, right, up, fwd]).astype(np.float64)
+    cam = _cam_array(camera)
     dirs = np.asarray(directions, np.float64).reshape(-1, 3)
     dirs = np.ascontiguousarray(dirs / np.linalg.norm(dirs, axis=1, keepdims=True))
     n = len(dirs)
@@ -253,6 +303,7 @@ def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> Trace
     view = out_f[..., 5:8]
     lights = list(scene.lights) or [DirectionalLight()]
     lights = lights[:4]
+    dop = viewer_doppler(camera)  # the moving viewer's Doppler factor per pixel (1: static)
     # triangles
     tm = kind == K.TRIANGLE
     if tm.any():
@@ -281,8 +332,8 @@ def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> Trace
                 base = base * _bilinear(_srgb_to_linear(m.texture), uv)
             if m.temperature is not None or o.temperatures is not None:
                 t = o.temperatures if o.temperatures is not None else np.full(len(o.positions), m.temperature)
-                vel = lerp(o.velocities) if o.velocities is not None else None
-                base = base * blackbody(lerp(t[:, None])[:, 0], _shift(p, v, vel, vw))
+                vel = _velocity(o, pos[sel], lambda: lerp(o.velocities))
+                base = base * blackbody(lerp(t[:, None])[:, 0], _shift(p, v, vel, vw) * dop[sel])
             if m.emissive:
                 rgb = base
             else:
@@ -306,11 +357,10 @@ def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> Trace
             sg = o.segments[loc]
             t = out_f[..., 0][sel]
             T = (1 - t) * o.temperature[sg[:, 0]] + t * o.temperature[sg[:, 1]]
-            vel = None
-            if o.velocities is not None:
-                vel = (1 - t)[:, None] * o.velocities[sg[:, 0]] + t[:, None] * o.velocities[sg[:, 1]]
+            vel = _velocity(o, pos[sel], lambda: (1 - t)[:, None] * o.velocities[sg[:, 0]]
+                            + t[:, None] * o.velocities[sg[:, 1]])
             p = np.linalg.norm(pos[sel], axis=1)
-            img[sel] = np.asarray(o.color) * blackbody(T, _shift(p, v, vel, view[sel]))
+            img[sel] = np.asarray(o.color) * blackbody(T, _shift(p, v, vel, view[sel]) * dop[sel])
     # point sprites, added on top
     add = np.zeros((H, W, 3))
     have = pts_idx >= 0
@@ -321,13 +371,14 @@ def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> Trace
         rgb = np.zeros((len(idx), 3))
         objs = prep.seg_obj[idx]
         locs = prep.seg_loc[idx]
+        pdop = np.broadcast_to(dop[..., None], have.shape)[have]
         for j in np.unique(objs):
             o = scene.objects[j]
             s = objs == j
             li = locs[s]
             P = o.positions[li]
-            vel = o.velocities[li] if o.velocities is not None else None
-            f = _shift(np.linalg.norm(P, axis=1), v, vel, pv[s])
+            vel = _velocity(o, P, lambda: o.velocities[li])
+            f = _shift(np.linalg.norm(P, axis=1), v, vel, pv[s]) * pdop[s]
             rgb[s] = (np.asarray(o.color) * o.brightness[li][:, None] * blackbody(o.temperature[li], f)
                       * wgt[s][:, None])
         contrib = np.zeros(have.shape + (3,))
@@ -341,6 +392,7 @@ def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> Trace
 
         p = np.linalg.norm(_sprite_positions(scene, prep, pts_idx[have]), axis=1)
         f = np.sqrt((1.0 - 1.0 / p) / (1.0 - 1.0 / v))  # static redshift (the mask scene has no velocities)
+        f = f * np.broadcast_to(dop[..., None], have.shape)[have]  # and the viewer's Doppler factor
         white = np.zeros(have.shape + (3,))
         white[have] = blackbody(np.full(len(f), T_MASK), f) * pts_w[have][:, None]
         geometry |= white.sum(axis=2).max(axis=2) > TOL

@@ -185,10 +185,26 @@ def uniform_entry(binding: int, visibility=wgpu.ShaderStage.COMPUTE) -> dict:
     return {"binding": binding, "visibility": visibility, "buffer": {"type": "uniform"}}
 
 
-def pipeline_constants(source: str, world_lines: bool) -> dict:
-    """Override constants of a compute pass built from project.wgsl: WORLD_LINES = False compiles the
-    moving-object code out (for frames without world lines)."""
-    return {} if world_lines or "override WORLD_LINES" not in source else {"WORLD_LINES": 0}
+#: world_lines mode of frames whose world lines are all stationary flows (scene.motion.Rotation: the disc)
+FLOW = "flow"
+
+
+def world_line_mode(worldlines):
+    """Pipeline variant a frame needs: False (no world lines), FLOW (only stationary flows) or True."""
+    if not worldlines:
+        return False
+    return FLOW if all(getattr(m, "stationary", False) for m in worldlines) else True
+
+
+def pipeline_constants(source: str, world_lines) -> dict:
+    """Override constants of a compute pass built from project.wgsl: world_lines False compiles the
+    moving-object code out (frames without world lines), FLOW keeps only the stationary flows' velocity
+    field (MOVING_WORLD_LINES = False), True keeps everything."""
+    if "override WORLD_LINES" not in source or world_lines is True:
+        return {}
+    if world_lines == FLOW:
+        return {"MOVING_WORLD_LINES": 0} if "override MOVING_WORLD_LINES" in source else {}
+    return {} if world_lines else {"WORLD_LINES": 0}
 
 
 class ProjectionPass:
@@ -204,8 +220,8 @@ class ProjectionPass:
         self._playout = device.create_pipeline_layout(bind_group_layouts=[frame_layout, tables.layout, self.layout])
         self._pipelines = {}
 
-    def pipeline_for(self, world_lines: bool):
-        key = bool(world_lines)
+    def pipeline_for(self, world_lines):
+        key = world_lines if world_lines == FLOW else bool(world_lines)
         if key not in self._pipelines:
             self._pipelines[key] = self.device.create_compute_pipeline(layout=self._playout, compute={
                 "module": self._module, "entry_point": "main",

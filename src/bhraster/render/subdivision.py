@@ -29,7 +29,8 @@ import struct
 import numpy as np
 import wgpu
 
-from .projection import PVERT_BYTES, WVERT_BYTES, compute_source, dispatch_size, pipeline_constants, storage_entry
+from .projection import (FLOW, PVERT_BYTES, WVERT_BYTES, compute_source, dispatch_size, pipeline_constants,
+                         storage_entry)
 
 PRIM_BYTES = 16  # vec4<u32>
 _USAGE = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST
@@ -209,7 +210,7 @@ class Subdivider:
     def pipeline(self, kind: str, world_lines: bool):
         """Pipeline of one pass ('tri', 'line', or level 0 of meshes: 'edge', 'tri0'), with or without the
         moving-object code (built on first use)."""
-        key = (kind, bool(world_lines))
+        key = (kind, world_lines if world_lines == FLOW else bool(world_lines))
         if key not in self._pipelines:
             layout = self._layouts.get(kind, self._playout)
             self._pipelines[key] = self.device.create_compute_pipeline(layout=layout, compute={

@@ -34,6 +34,9 @@ def to_object(kind: str, geom, size_px: float = 2.0, width_px: float = 1.0):
         colors = getattr(geom, "colors", None)
         base_t = None if (texture is not None or colors is not None or temps is not None) else 6500.0
         material = Material(temperature=base_t, texture=texture, emissive=bool(getattr(geom, "emissive", False)))
+        # moving matter with a world line (the disc's Rotation): the renderers take its velocity from it
+        flow = getattr(geom, "flow", None)
         return Mesh(geom.positions, geom.indices, material, normals=geom.normals, uvs=uvs, temperatures=temps,
-                    colors=colors, velocities=getattr(geom, "velocity_static", None))
+                    colors=colors, velocities=None if flow is not None else getattr(geom, "velocity_static", None),
+                    motion=flow)
     raise ValueError(f"unknown asset kind {kind!r}")

@@ -17,6 +17,16 @@ to P(t). Three kinds, evaluated the same way on the GPU (render/shaders/project.
     Keyframes(times, translations)
                                  a rigid translation X(t) interpolated linearly between keyframes
                                  (t_i, X_i), at rest at X_0 before t_0 and at X_n after t_n: P = P(0) + X(t)
+    Rotation(omega1=sqrt(1/2), power=1.5, direction=1)
+                                 differentially rotating matter (the accretion disc): every point turns
+                                 about +z at its own Ω(ρ) = direction · omega1 · ρ^(−power), ρ its
+                                 cylindrical radius (default: Keplerian, Ω² = M/ρ³ with M = 1/2, the
+                                 circular geodesics of the equatorial plane). The flow is stationary and
+                                 axisymmetric: the mesh is the pattern the matter streams through
+                                 (Eulerian), so every vertex's emission event is at its own position and
+                                 the retarded-time solve is exact in one step (t_e = t_obs − T(P)); only the
+                                 emitter's 4-velocity comes from the flow. (A Lagrangian mesh would wind
+                                 up: its rings turn by different angles.)
 
 The speed of each vertex is measured by the static observer at P: with u = dP/dt split into its radial
 and tangential parts, β = u_r/(1 − 1/p) r̂ + u_t/sqrt(1 − 1/p) (proper length over proper time). A world
@@ -269,20 +279,78 @@ class Keyframes:
         return np.array([self.kind, first_key, len(self.times), 0, 0, 0, 0, 0], np.float32)
 
 
-KINDS = {"orbit": Orbit, "fall": Fall, "linear": Linear, "keyframes": Keyframes}
+@dataclass
+class Rotation:
+    """Stationary differential rotation about +z (rotating matter, e.g. the accretion disc): matter at
+    cylindrical radius ρ moves at coordinate angular velocity Ω(ρ) = direction · omega1 · ρ^(−power)
+    (radians per unit t; default Keplerian: omega1 = sqrt(1/2), power = 3/2, so that in the plane z = 0
+    the static observer measures β = 1/sqrt(2 (ρ − 1)), the circular geodesic's). The vertices are fixed
+    points of the pattern the matter streams through; `beta_at` gives the matter's 3-velocity there."""
+
+    omega1: float = math.sqrt(0.5)
+    power: float = 1.5
+    direction: int = 1
+    kind = 5
+    stationary = True  # the picture does not change with t: static renderers may draw it
+
+    def bind(self, positions: np.ndarray, what: str = "rotation") -> "Rotation":
+        self = copy.copy(self)  # one world line object may move several meshes
+        self.omega1 = _number(self.omega1, f"{what} omega1")
+        self.power = _number(self.power, f"{what} power")
+        if self.direction not in (1, -1):
+            raise InputError(f"{what}: direction must be 1 (counter-clockwise seen from +z) or -1")
+        P = np.asarray(positions, float)
+        if np.any(np.hypot(P[:, 0], P[:, 1]) < 1e-9) and self.power > 0.0:
+            raise InputError(f"{what}: a vertex lies on the rotation axis, where Ω = omega1·ρ^(−power) is "
+                             f"infinite")
+        # stationary flow: checking t = 0 checks the whole world line
+        _check_speed(P, self.velocity(P), what, "in this rotating flow (lower omega1 or move the matter out)")
+        return self
+
+    def omega(self, P) -> np.ndarray:
+        """Ω (radians per unit coordinate time) at the points P (N, 3)."""
+        P = np.asarray(P, float)
+        return self.direction * self.omega1 * np.hypot(P[..., 0], P[..., 1]) ** (-self.power)
+
+    def velocity(self, P) -> np.ndarray:
+        """Coordinate velocity u = dP/dt = Ω(ρ) ẑ × P (N, 3) of the matter at P."""
+        P = np.asarray(P, float)
+        w = self.omega(P)[..., None]
+        return w * np.stack([-P[..., 1], P[..., 0], np.zeros_like(P[..., 0])], -1)
+
+    def beta_at(self, P, flat: bool = False) -> np.ndarray:
+        """3-velocity (units of c) of the matter at P (N, 3) measured by the static observer there (the
+        one definition both renderers use: the GPU's project.wgsl `wl_flow` and the ray tracer)."""
+        return static_beta(P, self.velocity(P), flat)
+
+    def position(self, P0, t):
+        return np.asarray(P0, float)  # the pattern is stationary
+
+    def pack(self) -> np.ndarray:
+        return np.array([self.kind, self.omega1 * self.direction, self.power, 0, 0, 0, 0, 0], np.float32)
+
+
+def keplerian_flow(direction: int = 1) -> Rotation:
+    """The accretion disc's flow: circular geodesics about +z (counter-clockwise for direction = 1)."""
+    return Rotation(direction=direction)
+
+
+KINDS = {"orbit": Orbit, "fall": Fall, "linear": Linear, "keyframes": Keyframes, "rotation": Rotation}
 
 
 def worldline_from_dict(t: dict, what: str = "motion"):
-    """A world line from a TOML table {kind = "orbit" | "fall" | "linear", ...its fields}."""
+    """A world line from a TOML table {kind = "orbit" | "fall" | "linear" | "keyframes" | "rotation", ...its fields}."""
     if not isinstance(t, dict) or "kind" not in t:
-        raise InputError(f"{what} must be a table with kind = \"orbit\", \"fall\", \"linear\" or \"keyframes\"")
+        raise InputError(f"{what} must be a table with kind = \"orbit\", \"fall\", \"linear\", \"keyframes\" or "
+                         f"\"rotation\"")
     kw = dict(t)
     kind = kw.pop("kind")
     cls = KINDS.get(kind)
     if cls is None:
         raise InputError(f"{what}: unknown kind {kind!r} (known: {', '.join(KINDS)})")
     allowed = {"orbit": {"omega"}, "fall": {"from_radius", "end_radius"},
-               "linear": {"velocity", "t_start", "t_end"}, "keyframes": {"times", "translations"}}[kind]
+               "linear": {"velocity", "t_start", "t_end"}, "keyframes": {"times", "translations"},
+               "rotation": {"omega1", "power", "direction"}}[kind]
     bad = sorted(set(kw) - allowed)
     if bad:
         raise InputError(f"{what}: unknown key {bad[0]!r} for kind {kind!r} (allowed: {', '.join(sorted(allowed))})")

@@ -57,7 +57,8 @@ def _motion(motion, positions: np.ndarray, velocities, name: str):
     if motion is None:
         return None
     if not hasattr(motion, "bind"):
-        raise InputError(f"{name} motion must be an Orbit, Fall, Linear or Keyframes world line (bhraster.scene.motion)")
+        raise InputError(f"{name} motion must be an Orbit, Fall, Linear, Keyframes or Rotation world line "
+                         f"(bhraster.scene.motion)")
     if velocities is not None:
         raise InputError(f"{name}: give either per-vertex velocities or a motion (world line), not both")
     return motion.bind(positions, f"{name} motion")

@@ -7,7 +7,8 @@
     [[lines]]  positions, segments, temperature, width_px, color*
     [[mesh]]   file | shape* ("sphere"), translate, scale, texture, temperature, emissive,
                color*, ambient*, diffuse*, specular*, shininess*, subdivisions*, double_sided*
-    motion*    in [[points]], [[lines]], [[mesh]]: a world line {kind = "orbit" | "fall" | "linear", ...}
+    motion*    in [[points]], [[lines]], [[mesh]]: a world line {kind = "orbit" | "fall" | "linear" |
+               "keyframes" | "rotation", ...}
     [[lights]]* direction, color, intensity            (* = extra keys, not in BRIEF)
 
 Mesh files (OBJ / PLY / STL / glTF / GLB) are read with trimesh; file and texture paths are relative

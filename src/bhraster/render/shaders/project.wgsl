@@ -45,6 +45,9 @@ struct Frame {
 //   kind.x = 3 linear: kind.y, kind.z = t_start, t_end; dir.xyz = U = dP/dt: P = P0 + U clamp(t)
 //   kind.x = 4 keyframes: frame.keys[kind.y + i] = (t_i, X_i), i < kind.z: P = P0 + X(t), X linear in t
 //                      between keyframes, constant before the first and after the last
+//   kind.x = 5 rotation: stationary differentially rotating matter (the accretion disc), Ω(ρ) = kind.y ·
+//                      ρ^(−kind.z) about +z at cylindrical radius ρ; the vertex is a fixed point of the
+//                      pattern the matter streams through: P = P0 at every t, u = Ω(ρ) ẑ × P0
 struct WorldLine {
   kind: vec4<f32>,
   dir: vec4<f32>,
@@ -197,6 +200,13 @@ fn wl_at(m: WorldLine, P0: vec3<f32>, t: f32) -> Emission {
   return Emission(P0 + tc * m.dir.xyz, select(vec3<f32>(0.0), m.dir.xyz, moving), 0.0, true);
 }
 
+// Rotating flow m (kind 5) at the pattern point P0: the matter there moves at u = Ω(ρ) ẑ × P0,
+// Ω = m.kind.y · ρ^(−m.kind.z) (stationary: the emission event is at P0 whatever t_e = t_obs − T(P0)).
+fn wl_flow(m: WorldLine, P0: vec3<f32>) -> Emission {
+  let om = m.kind.y * pow(length(P0.xy), -m.kind.z);
+  return Emission(P0, om * vec3<f32>(-P0.y, P0.x, 0.0), 0.0, true);
+}
+
 // Emission on an orbit / linear / keyframes world line: t_e + T(P(t_e)) = t_obs, two fixed-point steps
 // t <- t_obs − T(P(t)) then secant steps (d(t + T)/dt > 0 for an emitter slower than light).
 fn emit_timed(m: WorldLine, P0: vec3<f32>) -> Emission {
@@ -276,6 +286,9 @@ fn emit_fall(m: WorldLine, P0: vec3<f32>) -> Emission {
 // world-line code below is compiled out (CPU drivers execute a branch's code even when no invocation
 // takes it: it made the projection and the subdivision 2-3× slower on lavapipe).
 override WORLD_LINES: bool = true;
+// Pipeline constant: false where every world line of the frame is a stationary flow (kind 5, the disc),
+// so that the retarded-time solvers are compiled out as well and such a scene costs what a static one does.
+override MOVING_WORLD_LINES: bool = true;
 
 // Projection of a world vertex: project_point of its position, or for a vertex on a world line, of
 // its position at the emission time, with the emitter's Doppler factor folded into f (view.w).
@@ -284,7 +297,13 @@ fn project_vertex(w: WVert, k: u32) -> PVert {
   if (!WORLD_LINES || id == 0u || f32(id) > frame.clock.z + 0.5) { return project_point(w.pos.xyz, k); }
   let m = frame.lines[id - 1u];
   var e: Emission;
-  if (m.kind.x > 1.5 && m.kind.x < 2.5) { e = emit_fall(m, w.pos.xyz); } else { e = emit_timed(m, w.pos.xyz); }
+  if (!MOVING_WORLD_LINES || m.kind.x > 4.5) {
+    e = wl_flow(m, w.pos.xyz);
+  } else if (m.kind.x > 1.5 && m.kind.x < 2.5) {
+    e = emit_fall(m, w.pos.xyz);
+  } else {
+    e = emit_timed(m, w.pos.xyz);
+  }
   var q = project_point(e.P, k);
   if (!e.ok) { q.sky.w = 0.0; }
   let b = static_beta(e.P, e.u);

@@ -44,13 +44,31 @@ fn edge_splits(a: PVert, b: PVert, m: PVert) -> bool {
   return edge_delta(a, b, m) >= frame.screen.w;
 }
 
+// Side of the plane O–V–P of the emission point P of projected vertex q: the part ⟂ V̂ of its image's
+// static-frame sky direction (to_static(sky)), s·sin ψ·ŵ with s = ±1 for the order's parity (the same
+// for both ends of an edge, so signs of dot products are those of the plane normals V×P); 0 on the axis
+// O–V (sin φ <= 1e-6, as project_point's on_axis); NaN where P has no ray.
+fn plane_side(q: PVert) -> vec3<f32> {
+  if (abs(sin(q.extra.z)) <= 1e-6) { return vec3<f32>(0.0); }
+  let vh = frame.eye.xyz / frame.eye.w;
+  let d = to_static(q.sky.xyz);
+  return d - dot(d, vh) * vh;
+}
+
 // True when edge Pa–Pb crosses a singular half-axis of order k, where the image has no continuous
 // course (Einstein ring: the plane O–V–P flips): behind the hole (phi -> pi) for every order, in front
 // (phi -> 0) for orders >= 1. Test: the plane normals V×Pa and V×Pb point to opposite sides.
+// With moving objects the vertices are tested where they were at emission: their planes O–V–P(t_e) are
+// read off their images (plane_side). (A vertex without an image falls back to its position at t = 0,
+// turned by its orbit angle extra.w.)
 fn straddles_axis(Pa: vec3<f32>, Pb: vec3<f32>, a: PVert, b: PVert, k: u32) -> bool {
   let V = frame.eye.xyz;
-  // (an orbiting vertex is tested where it was at emission: turned by its angle extra.w, 0 otherwise)
-  if (dot(cross(V, rotz(Pa, a.extra.w)), cross(V, rotz(Pb, b.extra.w))) >= 0.0) { return false; }
+  if (WORLD_LINES && MOVING_WORLD_LINES) {
+    let side = dot(plane_side(a), plane_side(b));
+    if (side == side) {
+      if (side >= 0.0) { return false; }
+    } else if (dot(cross(V, rotz(Pa, a.extra.w)), cross(V, rotz(Pb, b.extra.w))) >= 0.0) { return false; }
+  } else if (dot(cross(V, Pa), cross(V, Pb)) >= 0.0) { return false; }
   let behind = a.extra.z > 1.5707964 && b.extra.z > 1.5707964;
   let front = a.extra.z < 1.5707964 && b.extra.z < 1.5707964;
   return behind || (front && k >= 1u);
