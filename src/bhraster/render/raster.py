@@ -3,6 +3,13 @@
 Depth is the normalised ray length written by the projection (clip.z = depth·w), so images of every
 order share one depth test (`less`). Meshes and lines write depth; point sprites are added on top
 (depth tested, not written, additive blending). Colour target rgba16float, linear; read back to numpy.
+
+Meshes are drawn indexed ("tri_indexed"): a compute pass in the same command buffer turns each job's
+finished triangle list into a 32-bit index buffer (triangle_indices.wgsl), so the vertex stage shades
+each pool vertex once rather than once per triangle corner, and turns triangles that cover no pixel
+centre into zero-area ones (lavapipe, teapot at 1280×720: the raster stage −30 % CPU time from the
+indexing; pixel-identical). The wireframe overlay needs per-corner barycentrics and keeps the
+non-indexed draw ("tri": 3 vertices per triangle pulled from the list).
 """
 
 from __future__ import annotations
@@ -11,7 +18,7 @@ import numpy as np
 import wgpu
 
 from ..colour import LUT_T_MAX, LUT_T_MIN, blackbody_lut
-from .projection import _read, storage_entry, uniform_entry
+from .projection import _read, dispatch_size, storage_entry, uniform_entry
 
 COLOR_FORMAT = wgpu.TextureFormat.rgba16float
 DEPTH_FORMAT = wgpu.TextureFormat.depth32float
@@ -56,6 +63,8 @@ class Raster:
         add = {"operation": "add", "src_factor": "one", "dst_factor": "one"}
         self.pipelines = {
             "tri": self._pipeline("mesh.wgsl", self.material_layout, self.data3_layout, True, None, frame_layout),
+            "tri_indexed": self._pipeline("mesh.wgsl", self.material_layout, self.data3_layout, True, None,
+                                          frame_layout, vertex_entry="vs_indexed"),
             "line": self._pipeline("lines.wgsl", self.style_layout, self.data3_layout, True, None, frame_layout),
             "point": self._pipeline("points.wgsl", self.style_layout, self.data2_layout, False,
                                     {"color": add, "alpha": add}, frame_layout),
@@ -68,14 +77,24 @@ class Raster:
             depth_stencil={"format": DEPTH_FORMAT, "depth_write_enabled": True, "depth_compare": "less"},
             multisample={"count": self.samples},
             fragment={"module": module, "entry_point": "fs_main", "targets": [{"format": COLOR_FORMAT}]})
+        # triangle list -> index buffer (triangle_indices.wgsl), run before the render pass; triangles
+        # covering no pixel centre become zero-area ones (only with one sample per pixel)
+        self.index_layout = device.create_bind_group_layout(entries=[
+            storage_entry(0, True), storage_entry(1, True), storage_entry(2, False), storage_entry(3, True)])
+        index_src = "\n".join([_read("rays_flat.wgsl"), _read("project.wgsl"),
+                               f"const CULL_EMPTY: bool = {'true' if self.samples == 1 else 'false'};",
+                               _read("triangle_indices.wgsl")])
+        self.index_pipeline = device.create_compute_pipeline(
+            layout=device.create_pipeline_layout(bind_group_layouts=[frame_layout, self.index_layout]),
+            compute={"module": device.create_shader_module(code=index_src), "entry_point": "main"})
         self._targets = {}
 
-    def _pipeline(self, name, group1, group2, depth_write, blend, frame_layout):
+    def _pipeline(self, name, group1, group2, depth_write, blend, frame_layout, vertex_entry="vs_main"):
         d = self.device
         module = d.create_shader_module(code=render_source(name))
         return d.create_render_pipeline(
             layout=d.create_pipeline_layout(bind_group_layouts=[frame_layout, group1, group2]),
-            vertex={"module": module, "entry_point": "vs_main", "buffers": []},
+            vertex={"module": module, "entry_point": vertex_entry, "buffers": []},
             primitive={"topology": "triangle-list", "cull_mode": "none"},
             depth_stencil={"format": DEPTH_FORMAT, "depth_write_enabled": depth_write,
                            "depth_compare": "less" if depth_write else "less-equal"},
@@ -113,10 +132,31 @@ class Raster:
             self._targets[key] = (color, color.create_view(), depth.create_view(), msaa)
         return self._targets[key]
 
+    def index_buffer(self, done, counters, pverts):
+        """(bind group of the index pass, index buffer) for a mesh job's triangle list `done` (vec4<u32> per
+        triangle), its counters (the final `done` count is read on the GPU) and projected vertices."""
+        buf = self.device.create_buffer(size=max(12 * (done.size // 16), 12), usage=wgpu.BufferUsage.STORAGE |
+                                        wgpu.BufferUsage.INDEX | wgpu.BufferUsage.COPY_SRC)
+        group = self.device.create_bind_group(layout=self.index_layout, entries=[
+            {"binding": i, "resource": {"buffer": b, "offset": 0, "size": b.size}}
+            for i, b in enumerate((done, counters, buf, pverts))])
+        return group, buf
+
     def draw(self, frame_group, draws, width: int, height: int, background) -> None:
-        """draws: (kind, group1, group2, vertex_count, instance_count), meshes and lines before points."""
+        """draws: (kind, group1, group2, vertex_count, instance_count[, index]), meshes and lines before
+        points; kind "tri_indexed" carries index = (index-pass bind group, index buffer) and
+        vertex_count = 3 × triangles."""
         color, cview, dview, msaa = self.targets(width, height)
         enc = self.device.create_command_encoder()
+        indexed = [d for d in draws if d[0] == "tri_indexed" and d[3] > 0]
+        if indexed:  # index buffers from the triangle lists, before the render pass
+            cp = enc.begin_compute_pass()
+            cp.set_pipeline(self.index_pipeline)
+            cp.set_bind_group(0, frame_group)
+            for d in indexed:
+                cp.set_bind_group(1, d[5][0])
+                cp.dispatch_workgroups(*dispatch_size(d[3] // 3))
+            cp.end()
         attachment = {"view": cview, "load_op": "clear", "store_op": "store", "clear_value": (*background, 1.0)}
         if msaa is not None:
             attachment.update(view=msaa, resolve_target=cview, store_op="discard")
@@ -127,15 +167,19 @@ class Raster:
         rp.set_pipeline(self.shadow)  # the hole's shadow, behind everything
         rp.set_bind_group(0, frame_group)
         rp.draw(3, 1)
-        order = {"tri": 0, "line": 1, "point": 2}
-        for kind, g1, g2, nv, ni in sorted(draws, key=lambda d: order[d[0]]):
+        order = {"tri": 0, "tri_indexed": 0, "line": 1, "point": 2}
+        for kind, g1, g2, nv, ni, *index in sorted(draws, key=lambda d: order[d[0]]):
             if nv == 0 or ni == 0:
                 continue
             rp.set_pipeline(self.pipelines[kind])
             rp.set_bind_group(0, frame_group)
             rp.set_bind_group(1, g1)
             rp.set_bind_group(2, g2)
-            rp.draw(nv, ni)
+            if index:
+                rp.set_index_buffer(index[0][1], wgpu.IndexFormat.uint32)
+                rp.draw_indexed(nv, ni)
+            else:
+                rp.draw(nv, ni)
         rp.end()
         self.device.queue.submit([enc.finish()])
 

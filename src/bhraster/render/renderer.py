@@ -21,7 +21,8 @@ from ..atomic import atomic_open
 from ..errors import InputError
 from ..scene.objects import DirectionalLight, Lines, Mesh, Points
 from .gpu import get_device, max_binding_size
-from .projection import FRAME_BYTES, ProjectionPass, TableBindings, dispatch_size, frame_uniform, storage_entry
+from .projection import (FRAME_BYTES, ProjectionPass, TableBindings, dispatch_size, frame_uniform, storage_entry,
+                         world_line_mode)
 from .raster import Raster
 from .subdivision import Budget, Job, Subdivider
 
@@ -135,11 +136,15 @@ class _ObjectGPU:
         pieces = _chunks(wv, prims)
         self.jobs = {k: [Job(d, r.budget, self.kind, k, w, p) for w, p in pieces] for k in orders}
         self._draw_groups = {}
+        self._index_buffers = {}
 
     def release(self):
         for js in self.jobs.values():
             for j in js:
                 j.release()
+        for _, (_, buf) in self._index_buffers.values():
+            buf.destroy()
+        self._index_buffers.clear()
 
     def update_material(self, device, lights, wire=None):
         """Write the Material uniform (mesh.wgsl); wire: linear RGB of the wireframe overlay, or None."""
@@ -155,6 +160,17 @@ class _ObjectGPU:
         if wire is not None:
             a[11] = (*wire, 1.0)
         device.queue.write_buffer(self.material, 0, a.tobytes())
+
+    def index_buffer(self, r: "Renderer", job: Job):
+        """(index-pass bind group, index buffer) of a mesh job's indexed draw (raster.py), rebuilt when its
+        triangle list or vertex pool was reallocated."""
+        done, pverts = job.bufs["done"], job.bufs["pverts"]
+        g = self._index_buffers.get(id(job))
+        if g is None or g[0][0] is not done or g[0][1] is not pverts:  # (the key keeps the buffers alive)
+            if g is not None:
+                g[1][1].destroy()
+            self._index_buffers[id(job)] = g = ((done, pverts), r.raster.index_buffer(done, job.counters, pverts))
+        return g[1]
 
     def draw_group(self, r: "Renderer", job: Job):
         b = job.bufs
@@ -220,6 +236,9 @@ class Renderer:
         self.last_stats = FrameStats()
         #: Draw the edges of the triangles actually rasterized (after subdivision) over meshes.
         self.wireframe = False
+        #: Draw meshes indexed (shared vertices shaded once; same pixels as the non-indexed draw, which
+        #: the wireframe overlay uses).
+        self.indexed_draw = True
         self.wireframe_color = (0.1, 1.0, 0.25)  # linear RGB
 
     # -- bind groups used by _ObjectGPU ----------------------------------------------------------------
@@ -300,7 +319,7 @@ class Renderer:
         # 1. projection of the base vertices, every order
         enc = d.create_command_encoder()
         cp = enc.begin_compute_pass()
-        cp.set_pipeline(self.projection.pipeline_for(bool(worldlines)))
+        cp.set_pipeline(self.projection.pipeline_for(world_line_mode(worldlines)))
         jobs = []
         for og in ogs:
             if og.kind == "point":
@@ -321,7 +340,7 @@ class Renderer:
         self._sync()
         t1 = time.perf_counter()
         # 2. subdivision of lines and triangles
-        self.subdivider.run(self.frame_group, [j for j in jobs if j.kind != "point"], bool(worldlines))
+        self.subdivider.run(self.frame_group, [j for j in jobs if j.kind != "point"], world_line_mode(worldlines))
         t2 = time.perf_counter()
         # 3. raster, all orders into one frame
         draws = []
@@ -334,7 +353,10 @@ class Renderer:
                     stats.primitives_out += j.n_base_verts
                 else:
                     nv, ni = (3 * j.n_done, 1) if og.kind == "tri" else (6, j.n_done)
-                    draws.append((og.kind, og.group1, og.draw_group(self, j), nv, ni))
+                    if og.kind == "tri" and self.indexed_draw and not self.wireframe:
+                        draws.append(("tri_indexed", og.group1, og.draw_group(self, j), nv, ni, og.index_buffer(self, j)))
+                    else:
+                        draws.append((og.kind, og.group1, og.draw_group(self, j), nv, ni))
                     stats.primitives_out += j.n_done
                     stats.primitives_culled += j.n_culled
                     stats.levels = max(stats.levels, j.levels)
@@ -367,7 +389,7 @@ class Renderer:
         d.queue.write_buffer(job.info, 0, struct.pack("4I", len(pts), order, 0, 0))
         enc = d.create_command_encoder()
         cp = enc.begin_compute_pass()
-        cp.set_pipeline(self.projection.pipeline_for(bool(lines)))
+        cp.set_pipeline(self.projection.pipeline_for(world_line_mode(lines)))
         cp.set_bind_group(0, self.frame_group)
         cp.set_bind_group(1, self.tables.group(order))
         cp.set_bind_group(2, self._project_group(job))

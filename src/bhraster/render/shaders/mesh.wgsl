@@ -1,5 +1,6 @@
 // Render pass: triangles of one mesh and one image order (after rays_flat.wgsl, project.wgsl and
-// blackbody.wgsl; the vertex stage reads the subdivided vertex pool and the final triangle list).
+// blackbody.wgsl; the vertex stage reads the subdivided vertex pool and the final triangle list, or is
+// drawn indexed from that list: vs_indexed, see triangle_indices.wgsl).
 //
 // Depth = ray length (normalised, in clip.z) so all image orders share one depth test. Shading: base
 // colour = material colour × texture (at the UV) × black body at T' = f·T; Phong with parallel lights
@@ -37,11 +38,8 @@ struct VOut {
   @location(6) bary: vec3<f32>,  // barycentric coordinates in the drawn (subdivided) triangle
 };
 
-@vertex
-fn vs_main(@builtin(vertex_index) vi: u32) -> VOut {
-  let t = tris[vi / 3u];
-  let c = vi % 3u;
-  let i = select(select(t.z, t.y, c == 1u), t.x, c == 0u);
+// Vertex i of the pool as the fragment stage needs it; bary: barycentric coordinates of the corner.
+fn mesh_vertex(i: u32, bary: vec3<f32>) -> VOut {
   let w = wverts[i];
   let q = pverts[i];
   var o: VOut;
@@ -52,8 +50,26 @@ fn vs_main(@builtin(vertex_index) vi: u32) -> VOut {
   o.f = shift_of(w, q);
   o.t_rest = w.pos.w;
   o.col = w.col.rgb;
-  o.bary = vec3<f32>(select(0.0, 1.0, c == 0u), select(0.0, 1.0, c == 1u), select(0.0, 1.0, c == 2u));
+  o.bary = bary;
   return o;
+}
+
+// Non-indexed draw of 3 vertices per triangle of `tris` (wireframe overlay: each corner knows its
+// barycentric coordinates).
+@vertex
+fn vs_main(@builtin(vertex_index) vi: u32) -> VOut {
+  let t = tris[vi / 3u];
+  let c = vi % 3u;
+  let i = select(select(t.z, t.y, c == 1u), t.x, c == 0u);
+  return mesh_vertex(i, vec3<f32>(select(0.0, 1.0, c == 0u), select(0.0, 1.0, c == 1u), select(0.0, 1.0, c == 2u)));
+}
+
+// Indexed draw (index buffer from `tris`, triangle_indices.wgsl): vertex_index is the pool index, so a
+// vertex shared by several triangles is shaded once (vertex cache) instead of once per corner. No
+// wireframe (bary unused).
+@vertex
+fn vs_indexed(@builtin(vertex_index) i: u32) -> VOut {
+  return mesh_vertex(i, vec3<f32>(1.0));
 }
 
 // Weight of the surface colour against the wireframe colour: 0 within half a pixel of an edge of the
@@ -65,8 +81,12 @@ fn surface_weight(bary: vec3<f32>) -> f32 {
 
 @fragment
 fn fs_main(in: VOut) -> @location(0) vec4<f32> {
-  let texel = textureSample(tex, samp, in.uv);
-  let keep = select(1.0, surface_weight(in.bary), mat.wire.w > 0.5);  // (derivatives: uniform control flow)
+  // Texture and wireframe only where the material asks for them (uniform branches: derivatives stay in
+  // uniform control flow; CPU drivers otherwise pay the sampling and fwidth for every fragment).
+  var texel = vec4<f32>(1.0);
+  if (mat.color.w > 0.5) { texel = textureSample(tex, samp, in.uv); }
+  var keep = 1.0;
+  if (mat.wire.w > 0.5) { keep = surface_weight(in.bary); }
   // Single-sided: the surface is seen from its front iff the ray to the viewer leaves P on the side
   // of the normal (exact in curved space, whatever the image's parity; no winding assumed).
   if (mat.bb.w > 0.5 && dot(in.nrm, in.view) < 0.0) { discard; }
