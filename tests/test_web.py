@@ -21,6 +21,8 @@ WEB = ROOT / "web"
 SRC = str(ROOT / "src")
 W, H = 320, 180
 MOVING = "teapot-fast"  # a teapot crossing behind the hole at 0.87 c (world line, light delay, Doppler)
+VIEWER_BETA = (-0.4, 0.2, 0.1)  # a moving viewer's 3-velocity (units of c, world axes)
+FLOW = "disc"  # the accretion disc as a stationary rotating flow (when the package models it so)
 
 
 def _cli(*args, timeout=300):
@@ -160,8 +162,14 @@ def site(tmp_path_factory, test_tables):
     export_scene(scene, camera, data / "scenes" / "default", name="default")
     from bhraster.scene.builtin import BUILTIN
 
-    if MOVING in BUILTIN:  # a moving scene (issue 7), when the package has it
-        export_scene(*BUILTIN[MOVING](W, H), data / "scenes" / MOVING, name=MOVING)
+    from bhraster.scene import Camera
+
+    # a moving viewer (the default scene seen while moving in and sideways: aberration, Doppler)
+    export_scene(scene, Camera(camera.position, camera.look_at, camera.up, camera.fov_deg, W, H, velocity=VIEWER_BETA),
+                 data / "scenes" / "viewer", name="viewer")
+    for name in (MOVING, FLOW):  # moving scenes (issue 7), when the package has them
+        if name in BUILTIN:
+            export_scene(*BUILTIN[name](W, H), data / "scenes" / name, name=name)
     server = make_server(0, data, WEB / "dist", quiet=True)
     threading.Thread(target=server.serve_forever, daemon=True).start()
     yield f"http://127.0.0.1:{server.server_address[1]}/", scene, camera
@@ -192,6 +200,11 @@ def test_page_matches_python_renderer(site, bh_renderer, tmp_path):
     shot = tmp_path / "page.png"
     info = _page(f"{url}?scene=default&width={W}&height={H}", "--screenshot", str(shot))
     assert info["state"] == "ready", info
+    # the default binding runs within WebGPU's default limits (8 storage buffers per stage): no limit asked
+    # for, and WebGPU's validation rejects any pipeline that would need more
+    b = info["binding"]
+    assert b["mode"] == "uniform" and b["requiredLimits"] == {} and b["deviceLimit"] == 8, b
+    assert b["storageBuffersPerStage"] <= 8, b
     page = np.asarray(Image.open(shot).convert("RGB")).astype(int)
     assert page.shape == (H, W, 3)
     ref = encode_srgb(bh_renderer.render(scene, camera)).astype(int)
@@ -225,8 +238,14 @@ def test_page_moving_objects_match_python_renderer(site, bh_renderer, tmp_path):
     url = site[0]
     scene, camera = BUILTIN[MOVING](W, H)
     shot = tmp_path / "moving.png"
-    info = _page(f"{url}?scene={MOVING}&width={W}&height={H}", "--screenshot", str(shot))
+    # bind=storage: the parameter structs bound as the package's WGSL declares them (read-only storage);
+    # the page asks for more storage buffers per stage than the default 8 when they need it
+    info = _page(f"{url}?scene={MOVING}&width={W}&height={H}&bind=storage", "--screenshot", str(shot))
     assert info["state"] == "ready", info
+    b = info["binding"]
+    need = b["storageBuffersPerStage"]
+    assert b["mode"] == "storage" and need >= 6, b
+    assert b["requiredLimits"] == ({"maxStorageBuffersPerShaderStage": need} if need > 8 else {}), b
     ref = encode_srgb(bh_renderer.render(scene, camera)).astype(int)
     page = np.asarray(Image.open(shot).convert("RGB")).astype(int)
     lines = bh_renderer._worldlines([o for o in scene.objects if o.n_primitives > 0])[0]
@@ -235,6 +254,90 @@ def test_page_moving_objects_match_python_renderer(site, bh_renderer, tmp_path):
     obj_page, obj_ref = page.sum(-1) > 12, ref.sum(-1) > 12
     assert obj_ref.mean() > 0.01
     assert float((obj_page == obj_ref).mean()) >= 0.99
+
+
+@needs_browser
+@pytest.mark.slow
+def test_page_stationary_flow_matches_python_renderer(site, bh_renderer, tmp_path):
+    """A scene whose only world line is a stationary flow (the disc's Keplerian rotation): scene.json marks
+    it stationary (the page then picks the pipeline variant of projection.world_line_mode), the page's
+    subdivision draws the same primitives (± 1 %) and ≥ 99 % of the pixels classify alike."""
+    from PIL import Image
+
+    from bhraster.render.renderer import encode_srgb
+    from bhraster.scene.builtin import BUILTIN
+
+    scene, camera = BUILTIN[FLOW](W, H) if FLOW in BUILTIN else (None, None)
+    motions = [getattr(o, "motion", None) for o in scene.objects] if scene else []
+    if not any(getattr(m, "stationary", False) for m in motions):
+        pytest.skip(f"no built-in scene {FLOW!r} with a stationary flow in this version")
+    doc = json.loads(urllib.request.urlopen(f"{site[0]}data/scenes/{FLOW}/scene.json", timeout=30).read())
+    assert doc["worldline_stationary"] == [bool(getattr(m, "stationary", False)) for m in motions if m is not None]
+    shot = tmp_path / "flow.png"
+    info = _page(f"{site[0]}?scene={FLOW}&width={W}&height={H}", "--screenshot", str(shot))
+    assert info["state"] == "ready", info
+    ref = encode_srgb(bh_renderer.render(scene, camera)).astype(int)
+    page = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+    obj_page, obj_ref = page.sum(-1) > 12, ref.sum(-1) > 12
+    assert obj_ref.mean() > 0.05
+    assert float((obj_page == obj_ref).mean()) >= 0.99
+    n_ref = bh_renderer.last_stats.primitives_out
+    assert abs(info["stats"]["primitivesOut"] - n_ref) <= 0.01 * n_ref, (info["stats"], n_ref)
+
+
+@needs_browser
+@pytest.mark.slow
+def test_page_animates_moving_objects(site, bh_renderer):
+    """play=1: the page advances the frame's t_obs (camera time) at `rate` units of a/c per second of
+    wall-clock time from t=T, and packs the Frame the Python renderer packs for that time."""
+    import dataclasses
+
+    from bhraster.render.projection import frame_uniform
+    from bhraster.scene.builtin import BUILTIN
+
+    if MOVING not in BUILTIN:
+        pytest.skip(f"no built-in scene {MOVING!r} in this version")
+    scene, camera = BUILTIN[MOVING](W, H)
+    t_start, rate, wait_s = 40.0, 5.0, 2.5
+    info = _page(f"{site[0]}?scene={MOVING}&width={W}&height={H}&t={t_start}&play=1&rate={rate}",
+                 "--wait", str(int(wait_s * 1000)))
+    assert info["state"] == "ready" and info["frames"] >= 3, info
+    t = info["camera"]["time"]
+    # time moves on, and not faster than the wall clock allows (the page loads before its first frame)
+    assert t_start < t <= t_start + rate * (wait_s + 5.0), t
+    lines = bh_renderer._worldlines([o for o in scene.objects if o.n_primitives > 0])[0]
+    py = np.frombuffer(frame_uniform(dataclasses.replace(camera, time=t), scene.subdivision_px, bh_renderer.cull_px,
+                                     False, lines), np.float32)
+    assert np.allclose(np.asarray(info["frame"], np.float32), py, rtol=1e-6, atol=1e-6)
+
+
+@needs_browser
+@pytest.mark.slow
+def test_page_orbit_turns_moving_viewer_velocity(site, bh_renderer):
+    """Dragging the mouse across the canvas orbits a moving viewer round look_at; its velocity turns with
+    it: the page's camera is the exported one rotated about the pole (up, through look_at) by the drag's
+    angle, position and velocity alike, and its Frame is the Python renderer's for that camera."""
+    from bhraster.render.projection import frame_uniform
+    from bhraster.scene import Camera
+
+    url, scene, camera = site
+    dx = -100  # pixels; the orbit turns by 0.005 rad per pixel, right to left = positive azimuth
+    info = _page(f"{url}?scene=viewer&width={W}&height={H}", "--drag", f"{dx},0")
+    assert info["state"] == "ready", info
+    a = -0.005 * dx
+    k = np.asarray(camera.up, float) / np.linalg.norm(camera.up)
+
+    def rot(v):  # Rodrigues: v turned by angle a about the unit axis k
+        v = np.asarray(v, float)
+        return v * np.cos(a) + np.cross(k, v) * np.sin(a) + k * np.dot(k, v) * (1 - np.cos(a))
+
+    cam = info["camera"]
+    look = np.asarray(camera.look_at, float)
+    assert np.allclose(cam["position"], look + rot(np.asarray(camera.position) - look), atol=1e-9), cam
+    assert np.allclose(cam["velocity"], rot(VIEWER_BETA), atol=1e-12), cam
+    moved = Camera(cam["position"], camera.look_at, camera.up, camera.fov_deg, W, H, velocity=cam["velocity"])
+    py = np.frombuffer(frame_uniform(moved, scene.subdivision_px, bh_renderer.cull_px, False), np.float32)
+    assert np.allclose(np.asarray(info["frame"], np.float32), py, rtol=1e-5, atol=1e-6)
 
 
 @needs_browser
@@ -277,6 +380,8 @@ def test_page_without_webgpu_says_so(site):
     assert info["state"] == "error" and info["message"] and "WebGPU" in info["message"], info
     info = _page(f"{url}?scene=default&width={W}&height={H}", "--no-gpu-api", timeout=90)
     assert info["state"] == "error" and "navigator.gpu is missing" in (info["message"] or ""), info
+    info = _page(f"{url}?scene=default&width={W}&height={H}&bind=fast", timeout=90)
+    assert info["state"] == "error" and "bind=fast" in (info["message"] or ""), info
 
 
 @needs_browser

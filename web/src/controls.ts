@@ -5,6 +5,7 @@ import { add, cross, dot, norm, normalize, R_MAX, R_MIN, scale, sub, type Camera
 export class Orbit {
   private e1: Vec3; private e2: Vec3; private pole: Vec3;
   az = 0; el = 0; dist = 1;
+  private az0 = 0; private el0 = 0; // the exported camera's position
   private pointers = new Map<number, { x: number; y: number }>();
   private pinch = 0;
   moved = false; // the user changed the view (the camera is then taken from the orbit)
@@ -18,6 +19,7 @@ export class Orbit {
     this.dist = norm(d);
     this.el = Math.asin(Math.max(-1, Math.min(1, dot(d, this.pole) / this.dist)));
     this.az = Math.atan2(dot(d, this.e2), dot(d, this.e1));
+    this.az0 = this.az; this.el0 = this.el;
     el.addEventListener("pointerdown", (e) => { el.setPointerCapture(e.pointerId); this.pointers.set(e.pointerId, { x: e.clientX, y: e.clientY }); this.pinch = 0; });
     const end = (e: PointerEvent) => { this.pointers.delete(e.pointerId); this.pinch = 0; };
     el.addEventListener("pointerup", end);
@@ -63,9 +65,34 @@ export class Orbit {
     return add(this.cam.look_at, d);
   }
 
-  /** The camera to draw: the scene's own until the user moves, then the orbit's. */
-  camera(fovDeg: number, width: number, height: number): CameraDesc {
+  /** Unit vectors (out, along increasing azimuth, along increasing elevation) at the orbit position
+   * (az, el), relative to look_at and the pole. */
+  private basis(az: number, el: number): [Vec3, Vec3, Vec3] {
+    const [ca, sa, ce, se] = [Math.cos(az), Math.sin(az), Math.cos(el), Math.sin(el)];
+    const out = add(add(scale(this.e1, ce * ca), scale(this.e2, ce * sa)), scale(this.pole, se));
+    const east = add(scale(this.e1, -sa), scale(this.e2, ca));
+    const north = add(add(scale(this.e1, -se * ca), scale(this.e2, -se * sa)), scale(this.pole, ce));
+    return [out, east, north];
+  }
+
+  /** A moving viewer's velocity β (world axes, units of c) at the orbit position: the exported β's
+   * components along (out, east, north) of the exported position, kept along those of the new one, so
+   * the velocity turns with the viewer (round a look_at at the hole this is the rotation that moves the
+   * viewer, a symmetry of the Schwarzschild space-time: a radial fall stays radial). */
+  velocity(): Vec3 | undefined {
+    const b = this.cam.velocity;
+    if (!b || !this.moved) return b;
+    const [o0, e0, n0] = this.basis(this.az0, this.el0);
+    const [o, e, n] = this.basis(this.az, this.el);
+    return add(add(scale(o, dot(b, o0)), scale(e, dot(b, e0))), scale(n, dot(b, n0)));
+  }
+
+  /** The camera to draw: the scene's own until the user moves, then the orbit's (velocity turned with it). */
+  camera(fovDeg: number, width: number, height: number, time?: number): CameraDesc {
     const position = this.moved ? this.position() : this.cam.position;
-    return { ...this.cam, position, fov_deg: fovDeg, width, height };
+    const c: CameraDesc = { ...this.cam, position, fov_deg: fovDeg, width, height };
+    if (this.cam.velocity) c.velocity = this.velocity();
+    if (time !== undefined) c.time = time;
+    return c;
   }
 }

@@ -26,8 +26,11 @@ interface Layout { size: number; align: number; fields?: Map<string, number> }
 
 const roundUp = (k: number, n: number) => Math.ceil(n / k) * k;
 
-/** Size, alignment and field offsets of a WGSL type in the uniform address space. */
-function typeLayout(type: string, src: string): Layout {
+export type Rules = "uniform" | "storage";
+
+/** Size, alignment and field offsets of a WGSL type in the uniform (default) or storage address space
+ * (uniform: array strides and struct alignments rounded up to 16 bytes). */
+function typeLayout(type: string, src: string, rules: Rules): Layout {
   const t = type.replace(/\s+/g, "");
   const scalar = /^(f32|u32|i32|atomic<(u32|i32)>)$/.exec(t);
   if (scalar) return { size: 4, align: 4 };
@@ -37,29 +40,29 @@ function typeLayout(type: string, src: string): Layout {
   if (mat) { const c = Number(mat[1]), r = Number(mat[2]); const a = r === 2 ? 8 : 16; return { size: c * a, align: a }; }
   const arr = /^array<(.+),(\d+)u?>$/.exec(t);
   if (arr) {
-    const e = typeLayout(arr[1], src);
-    const stride = roundUp(16, roundUp(e.align, e.size)); // uniform arrays: 16-byte stride
-    return { size: stride * Number(arr[2]), align: roundUp(16, e.align) };
+    const e = typeLayout(arr[1], src, rules);
+    const stride = roundUp(rules === "uniform" ? 16 : e.align, roundUp(e.align, e.size));
+    return { size: stride * Number(arr[2]), align: rules === "uniform" ? roundUp(16, e.align) : e.align };
   }
-  return structLayout(t, src);
+  return structLayout(t, src, rules);
 }
 
-/** Layout of `struct name` declared in src (uniform address space: struct alignment rounded to 16;
- * for structs of 4-byte scalars, as SubState, the storage layout is the same). */
-export function structLayout(name: string, src: string = PROJECT_WGSL): Layout {
+/** Layout of `struct name` declared in src, under the uniform (default: struct alignment rounded to 16)
+ * or storage address space's rules. */
+export function structLayout(name: string, src: string = PROJECT_WGSL, rules: Rules = "uniform"): Layout {
   const m = new RegExp(`struct\\s+${name}\\s*\\{([\\s\\S]*?)\\}`).exec(src);
-  if (!m) throw new Error(`project.wgsl: no struct ${name}`);
+  if (!m) throw new Error(`the shaders declare no struct ${name}`);
   const body = m[1].replace(/\/\/.*$/gm, "");
-  let offset = 0, align = 16;
+  let offset = 0, align = rules === "uniform" ? 16 : 4;
   const fields = new Map<string, number>();
   for (const f of body.matchAll(/(\w+)\s*:\s*((?:[^,<]|<[^<>]*(?:<[^<>]*>[^<>]*)*>)+?)\s*(?:,|$)/g)) {
-    const l = typeLayout(f[2], src);
+    const l = typeLayout(f[2], src, rules);
     offset = roundUp(l.align, offset);
     fields.set(f[1], offset);
     offset += l.size;
     align = Math.max(align, l.align);
   }
-  return { size: roundUp(align, offset), align: roundUp(16, align), fields };
+  return { size: roundUp(align, offset), align: rules === "uniform" ? roundUp(16, align) : align, fields };
 }
 
 export function frameBytes(src: string = PROJECT_WGSL): number { return structLayout("Frame", src).size; }

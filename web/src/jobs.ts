@@ -1,10 +1,9 @@
 // GPU state of the subdivision (bhraster/render/subdivision.py Budget and Job): per object chunk and image
 // order a vertex pool (world + projected), base primitives, two work lists (ping-pong) and the final
-// list, grown ×2 within a memory budget and the per-binding limit; plus the per-job level-loop state of
-// the design the shaders implement (shaders.ts SUBDIVISION).
+// list, grown ×2 within a memory budget and the per-binding limit; for meshes also the unique edges of
+// the base mesh and their level-0 decisions (subdivide_edges.wgsl -> subdivide_triangles0.wgsl).
 import { structLayout } from "./frame";
 import type { Piece } from "./scene";
-import { shader, SUBDIVISION } from "./shaders";
 
 export const WORKGROUP = 64;
 export const WVERT_BYTES = structLayout("WVert").size; // 80 (project.wgsl)
@@ -12,25 +11,10 @@ export const PVERT_BYTES = structLayout("PVert").size; // 64
 if (WVERT_BYTES !== 80) throw new Error("project.wgsl's struct WVert changed size; update scene.ts's packer (renderer._wverts)");
 export const PRIM_BYTES = 16;
 export const STORAGE = GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC | GPUBufferUsage.COPY_DST;
+/** Per-pass parameters (PassInfo, Caps): bound as storage or uniform (shaders.ts bind mode). */
+export const PARAMS = GPUBufferUsage.UNIFORM | GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST;
 
-export const GPU_LEVELS = SUBDIVISION === "gpu-levels";
-export const LEVEL_CONTINUE = 0, LEVEL_FINAL_BUDGET = 1, LEVEL_FINAL_CAP = 2; // host-levels: PassInfo.final_level
-// gpu-levels: struct SubState (subdivide_state.wgsl), its fields found by name in the WGSL source
-function subState() {
-  const L = structLayout("SubState", shader("subdivide_state.wgsl"));
-  const W = (field: string): number => {
-    const off = L.fields!.get(field);
-    if (off === undefined) throw new Error(`subdivide_state.wgsl: struct SubState has no field ${field}`);
-    return off / 4;
-  };
-  return { words: L.size / 4, verts: W("verts"), done: W("done"), culled: W("culled"), levels: W("levels"),
-    capVerts: W("cap_verts"), capWork: W("cap_work"), capDone: W("cap_done"), levelCap: W("level_cap"),
-    nBase: W("n_base"), flags: W("flags"), needVerts: W("need_verts"), needWork: W("need_work"), needDone: W("need_done") };
-}
-export const S = GPU_LEVELS ? subState() : null!;
-export const STATE_WORDS = GPU_LEVELS ? S.words : 0;
-export const FLAG_BUDGET = 1, FLAG_DONE_OVERFLOW = 2;
-export const MAX_RUNS = 64; // safety bound: each repeated run at least doubles a list, within the budget
+export const LEVEL_CONTINUE = 0, LEVEL_FINAL_BUDGET = 1, LEVEL_FINAL_CAP = 2; // PassInfo.final_level
 export type Kind = "tri" | "line" | "point";
 
 /** Workgroups for n invocations (2D beyond 65535 groups; the shaders use i = gid.x + gid.y·65535·64). */
@@ -57,14 +41,33 @@ const NAMES: Record<What, [string, number][]> = {
   done: [["done", PRIM_BYTES]],
 };
 
+/** Unique undirected edges of a triangle list (subdivision.py unique_edges): `edges` (a < b, sorted by
+ * (a, b)) and per triangle the index of its edge e_j = (v_j, v_{j+1}). prims: vec4<u32> per triangle. */
+export function uniqueEdges(prims: Uint32Array, nTris: number): { edges: Uint32Array<ArrayBuffer>; triEdges: Uint32Array } {
+  let n = 1;
+  for (let t = 0; t < nTris; t++) for (let j = 0; j < 3; j++) n = Math.max(n, prims[4 * t + j] + 1);
+  const keys = new Float64Array(3 * nTris); // lo·n + hi, exact below 2^53
+  for (let t = 0; t < nTris; t++) for (let j = 0; j < 3; j++) {
+    const a = prims[4 * t + j], b = prims[4 * t + ((j + 1) % 3)];
+    keys[3 * t + j] = Math.min(a, b) * n + Math.max(a, b);
+  }
+  const sorted = keys.slice().sort();
+  const index = new Map<number, number>();
+  const edges: number[] = [];
+  for (const k of sorted) if (!index.has(k)) { index.set(k, edges.length / 2); edges.push(Math.floor(k / n), k % n); }
+  const triEdges = new Uint32Array(3 * nTris);
+  for (let i = 0; i < keys.length; i++) triEdges[i] = index.get(keys[i])!;
+  return { edges: new Uint32Array(edges), triEdges };
+}
+
 /** GPU state of one object chunk for one image order (subdivision.py Job). */
 export class Job {
-  readonly info: GPUBuffer; state: GPUBuffer | null = null; dispatch: GPUBuffer | null = null;
-  levelGroup: GPUBindGroup | null = null;
-  capsBuf: GPUBuffer | null = null; counters: GPUBuffer | null = null; src = "base"; // host-levels
+  readonly info: GPUBuffer;
+  capsBuf: GPUBuffer | null = null; counters: GPUBuffer | null = null; src = "base";
   readonly bufs = new Map<string, GPUBuffer>();
   readonly caps: Record<What, number> = { verts: 0, work: 0, done: 0 };
   base: GPUBuffer | null = null;
+  edges: GPUBuffer | null = null; edgeMid: GPUBuffer | null = null; nEdges = 0; // meshes: level 0 per edge
   readonly nBaseVerts: number; readonly nBasePrims: number;
   nVerts = 0; nIn = 0; nDone = 0; nCulled = 0; levels = 0; budgetHit = false;
   version = 0; // bumped when buffers are reallocated (bind groups rebuilt)
@@ -73,26 +76,45 @@ export class Job {
   constructor(private device: GPUDevice, private budget: Budget, readonly kind: Kind, readonly order: number, p: Piece) {
     this.nBaseVerts = p.nVerts;
     this.nBasePrims = p.nPrims;
-    const U = GPUBufferUsage.UNIFORM | GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST; // as the WGSL binds it
-    this.info = device.createBuffer({ size: 16, usage: U });
-    if (kind !== "point" && GPU_LEVELS) { // level-loop state (SubState) and each level's indirect dispatch size
-      this.state = device.createBuffer({ size: 4 * STATE_WORDS, usage: STORAGE });
-      this.dispatch = device.createBuffer({ size: 16, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.INDIRECT });
-    } else if (kind !== "point") { // per-level counters (verts, work, done, culled) and list capacities
-      this.capsBuf = device.createBuffer({ size: 16, usage: U });
+    this.info = device.createBuffer({ size: 16, usage: PARAMS });
+    if (kind !== "point") { // per-level counters (verts, work, done, culled) and list capacities
+      this.capsBuf = device.createBuffer({ size: 16, usage: PARAMS });
       this.counters = device.createBuffer({ size: 16, usage: STORAGE });
     }
     const grow = kind === "point" ? 1 : 4;
     this.alloc("verts", Math.max(p.nVerts * grow, budget.minEntries), 0, true);
     if (this.caps.verts < p.nVerts) throw new Error(`object too large: ${p.nVerts} vertices do not fit one storage binding`);
     device.queue.writeBuffer(this.bufs.get("wverts")!, 0, p.wverts);
+    let base: Uint32Array<ArrayBuffer> | null = p.prims;
+    if (kind === "tri") { // level 0 per unique edge: base = (v0, v1, v2, 0), (e0, e1, e2, 0) per triangle
+      const { edges, triEdges } = uniqueEdges(p.prims!, p.nPrims);
+      this.nEdges = edges.length / 2;
+      base = new Uint32Array(8 * p.nPrims);
+      for (let t = 0; t < p.nPrims; t++) for (let j = 0; j < 3; j++) {
+        base[8 * t + j] = p.prims![4 * t + j];
+        base[8 * t + 4 + j] = triEdges[3 * t + j];
+      }
+      this.edges = device.createBuffer({ size: Math.max(16, edges.byteLength), usage: STORAGE });
+      device.queue.writeBuffer(this.edges, 0, edges);
+      this.edgeMid = device.createBuffer({ size: 16 * Math.max(this.nEdges, 1), usage: STORAGE });
+    }
     if (kind !== "point") {
-      this.base = device.createBuffer({ size: Math.max(16, p.prims!.byteLength), usage: STORAGE });
-      device.queue.writeBuffer(this.base, 0, p.prims!);
+      this.base = device.createBuffer({ size: Math.max(16, base!.byteLength), usage: STORAGE });
+      device.queue.writeBuffer(this.base, 0, base!);
       this.alloc("work", Math.max(p.nPrims * 4, budget.minEntries), 0, true);
       this.alloc("done", Math.max(p.nPrims * 2, budget.minEntries), 0, true);
     }
     this.reset();
+  }
+
+  /** The buffer bound to WGSL variable `name` (subdivide_common.wgsl, subdivide_edges.wgsl,
+   * subdivide_triangles0.wgsl) when the pass reads list `src` and writes list `dst`. */
+  resource(name: string, src: string, dst: string): GPUBuffer {
+    const b = ({ info: this.info, caps: this.capsBuf, counters: this.counters, work_in: src === "base" ? this.base : this.bufs.get(src),
+                 work_out: this.bufs.get(dst), edges: this.edges, edge_mid: this.edgeMid } as Record<string, GPUBuffer | null | undefined>)[name]
+      ?? this.bufs.get(name);
+    if (!b) throw new Error(`the subdivision passes bind ${name}, which the page does not know`);
+    return b;
   }
 
   buf(name: string): GPUBuffer { return this.bufs.get(name)!; }
@@ -118,7 +140,6 @@ export class Job {
     this.caps[what] = cap;
     this.version++;
     this.groups.clear();
-    this.levelGroup = null;
     return true;
   }
 
@@ -135,48 +156,13 @@ export class Job {
 
   dst(): string { return this.src === "work_a" ? "work_b" : "work_a"; }
 
-  /** Initial SubState of a frame: base vertices only, nothing done, level 0 next. */
-  stateWords(levelCap: number): Uint32Array<ArrayBuffer> {
-    const st = new Uint32Array(STATE_WORDS);
-    st[S.verts] = this.nBaseVerts;
-    st[S.capVerts] = this.caps.verts; st[S.capWork] = this.caps.work; st[S.capDone] = this.caps.done;
-    st[S.levelCap] = levelCap; st[S.nBase] = this.nBasePrims;
-    return st;
-  }
-
-  /** Take the frame's results from the SubState read back. */
-  readState(st: Uint32Array) {
-    this.nVerts = Math.min(st[S.verts], this.caps.verts);
-    this.nDone = Math.min(st[S.done], this.caps.done);
-    this.nCulled = st[S.culled];
-    this.levels = st[S.levels];
-    this.nIn = 0;
-    this.budgetHit = (st[S.flags] & FLAG_BUDGET) !== 0;
-  }
-
-  /** After a run whose SubState flags a shortfall: grow the lists (×2 at least, within the budget;
-   * `done` beyond it when the last level overflowed it). True if the run must be repeated. */
-  grow(st: Uint32Array): boolean {
-    const flags = st[S.flags], needV = st[S.needVerts], needW = st[S.needWork], needD = st[S.needDone];
-    let grown = false;
-    if (flags & FLAG_BUDGET) {
-      let ok = true;
-      for (const [what, need, keep] of [["verts", needV, this.nBaseVerts], ["work", needW, 0], ["done", needD, 0]] as [What, number, number][]) {
-        if (need > this.caps[what]) ok = ok && (this.ensure(what, 2 * need, keep) || this.ensure(what, need, keep));
-      }
-      grown = ok;
-    }
-    if ((flags & FLAG_DONE_OVERFLOW) && needD > this.caps.done) grown = this.ensure("done", needD, 0, true) || grown;
-    return grown;
-  }
-
   release() {
     const per: Record<What, number> = { verts: WVERT_BYTES + PVERT_BYTES, work: 2 * PRIM_BYTES, done: PRIM_BYTES };
     for (const w of Object.keys(per) as What[]) { this.budget.give(this.caps[w] * per[w]); this.caps[w] = 0; }
     for (const b of this.bufs.values()) b.destroy();
     this.base?.destroy();
-    this.state?.destroy();
-    this.dispatch?.destroy();
+    this.edges?.destroy();
+    this.edgeMid?.destroy();
     this.capsBuf?.destroy();
     this.counters?.destroy();
     this.bufs.clear();

@@ -2,12 +2,14 @@
 // passes (projection, adaptive subdivision, raster) on WebGPU, with orbit controls, a field-of-view
 // slider, image-order toggles and an fps counter. URL parameters: data (folder with tables/ and
 // scenes/, default ./data/), tables, scene (name, default "default"), width & height (fixed canvas
-// size in pixels), orders (e.g. 0,1), fov (degrees), flat=1 (straight rays).
+// size in pixels), orders (e.g. 0,1), fov (degrees), flat=1 (straight rays), bind=auto|uniform|storage
+// (how the small parameter structs are bound, shaders.ts; auto: AUTO_BIND below), t=T (camera time of
+// moving objects, a/c), rate=R (a/c per second while playing), play=1.
 import { Orbit } from "./controls";
 import { packFrame, type CameraDesc } from "./frame";
-import { Renderer, type FrameStats } from "./renderer";
+import { Renderer, type FrameStats, worldLineMode } from "./renderer";
 import { loadScene, type LoadedScene } from "./scene";
-import { storageBuffersNeeded } from "./shaders";
+import { type BindMode, setBindMode, storageBuffersNeeded, uniformSafe } from "./shaders";
 import { Tables } from "./tables";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
@@ -15,6 +17,7 @@ const params = new URLSearchParams(location.search);
 const dataUrl = (params.get("data") ?? "./data/").replace(/\/?$/, "/");
 const tablesUrl = params.get("tables") ?? dataUrl + "tables/";
 const fixedW = Number(params.get("width") ?? 0), fixedH = Number(params.get("height") ?? 0);
+const bindParam = params.get("bind") ?? "auto";
 
 interface PageApi {
   state: "loading" | "ready" | "error"; frames: number; error?: string; errors?: string[]; stats?: FrameStats;
@@ -23,7 +26,17 @@ interface PageApi {
   camera?: CameraDesc; // the camera of the last frame
   readPverts?: (job: number, count: number) => Promise<number[]>;
   bench?: (frames: number) => Promise<{ median_ms: number; fps: number; stats: FrameStats }>;
+  /** How the parameter structs are bound, the storage buffers per stage that needs, the limits asked for
+   * and the device's storage-buffer limit. */
+  idle?: boolean;
+  binding?: { mode: BindMode; storageBuffersPerStage: number; requiredLimits: Record<string, number>; deviceLimit: number };
 }
+/** Binding of the parameter structs unless the URL says: "uniform" runs within the default limits on
+ * every device (measured on SwiftShader: as fast as "storage", docs/web.md). */
+const AUTO_BIND: BindMode = "uniform";
+/** Half-width of the time slider round the exported camera time (a/c): teapot-fast's pass behind the
+ * hole (seen from t ≈ 20 to 80), two of orbit-ship's 58 a/c orbits. */
+const TIME_SPAN = 60;
 const api: PageApi = { state: "loading", frames: 0 };
 (window as unknown as { bhraster: PageApi }).bhraster = api;
 
@@ -54,19 +67,28 @@ async function gpuDevice(): Promise<GPUDevice | null> {
     return null;
   }
   try {
-    // default limits and no optional feature, except storage buffers per stage when the shaders need more
-    // than the default 8 (and the adapter has them)
+    // default limits and no optional feature. The package's shaders bind Frame, TableMap, PassInfo and
+    // Caps as read-only storage (10 storage buffers per stage in the subdivision); bound as uniforms the
+    // page needs at most 6, within the default 8.
+    if (bindParam !== "auto" && bindParam !== "uniform" && bindParam !== "storage") {
+      fail(`URL parameter bind=${bindParam}: use auto, uniform or storage.`);
+      return null;
+    }
+    const mode: BindMode = bindParam === "auto" ? AUTO_BIND : bindParam;
+    setBindMode(mode);
+    if (mode === "uniform") uniformSafe(adapter.limits.maxUniformBufferBindingSize);
     const need = storageBuffersNeeded();
     const requiredLimits: Record<string, number> = {};
-    if (need > 8) {
+    if (need > 8) { // (storage mode only) more than the default: asked for when the adapter has it
       if (adapter.limits.maxStorageBuffersPerShaderStage < need) {
-        fail(`This GPU offers ${adapter.limits.maxStorageBuffersPerShaderStage} storage buffers per shader stage; the renderer's shaders need ${need}.`);
+        fail(`This GPU offers ${adapter.limits.maxStorageBuffersPerShaderStage} storage buffers per shader stage; with bind=storage the renderer's shaders need ${need} (use bind=uniform).`);
         return null;
       }
       requiredLimits.maxStorageBuffersPerShaderStage = need;
     }
     const device = await adapter.requestDevice({ label: "bhraster", requiredLimits });
     (window as unknown as { bhrasterAdapter: GPUAdapter }).bhrasterAdapter = adapter; // keep the adapter alive
+    api.binding = { mode, storageBuffersPerStage: need, requiredLimits, deviceLimit: device.limits.maxStorageBuffersPerShaderStage };
     device.lost.then((info) => { if (info.reason !== "destroyed") fail(`The WebGPU device was lost: ${info.message || info.reason}`); });
     device.addEventListener("uncapturederror", (ev) => fail(`WebGPU error: ${(ev as GPUUncapturedErrorEvent).error.message}`));
     return device;
@@ -144,6 +166,39 @@ async function main() {
   const spin = $<HTMLInputElement>("spin");
   spin.addEventListener("change", touch);
 
+  // time: moving objects (world lines) are seen at the frame's t_obs = camera.time; the time slider spans
+  // the exported time ± TIME_SPAN, "play" advances it at `rate` units of a/c per second of wall-clock
+  // time and starts again at the slider's left end after its right end (URL: t=T, rate=R, play=1)
+  const cam0 = scene.doc.camera;
+  const tExported = cam0.time ?? 0;
+  const [tMin, tMax] = [tExported - TIME_SPAN, tExported + TIME_SPAN];
+  const t0 = Math.min(tMax, Math.max(tMin, Number(params.get("t") ?? tExported)));
+  let time = t0;
+  const slider = $<HTMLInputElement>("time");
+  slider.min = String(tMin); slider.max = String(tMax); slider.value = String(t0);
+  const moving = worldLineMode(scene.doc) === true; // (stationary flows look the same at every t)
+  const play = $<HTMLInputElement>("play"), rate = $<HTMLInputElement>("rate");
+  rate.value = String(Number(params.get("rate") ?? 10));
+  play.checked = moving && params.get("play") === "1";
+  $("clock").hidden = !moving;
+  const timeLabel = () => {
+    $("time-value").textContent = `t = ${time.toFixed(1)} a/c`; $("rate-value").textContent = rate.value;
+    slider.value = String(time);
+  };
+  timeLabel();
+  rate.addEventListener("input", timeLabel);
+  play.addEventListener("change", touch);
+  slider.addEventListener("input", () => { time = Number(slider.value); timeLabel(); touch(); });
+  $("time-reset").addEventListener("click", () => { time = t0; timeLabel(); touch(); });
+  let lastTick = -1; // wall-clock time (ms) of the last frame while playing
+  // a moving viewer: its velocity turns with it when the user orbits (controls.ts Orbit.velocity)
+  const beta = cam0.velocity ? Math.hypot(...cam0.velocity) : 0;
+  if (beta > 0) {
+    const note = $("viewer-note");
+    note.textContent = `viewer moving at ${beta.toFixed(2)} c (its velocity turns with the view when you orbit)`;
+    note.hidden = false;
+  }
+
   const size = () => {
     if (fixedW > 0 && fixedH > 0) return [fixedW, fixedH];
     const v = $("view");
@@ -153,18 +208,29 @@ async function main() {
 
   const times: number[] = [];
   let busy = false;
+  // for tests: no frame in flight and none pending (the last input's frame is on the canvas)
+  Object.defineProperty(api, "idle", { get: () => !busy && !dirty && !spin.checked && !play.checked });
   const frame = async () => {
     requestAnimationFrame(frame);
-    if (busy || !(dirty || spin.checked) || api.state === "error") return;
+    const playing = play.checked;
+    if (!playing) lastTick = -1;
+    if (busy || !(dirty || spin.checked || playing) || api.state === "error") return;
     busy = true; dirty = false;
     try {
       if (spin.checked) orbit.rotate(0.01, 0);
+      if (playing) { // advance by the wall-clock time since the last frame (at most 1 s: no jump after a hidden tab)
+        const now = performance.now();
+        if (lastTick >= 0) time += Number(rate.value) * Math.min(now - lastTick, 1000) / 1000;
+        if (time > tMax) time = tMin;
+        lastTick = now;
+        timeLabel();
+      }
       const [w, h] = size();
       if (canvas.width !== w || canvas.height !== h) {
         canvas.width = w; canvas.height = h;
         canvas.style.width = `${w}px`; canvas.style.height = `${h}px`;
       }
-      const cam = orbit.camera(Number(fov.value), w, h);
+      const cam = orbit.camera(Number(fov.value), w, h, time);
       renderer.flat = flat.checked;
       const s = await renderer.render(scene, cam, orders(), () => ctx.getCurrentTexture());
       api.frames++; api.stats = s; api.camera = cam;
@@ -172,8 +238,8 @@ async function main() {
       times.push(now);
       while (times.length && times[0] < now - 1000) times.shift();
       // while the view keeps changing: frames in the last second; else what the last frame's time allows
-      const rate = spin.checked || times.length > 1 ? `${times.length}` : (1000 / s.ms.total).toFixed(1);
-      $("fps").textContent = `${rate} fps · ${s.ms.total.toFixed(0)} ms`;
+      const fps = spin.checked || playing || times.length > 1 ? `${times.length}` : (1000 / s.ms.total).toFixed(1);
+      $("fps").textContent = `${fps} fps · ${s.ms.total.toFixed(0)} ms`;
       status(`${w}×${h}, orders ${orders().join(",") || "none"}: ${s.primitivesIn} → ${s.primitivesOut} primitives, ` +
         `${s.levels} levels${s.budgetHits ? `, ${s.budgetHits} budget hits` : ""}`);
       if (api.state === "loading") { api.state = "ready"; document.body.dataset.state = "ready"; }
@@ -194,7 +260,7 @@ async function main() {
         const [w, h] = size();
         const t0 = performance.now();
         renderer.flat = flat.checked;
-        s = await renderer.render(scene, orbit.camera(Number(fov.value), w, h), orders(), () => ctx.getCurrentTexture());
+        s = await renderer.render(scene, orbit.camera(Number(fov.value), w, h, time), orders(), () => ctx.getCurrentTexture());
         ms.push(performance.now() - t0);
       }
     } finally { busy = false; }

@@ -1,16 +1,16 @@
 // One frame = projection -> adaptive subdivision -> raster, with the project's WGSL passes, as
-// bhraster/render/renderer.py, subdivision.py and raster.py do it (same bind-group layouts, same host
-// side). Subdivision follows whichever design the package's shaders implement (shaders.ts SUBDIVISION):
-// "gpu-levels": one submission runs every level of every job, subdivide_level.wgsl sizing each level's
-// indirect dispatch on the GPU, the SubStates read back once (lists grown and the run repeated when
-// short); "host-levels": every job advances one level per submission, its counters read back to size
-// the next level.
-// Device: WebGPU default limits (128 MiB storage bindings, 8 storage buffers per stage, 3D textures
-// up to 2048), no optional feature.
+// bhraster/render/renderer.py, subdivision.py and raster.py do it (same passes, same host side): every
+// job advances one level per submission, its counters read back to size the next level; level 0 of a
+// mesh runs per unique edge (subdivide_edges.wgsl) and then per triangle (subdivide_triangles0.wgsl),
+// the levels after it per triangle (subdivide_triangles.wgsl), lines per segment (subdivide_lines.wgsl).
+// Compute pipelines are specialised with WORLD_LINES = false for scenes without moving objects.
+// Bind-group layouts of the compute passes hold the bindings each pass uses (shaders.ts usedNames), as
+// the Python renderer's explicit layouts do.
+// Device: WebGPU default limits (128 MiB storage bindings, 8 storage buffers per stage in the "uniform"
+// bind mode, 3D textures up to 2048), no optional feature.
 import { frameBytes, packFrame, structLayout, type CameraDesc } from "./frame";
-import { Budget, dispatchSize, GPU_LEVELS, Job, type Kind, LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP, MAX_RUNS, PVERT_BYTES,
-  S, STATE_WORDS } from "./jobs";
-import { computeSource, declaredEntries, PROJECT_WGSL, renderSource, shader } from "./shaders";
+import { Budget, dispatchSize, Job, type Kind, LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP, PVERT_BYTES } from "./jobs";
+import { COMPUTE_PASSES, computeSource, declared, declaredEntries, projectWgsl, renderSource, shader, usedNames } from "./shaders";
 import type { LoadedScene, SceneObject } from "./scene";
 import type { Tables } from "./tables";
 import presentWgsl from "./present.wgsl?raw";
@@ -76,8 +76,56 @@ class ObjectGPU {
 }
 
 const VS = GPUShaderStage.VERTEX, VF = GPUShaderStage.VERTEX | GPUShaderStage.FRAGMENT, CS = GPUShaderStage.COMPUTE;
-const storageEntry = (binding: number, readOnly: boolean, visibility = CS): GPUBindGroupLayoutEntry =>
-  ({ binding, visibility, buffer: { type: readOnly ? "read-only-storage" : "storage" } });
+
+export type WorldLineMode = boolean | "flow";
+
+/** Pipeline variant a scene needs (projection.py world_line_mode): false (no world lines), "flow" (only
+ * stationary flows, e.g. the rotating disc) or true. */
+export function worldLineMode(doc: LoadedScene["doc"]): WorldLineMode {
+  const n = (doc.worldlines ?? []).length;
+  if (!n) return false;
+  const st = doc.worldline_stationary ?? [];
+  return st.length === n && st.every((x) => x) ? "flow" : true;
+}
+
+/** One compute pass of a ray model (projection.py ProjectionPass, subdivision.py Subdivider pipelines):
+ * its WGSL, the bindings its entry point uses in groups 1 and 2, and its pipelines with and without the
+ * moving-object code (WORLD_LINES). */
+class ComputePass {
+  readonly src: string;
+  readonly g1Layout: GPUBindGroupLayout;
+  readonly g2: ReturnType<typeof declared>;
+  readonly g2Layout: GPUBindGroupLayout;
+  private module: GPUShaderModule;
+  private layout: GPUPipelineLayout;
+  private pipelines = new Map<WorldLineMode, GPUComputePipeline>();
+
+  constructor(r: Renderer, readonly kind: string, readonly flat: boolean) {
+    const d = r.device;
+    this.src = computeSource(COMPUTE_PASSES[kind], flat);
+    const used = usedNames(this.src);
+    this.g1Layout = r.group1Layout(declared(this.src, 1, CS, used).map((x) => x.name), flat);
+    this.g2 = declared(this.src, 2, CS, used);
+    this.g2Layout = d.createBindGroupLayout({ label: kind, entries: this.g2.map((x) => x.entry) });
+    this.module = d.createShaderModule({ label: kind, code: this.src });
+    this.layout = d.createPipelineLayout({ bindGroupLayouts: [r.frameLayout, this.g1Layout, this.g2Layout] });
+  }
+
+  /** The pipeline for frames without world lines (false), with only stationary flows ("flow") or with
+   * moving objects (true): projection.py pipeline_constants. */
+  pipeline(d: GPUDevice, worldLines: WorldLineMode): GPUComputePipeline {
+    let p = this.pipelines.get(worldLines);
+    if (!p) {
+      const has = (name: string) => new RegExp(`override\\s+${name}\\b`).test(this.src);
+      let constants: Record<string, number> | undefined;
+      if (has("WORLD_LINES") && worldLines === false) constants = { WORLD_LINES: 0 };
+      else if (worldLines === "flow" && has("MOVING_WORLD_LINES")) constants = { MOVING_WORLD_LINES: 0 };
+      p = d.createComputePipeline({ label: this.kind, layout: this.layout, compute: { module: this.module, entryPoint: "main", constants } });
+      this.pipelines.set(worldLines, p);
+    }
+    return p;
+  }
+}
 
 export class Renderer {
   readonly budget: Budget;
@@ -85,14 +133,13 @@ export class Renderer {
   readonly frameBuf: GPUBuffer;
   readonly frameGroup: GPUBindGroup;
   readonly frameBytes = frameBytes();
-  private projectLayout: GPUBindGroupLayout;
-  /** Compute pipelines of each ray model: curved (tables, group 1 per order) or flat (rays_flat.wgsl). */
-  private modes = new Map<boolean, { project: GPUComputePipeline; subdiv: Record<"tri" | "line", GPUComputePipeline>; group1: (order: number) => GPUBindGroup }>();
+  /** Compute passes of each ray model (curved: tables, group 1 per order; flat: rays_flat.wgsl), built
+   * on first use: per pass its source, group-1/2 layouts (used bindings) and pipelines by WORLD_LINES. */
+  private passes = new Map<string, ComputePass>();
   /** Flat space (straight rays, image order 0 only), for comparison. */
   flat = false;
-  private subdivLayout: GPUBindGroupLayout;
-  private levelLayout: GPUBindGroupLayout;
-  private levelPipeline: GPUComputePipeline | null;
+  private emptyLayout: GPUBindGroupLayout;
+  private emptyGroup: GPUBindGroup;
   private styleLayout: GPUBindGroupLayout;
   private materialLayout: GPUBindGroupLayout;
   readonly materialStruct = structLayout("Material", shader("mesh.wgsl"));
@@ -125,18 +172,11 @@ export class Renderer {
     this.budget = new Budget(budgetMiB * 2 ** 20, binding);
     const ALL = CS | VS | GPUShaderStage.FRAGMENT;
     // group 0: struct Frame, bound as project.wgsl declares it (uniform or read-only storage)
-    this.frameLayout = d.createBindGroupLayout({ label: "frame", entries: declaredEntries(PROJECT_WGSL, 0, ALL) });
+    this.frameLayout = d.createBindGroupLayout({ label: "frame", entries: declaredEntries(projectWgsl(), 0, ALL) });
     this.frameBuf = d.createBuffer({ size: this.frameBytes, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
     this.frameGroup = d.createBindGroup({ layout: this.frameLayout, entries: [{ binding: 0, resource: { buffer: this.frameBuf } }] });
-    // projection (projection.py ProjectionPass)
-    // group 2 of the compute passes as their WGSL declares it (project_vertices.wgsl, subdivide_common.wgsl)
-    this.projectLayout = d.createBindGroupLayout({ label: "project", entries: declaredEntries(shader("project_vertices.wgsl"), 2, CS) });
-    this.subdivLayout = d.createBindGroupLayout({ label: "subdivide", entries: declaredEntries(shader("subdivide_common.wgsl"), 2, CS) });
-    this.modes.set(false, this.buildMode(false));
-    this.levelLayout = d.createBindGroupLayout({ label: "subdivide_level",
-      entries: GPU_LEVELS ? declaredEntries(shader("subdivide_level.wgsl"), 0, CS) : [storageEntry(0, false), storageEntry(1, false)] });
-    this.levelPipeline = GPU_LEVELS ? this.compute(shader("subdivide_state.wgsl") + "\n" + shader("subdivide_level.wgsl"),
-      d.createPipelineLayout({ bindGroupLayouts: [this.levelLayout] }), "subdivide_level") : null;
+    this.emptyLayout = d.createBindGroupLayout({ label: "empty", entries: [] });
+    this.emptyGroup = d.createBindGroup({ layout: this.emptyLayout, entries: [] });
     // raster (raster.py Raster)
     const lutTex = d.createTexture({ size: [lut.length / 4, 1, 1], dimension: "1d", format: "rgba32float",
       usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST });
@@ -193,36 +233,25 @@ export class Renderer {
     this.exposureBuf = d.createBuffer({ size: 16, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
   }
 
-  private compute(code: string, layout: GPUPipelineLayout, label: string): GPUComputePipeline {
-    return this.device.createComputePipeline({ label, layout, compute: { module: this.device.createShaderModule({ label, code }), entryPoint: "main" } });
+  /** Compute pass `kind` (shaders.ts COMPUTE_PASSES) of the current ray model. */
+  private pass(kind: string): ComputePass {
+    const key = `${kind}:${this.flat}`;
+    let p = this.passes.get(key);
+    if (!p) { p = new ComputePass(this, kind, this.flat); this.passes.set(key, p); }
+    return p;
   }
 
-  /** Projection and subdivision pipelines of one ray model (projection.py compute_source(..., flat)). */
-  private buildMode(flat: boolean) {
-    const d = this.device;
-    let g1 = this.tables.layout;
-    let group1 = (order: number) => this.tables.group(order);
-    if (flat) {
-      g1 = d.createBindGroupLayout({ label: "flat rays", entries: declaredEntries(shader("rays_flat.wgsl"), 1, CS) });
-      const empty = d.createBindGroup({ layout: g1, entries: [] });
-      group1 = () => empty;
-    }
-    const playout = (g2: GPUBindGroupLayout) => d.createPipelineLayout({ bindGroupLayouts: [this.frameLayout, g1, g2] });
-    const sub = (file: string) => computeSource([...(GPU_LEVELS ? ["subdivide_state.wgsl"] : []), "subdivide_common.wgsl", file], flat);
-    const sl = playout(this.subdivLayout);
-    return {
-      project: this.compute(computeSource(["project_vertices.wgsl"], flat), playout(this.projectLayout), "project_vertices"),
-      subdiv: { tri: this.compute(sub("subdivide_triangles.wgsl"), sl, "subdivide_triangles"),
-                line: this.compute(sub("subdivide_lines.wgsl"), sl, "subdivide_lines") },
-      group1,
-    };
+  /** Group 1 of a compute pass: the ray tables of `order` (or nothing: flat space, or a pass that reads
+   * no table, as subdivide_triangles0.wgsl). */
+  group1Layout(names: string[], flat: boolean): GPUBindGroupLayout {
+    if (!names.length) return this.emptyLayout;
+    if (flat) throw new Error(`rays_flat.wgsl's passes use group-1 bindings (${names.join(", ")}); the page binds none in flat space`);
+    const all = declared(shader("rays_table.wgsl"), 1, GPUShaderStage.COMPUTE).map((x) => x.name);
+    if (all.join() !== names.join()) throw new Error(`a compute pass uses only ${names.join(", ")} of the ray tables' bindings; the page binds all or none`);
+    return this.tables.layout;
   }
 
-  private get mode() {
-    let m = this.modes.get(this.flat);
-    if (!m) { m = this.buildMode(this.flat); this.modes.set(this.flat, m); }
-    return m;
-  }
+  group1(p: ComputePass, order: number): GPUBindGroup { return p.g1Layout === this.emptyLayout ? this.emptyGroup : this.tables.group(order); }
 
   styleGroup(buf: GPUBuffer): GPUBindGroup {
     return this.device.createBindGroup({ layout: this.styleLayout, entries: [
@@ -263,34 +292,16 @@ export class Renderer {
     for (const [o, og] of this.objects) if (!keep.includes(o)) { og.release(); this.objects.delete(o); }
   }
 
-  private projectGroup(j: Job): GPUBindGroup {
-    const key = `p${j.version}`;
+  /** Group 2 of compute pass p for job j reading list src and writing dst (projection: wverts -> pverts). */
+  private group2(p: ComputePass, j: Job, src = "base", dst = "work_a"): GPUBindGroup {
+    const key = `${p.kind}:${p.flat}:${src}:${dst}`;
     let g = j.groups.get(key);
     if (!g) {
-      g = this.device.createBindGroup({ layout: this.projectLayout, entries: [
-        { binding: 0, resource: { buffer: j.info } }, { binding: 1, resource: { buffer: j.buf("wverts") } },
-        { binding: 2, resource: { buffer: j.buf("pverts") } }] });
+      g = this.device.createBindGroup({ label: p.kind, layout: p.g2Layout,
+        entries: p.g2.map((x) => ({ binding: x.entry.binding, resource: { buffer: j.resource(x.name, src, dst) } })) });
       j.groups.set(key, g);
     }
     return g;
-  }
-
-  private subdivGroup(j: Job, src: string, dst: string): GPUBindGroup {
-    const key = `s${src}${dst}`;
-    let g = j.groups.get(key);
-    if (!g) {
-      const res = [j.info, j.buf("wverts"), j.buf("pverts"), src === "base" ? j.base! : j.buf(src), j.buf(dst), j.buf("done"),
-        ...(GPU_LEVELS ? [j.state!] : [j.counters!, j.capsBuf!])];
-      g = this.device.createBindGroup({ layout: this.subdivLayout, entries: res.map((b, i) => ({ binding: i, resource: { buffer: b } })) });
-      j.groups.set(key, g);
-    }
-    return g;
-  }
-
-  private levelGroupOf(j: Job): GPUBindGroup {
-    if (!j.levelGroup) j.levelGroup = this.device.createBindGroup({ layout: this.levelLayout, entries: [
-      { binding: 0, resource: { buffer: j.state! } }, { binding: 1, resource: { buffer: j.dispatch! } }] });
-    return j.levelGroup;
   }
 
   private drawGroup(j: Job): GPUBindGroup {
@@ -332,8 +343,9 @@ export class Renderer {
     // 1. projection of the base vertices, every order
     const enc = d.createCommandEncoder();
     const cp = enc.beginComputePass();
-    const mode = this.mode;
-    cp.setPipeline(mode.project);
+    const worldLines = worldLineMode(scene.doc);
+    const project = this.pass("project");
+    cp.setPipeline(project.pipeline(d, worldLines));
     const jobs: Job[] = [];
     for (const og of ogs) {
       if (og.obj.kind === "point") d.queue.writeBuffer(og.style!, 16, new Float32Array([og.obj.desc.size_px!, r.magnification ? 1 : 0]));
@@ -343,8 +355,8 @@ export class Renderer {
         jobs.push(j);
         d.queue.writeBuffer(j.info, 0, new Uint32Array([j.nBaseVerts, j.order, 0, 0]));
         cp.setBindGroup(0, this.frameGroup);
-        cp.setBindGroup(1, mode.group1(j.order));
-        cp.setBindGroup(2, this.projectGroup(j));
+        cp.setBindGroup(1, this.group1(project, j.order));
+        cp.setBindGroup(2, this.group2(project, j));
         const [gx, gy] = dispatchSize(j.nBaseVerts);
         cp.dispatchWorkgroups(gx, gy);
         stats.verticesProjected += j.nBaseVerts;
@@ -354,7 +366,7 @@ export class Renderer {
     d.queue.submit([enc.finish()]);
     const t1 = performance.now();
     // 2. subdivision of lines and triangles
-    await this.subdivide(jobs.filter((j) => j.kind !== "point"));
+    await this.subdivide(jobs.filter((j) => j.kind !== "point"), worldLines);
     const t2 = performance.now();
     // 3. raster, all orders into one frame, then the sRGB canvas
     const lights = scene.doc.lights;
@@ -405,38 +417,10 @@ export class Renderer {
     return stats;
   }
 
-  /** One command buffer: every level of every job, then the SubStates copied to the gather buffer
-   * (subdivision.py Subdivider._encode). */
-  private encodeLevels(jobs: Job[]) {
-    const d = this.device;
-    for (const j of jobs) d.queue.writeBuffer(j.state!, 0, j.stateWords(this.levelCap));
-    const enc = d.createCommandEncoder();
-    const cp = enc.beginComputePass();
-    for (let level = 0; level <= this.levelCap; level++) {
-      cp.setPipeline(this.levelPipeline!);
-      for (const j of jobs) { cp.setBindGroup(0, this.levelGroupOf(j)); cp.dispatchWorkgroups(1); }
-      // ping-pong: base -> work_a -> work_b -> work_a ...
-      const src = level === 0 ? "base" : level % 2 === 1 ? "work_a" : "work_b";
-      const dst = src === "work_a" ? "work_b" : "work_a";
-      for (const j of jobs) {
-        cp.setPipeline(this.mode.subdiv[j.kind as "tri" | "line"]);
-        cp.setBindGroup(0, this.frameGroup);
-        cp.setBindGroup(1, this.mode.group1(j.order));
-        cp.setBindGroup(2, this.subdivGroup(j, src, dst));
-        cp.dispatchWorkgroupsIndirect(j.dispatch!, 0);
-      }
-    }
-    cp.end();
-    jobs.forEach((j, i) => enc.copyBufferToBuffer(j.state!, 0, this.gather!, 4 * STATE_WORDS * i, 4 * STATE_WORDS));
-    d.queue.submit([enc.finish()]);
-  }
-
-  private async subdivide(all: Job[]) {
-    return GPU_LEVELS ? this.subdivideGpuLevels(all) : this.subdivideHostLevels(all);
-  }
-
-  /** host-levels (subdivision.py Subdivider.run): every job one level per submit, counters read back. */
-  private async subdivideHostLevels(jobs: Job[]) {
+  /** subdivision.py Subdivider.run: every job one level per submission, its counters read back to size
+   * the next level (worst case: 3 new vertices, 4 children and 1 drawn entry per triangle, 2 per line
+   * segment, drawn as the two chords through its projected midpoint). */
+  private async subdivide(jobs: Job[], worldLines: WorldLineMode) {
     const d = this.device;
     for (let level = 0; level <= this.levelCap; level++) {
       const active = jobs.filter((j) => j.nIn > 0);
@@ -447,12 +431,12 @@ export class Renderer {
         if (final === LEVEL_CONTINUE) {
           const keepWork = j.src !== "base" ? j.nIn : 0;
           const ok = j.ensure("verts", j.nVerts + 3 * j.nIn, j.nVerts) && j.ensure("work", 4 * j.nIn, keepWork)
-            && j.ensure("done", j.nDone + j.nIn, j.nDone);
+            && j.ensure("done", j.nDone + (j.kind === "line" ? 2 : 1) * j.nIn, j.nDone);
           if (!ok) { final = LEVEL_FINAL_BUDGET; j.budgetHit = true; }
         }
-        if (final !== LEVEL_CONTINUE) j.ensure("done", j.nDone + j.nIn, j.nDone, true);
+        if (final !== LEVEL_CONTINUE) j.ensure("done", j.nDone + j.nIn, j.nDone, true); // the last level must fit
         finals.push(final);
-        d.queue.writeBuffer(j.info, 0, new Uint32Array([j.nIn, j.order, final, 0]));
+        d.queue.writeBuffer(j.info, 0, new Uint32Array([j.nIn, j.order, final, j.nEdges]));
         d.queue.writeBuffer(j.capsBuf!, 0, new Uint32Array([j.caps.verts, j.caps.work, j.caps.done, 0]));
         d.queue.writeBuffer(j.counters!, 0, new Uint32Array([j.nVerts, 0, j.nDone, j.nCulled]));
       }
@@ -463,13 +447,19 @@ export class Renderer {
       }
       const enc = d.createCommandEncoder();
       const cp = enc.beginComputePass();
-      for (const j of active) {
-        cp.setPipeline(this.mode.subdiv[j.kind as "tri" | "line"]);
+      const run = (kind: string, j: Job, n: number, src?: string, dst?: string) => {
+        const p = this.pass(kind);
+        cp.setPipeline(p.pipeline(d, worldLines));
         cp.setBindGroup(0, this.frameGroup);
-        cp.setBindGroup(1, this.mode.group1(j.order));
-        cp.setBindGroup(2, this.subdivGroup(j, j.src, j.dst()));
-        const [gx, gy] = dispatchSize(j.nIn);
-        cp.dispatchWorkgroups(gx, gy);
+        cp.setBindGroup(1, this.group1(p, j.order));
+        cp.setBindGroup(2, this.group2(p, j, src, dst));
+        cp.dispatchWorkgroups(...dispatchSize(n));
+      };
+      for (const j of active) {
+        if (j.kind === "tri" && j.src === "base") { // level 0 of a mesh: edges, then triangles
+          run("edge", j, j.nEdges);
+          run("tri0", j, j.nIn, "base", "work_a");
+        } else run(j.kind, j, j.nIn, j.src, j.dst());
       }
       cp.end();
       active.forEach((j, i) => enc.copyBufferToBuffer(j.counters!, 0, this.gather!, 16 * i, 16));
@@ -485,34 +475,6 @@ export class Renderer {
         if (finals[i] !== LEVEL_CONTINUE) j.nIn = 0;
         else { j.nIn = Math.min(c[4 * i + 1], j.caps.work); j.src = j.dst(); }
       });
-    }
-  }
-
-  /** gpu-levels (subdivision.py Subdivider.run): all levels in one submission, repeated for the jobs
-   * whose lists grew. */
-  private async subdivideGpuLevels(all: Job[]) {
-    const jobs = all.filter((j) => j.nBasePrims > 0);
-    if (!jobs.length) return;
-    const nbytes = 4 * STATE_WORDS;
-    if (!this.gather || this.gather.size < nbytes * jobs.length) {
-      this.gather?.destroy();
-      this.gather = this.device.createBuffer({ size: Math.max(2 * nbytes * jobs.length, 256), usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ });
-    }
-    let todo = jobs;
-    for (let run = 0; run < MAX_RUNS; run++) {
-      this.encodeLevels(todo);
-      const size = nbytes * todo.length;
-      await this.gather.mapAsync(GPUMapMode.READ, 0, size);
-      const states = new Uint32Array(this.gather.getMappedRange(0, size).slice(0));
-      this.gather.unmap();
-      const again: Job[] = [];
-      todo.forEach((j, i) => {
-        const st = states.subarray(STATE_WORDS * i, STATE_WORDS * (i + 1));
-        j.readState(st);
-        if (st[S.flags] && j.grow(st)) again.push(j);
-      });
-      if (!again.length) break;
-      todo = again;
     }
   }
 

@@ -18,6 +18,7 @@ export interface SceneDoc {
   lights: { direction: Vec3; color: Vec3; intensity: number }[];
   objects: ObjectDesc[]; glb: string;
   worldlines?: number[][]; // moving objects: 8 float32 per world line (scene/motion.py pack())
+  worldline_stationary?: boolean[]; // per world line: a stationary flow (motion.py `stationary`)
   keyframes?: number[][];  // (t, X) rows shared by keyframed world lines
   blackbody: { file: string; t_min: number; t_max: number; size: number };
   files: Record<string, { bytes: number; sha256: string }>;

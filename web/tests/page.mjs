@@ -1,6 +1,6 @@
 // Drive the page in headless Debian Chromium (playwright-core, no downloaded browser) and report what
 // it shows: node tests/page.mjs URL [--screenshot OUT.png] [--linear OUT.json] [--no-webgpu]
-// [--no-gpu-api] [--bench N] [--timeout MS]. Prints one JSON line: {state, error, message, frames, stats, console}.
+// [--no-gpu-api] [--bench N] [--drag DX,DY] [--wait MS] [--timeout MS]. Prints one JSON line: {state, error, message, frames, stats, console}.
 // Flags: ../shared/notes/wgpu.md (SwiftShader WebGPU; without them, and with WebGPU disabled, the
 // page must say so).
 import { chromium } from "playwright-core";
@@ -36,13 +36,32 @@ try {
   await page.goto(url, { timeout });
   await page.waitForFunction(() => document.body.dataset.state === "ready" || document.body.dataset.state === "error",
     null, { timeout });
-  const info = await page.evaluate(() => {
+  const collect = () => page.evaluate(() => {
     const b = window.bhraster || {};
     const m = document.getElementById("message");
     return { state: b.state, error: b.error ?? null, errors: b.errors ?? [], frames: b.frames, stats: b.stats ?? null,
              message: m && !m.hidden ? m.textContent : null,
-             frame: b.packFrame && b.camera ? b.packFrame(b.camera) : null, camera: b.camera ?? null };
+             frame: b.packFrame && b.camera ? b.packFrame(b.camera) : null, camera: b.camera ?? null,
+             binding: b.binding ?? null };
   });
+  let info = await collect();
+  // --drag DX,DY: drag the mouse over the canvas by (DX, DY) pixels (orbit controls), then report the
+  // next frame; --wait MS: let the page run (e.g. play=1) for MS more milliseconds, then report again
+  const drag = opt("--drag");
+  if (drag && info.state === "ready") {
+    const [dx, dy] = drag.split(",").map(Number);
+    const box = await page.locator("#canvas").boundingBox();
+    const [x, y] = [box.x + box.width / 2, box.y + box.height / 2];
+    const before = info.frames;
+    await page.mouse.move(x, y);
+    await page.mouse.down();
+    await page.mouse.move(x + dx, y + dy, { steps: 8 });
+    await page.mouse.up();
+    await page.waitForFunction((n) => window.bhraster.frames > n && window.bhraster.idle, before, { timeout });
+    info = await collect();
+  }
+  const wait = Number(opt("--wait", "0"));
+  if (wait > 0 && info.state === "ready") { await page.waitForTimeout(wait); info = await collect(); }
   const nb = Number(opt("--bench", "0"));
   if (nb > 0 && info.state === "ready") info.bench = await page.evaluate((n) => window.bhraster.bench(n), nb);
   const shot = opt("--screenshot");

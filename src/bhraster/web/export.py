@@ -265,6 +265,8 @@ def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
                    "velocity": [float(x) for x in beta],
                    "time": float(getattr(camera, "time", 0.0))},
         "worldlines": packed_lines,
+        # per world line: a stationary flow (the picture does not change with t; projection.world_line_mode)
+        "worldline_stationary": [bool(getattr(m, "stationary", False)) for m in lines],
         "keyframes": [[float(x) for x in row] for row in keys],
         "render": {"orders": list(scene.orders), "subdivision_px": scene.subdivision_px,
                    "background": list(scene.background), "magnification": scene.magnification,
