@@ -133,7 +133,7 @@ def check_static(scene) -> None:
         m = getattr(o, "motion", None)
         if m is not None and not getattr(m, "stationary", False):
             raise InputError(f"the ray tracer does not support moving objects yet (a {type(o).__name__.lower()} "
-                             f"has a {type(m).__name__} world line); render this scene with bhraster render")
+                             f"moves on the world line {type(m).__name__}); render this scene with bhraster render")
 
 
 def _vertex_normals(mesh):
