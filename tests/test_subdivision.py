@@ -51,3 +51,43 @@ def test_off_screen_culling_changes_no_pixel(bh_renderer):
     assert (small.sum(axis=2) > 0.05).sum() > 2000  # the mesh fills much of the picture
     differ = np.abs(small - centre).max(axis=2) > 0.02
     assert differ.sum() <= 6, np.argwhere(differ)[:10]  # (rounding of the pixel coordinates aside)
+
+
+# Sky-direction noise of ~1.6e-4 rad, as SwiftShader's sin/cos give (relative error ~1.3e-4): psi plus
+# eps × a hash of the world point in [-1, 1] (the same for the same point, as a GPU's rounding is).
+_NOISY_PSI = ("let hh = fract(sin(dot(P, vec3<f32>(12.9898, 78.233, 37.719))) * 43758.5453) * 2.0 - 1.0;\n"
+              "  let psi_n = ray.psi + 1.6e-4 * hh;\n"
+              "  let sky_static = cos(psi_n) * (-vhat) + (s * sin(psi_n)) * w;")
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("noisy", [False, True])
+def test_segment_reaching_far_off_screen_near_camera_plane_settles(gpu_device, monkeypatch, noisy):
+    """A segment from below the image centre to a point 86° off the axis (sky z = 0.07, ~4000 px above
+    the picture), flat space: near that end a sky direction's rounding moves the pixel by ~f·ε/z² = 7 px,
+    more than Δ, so a pixel-space split test never settles there (the web page's `fall`: 1.3 M
+    primitives). The off-screen part is measured on the sky instead: a few levels suffice, with or
+    without the noise, and the drawn line is the straight image of the segment (gnomonic projection:
+    column 160, from S_A up to the top row)."""
+    from bhraster.render import Renderer, projection
+    from bhraster.scene import Lines
+
+    if noisy:
+        read = projection._read
+        old = "let sky_static = cos(ray.psi) * (-vhat) + (s * sin(ray.psi)) * w;"
+        assert old in read("project.wgsl")
+        monkeypatch.setattr(projection, "_read",
+                            lambda name: read(name).replace(old, _NOISY_PSI) if name == "project.wgsl" else read(name))
+    renderer = Renderer(flat=True, device=gpu_device)
+    a = math.radians(86.0)
+    P = (10.0 - 5.0 * math.cos(a), 0.0, 5.0 * math.sin(a))  # 5 units from the camera
+    line = Lines(np.array([(0.0, 0.0, -2.0), P]), np.array([[0, 1]]))
+    img = renderer.render(Scene(orders=(0,), subdivision_px=1.0).add(line),
+                          Camera((10.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 60.0, 320, 180))
+    st = renderer.last_stats
+    assert st.levels <= 6 and st.primitives_out <= 40 and st.primitives_culled == 0, st.summary()
+    rows, cols = np.nonzero(img.sum(axis=2) > 0.05)
+    # S_A: py = (1 − y·c·W/(z·H))·H/2 with y/z = −0.2, c = 1/tan 30°: 145.4
+    y_a = (1.0 + 0.2 / math.tan(math.radians(30.0)) * 320 / 180) * 90.0
+    assert set(range(0, int(y_a) - 1)) <= set(rows.tolist()) and rows.max() <= y_a + 1.5
+    assert cols.min() >= 158 and cols.max() <= 161

@@ -23,6 +23,7 @@ W, H = 320, 180
 MOVING = "teapot-fast"  # a teapot crossing behind the hole at 0.87 c (world line, light delay, Doppler)
 VIEWER_BETA = (-0.4, 0.2, 0.1)  # a moving viewer's 3-velocity (units of c, world axes)
 FLOW = "disc"  # the accretion disc as a stationary rotating flow (when the package models it so)
+FALL = "fall"  # a free-falling viewer at r = 5, fov 100°: vertices near the camera plane, far off-screen
 
 
 def _cli(*args, timeout=300):
@@ -167,7 +168,7 @@ def site(tmp_path_factory, test_tables):
     # a moving viewer (the default scene seen while moving in and sideways: aberration, Doppler)
     export_scene(scene, Camera(camera.position, camera.look_at, camera.up, camera.fov_deg, W, H, velocity=VIEWER_BETA),
                  data / "scenes" / "viewer", name="viewer")
-    for name in (MOVING, FLOW):  # moving scenes (issue 7), when the package has them
+    for name in (MOVING, FLOW, FALL):  # moving scenes (issue 7), when the package has them
         if name in BUILTIN:
             export_scene(*BUILTIN[name](W, H), data / "scenes" / name, name=name)
     server = make_server(0, data, WEB / "dist", quiet=True)
@@ -254,6 +255,32 @@ def test_page_moving_objects_match_python_renderer(site, bh_renderer, tmp_path):
     obj_page, obj_ref = page.sum(-1) > 12, ref.sum(-1) > 12
     assert obj_ref.mean() > 0.01
     assert float((obj_page == obj_ref).mean()) >= 0.99
+
+
+@needs_browser
+@pytest.mark.slow
+def test_page_falling_viewer_subdivides_as_python_renderer(site, bh_renderer, tmp_path):
+    """`fall`: vertices just in front of the camera plane, thousands of pixels off-screen, where
+    SwiftShader's sin/cos (~1.3e-4 relative error) move a pixel by more than Δ. The split test measures
+    such edges on the sky, so the page's subdivision settles as lavapipe's does (it drew 1.3 M
+    primitives, a budget hit, before), and the images agree."""
+    from PIL import Image
+
+    from bhraster.render.renderer import encode_srgb
+    from bhraster.scene.builtin import BUILTIN
+
+    if FALL not in BUILTIN:
+        pytest.skip(f"no built-in scene {FALL!r} in this version")
+    scene, camera = BUILTIN[FALL](W, H)
+    shot = tmp_path / "fall.png"
+    info = _page(f"{site[0]}?scene={FALL}&width={W}&height={H}", "--screenshot", str(shot))
+    assert info["state"] == "ready", info
+    ref = encode_srgb(bh_renderer.render(scene, camera)).astype(int)
+    st = bh_renderer.last_stats
+    assert info["stats"]["budgetHits"] == 0 and st.budget_hits == 0, info["stats"]
+    assert abs(info["stats"]["primitivesOut"] - st.primitives_out) <= 0.05 * st.primitives_out, info["stats"]
+    page = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+    assert float(((page.sum(-1) > 12) == (ref.sum(-1) > 12)).mean()) >= 0.99
 
 
 @needs_browser

@@ -25,13 +25,24 @@ fn sky_distance(a: PVert, b: PVert) -> f32 {
   return acos(clamp(dot(a.sky.xyz, b.sky.xyz), -1.0, 1.0)) * 0.5 * frame.screen.x * frame.screen.z;
 }
 
-// delta of Fig. 10 in pixels: |S_m − (S_a + S_b)/2|.
+// delta of Fig. 10 in pixels: |S_m − (S_a + S_b)/2| when a, b, m are well in front of the camera, unless
+// all three lie beyond one side of the picture by more than that plus 2 Δ; else (and there) the angle
+// between S_m and the chord's middle direction times the pixels per radian at the image centre.
+// (Pixel coordinates blow up as 1/z near the camera plane: there a sky direction's rounding error,
+// ~1e-4 rad on some GPUs, moves S by more than Δ, and an off-screen edge would split at every level.
+// The angle is atan2(|m × c|, m · c): acos(m · c) resolves only ~3.5e-4 rad in f32.)
 fn edge_delta(a: PVert, b: PVert, m: PVert) -> f32 {
   if (min(min(a.clip.w, b.clip.w), m.clip.w) > 0.05) {
-    return length(pixel_of(m) - 0.5 * (pixel_of(a) + pixel_of(b)));
+    let pa = pixel_of(a);
+    let pb = pixel_of(b);
+    let pm = pixel_of(m);
+    let d = length(pm - 0.5 * (pa + pb));
+    let lo = min(pm, min(pa, pb)) - frame.screen.xy;
+    let hi = max(pm, max(pa, pb));
+    if (max(max(lo.x, lo.y), -min(hi.x, hi.y)) <= d + 2.0 * frame.screen.w) { return d; }
   }
   let c = normalize(a.sky.xyz + b.sky.xyz);
-  return acos(clamp(dot(m.sky.xyz, c), -1.0, 1.0)) * 0.5 * frame.screen.x * frame.screen.z;
+  return atan2(length(cross(m.sky.xyz, c)), dot(m.sky.xyz, c)) * 0.5 * frame.screen.x * frame.screen.z;
 }
 
 // Split decision for edge a–b with projected midpoint m. An edge with one drawable end point is split
