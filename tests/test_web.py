@@ -230,7 +230,7 @@ def test_page_moving_objects_match_python_renderer(site, bh_renderer, tmp_path):
     classifies ≥ 99 % of the pixels as the Python renderer's image does."""
     from PIL import Image
 
-    from bhraster.render.projection import frame_uniform
+    from bhraster.render.projection import frame_uniform, world_lines
     from bhraster.render.renderer import encode_srgb
     from bhraster.scene.builtin import BUILTIN
 
@@ -249,7 +249,7 @@ def test_page_moving_objects_match_python_renderer(site, bh_renderer, tmp_path):
     assert b["requiredLimits"] == ({"maxStorageBuffersPerShaderStage": need} if need > 8 else {}), b
     ref = encode_srgb(bh_renderer.render(scene, camera)).astype(int)
     page = np.asarray(Image.open(shot).convert("RGB")).astype(int)
-    lines = bh_renderer._worldlines([o for o in scene.objects if o.n_primitives > 0])[0]
+    lines = world_lines([o for o in scene.objects if o.n_primitives > 0])[0]
     py = np.frombuffer(frame_uniform(camera, scene.subdivision_px, bh_renderer.cull_px, False, lines), np.float32)
     assert np.allclose(np.asarray(info["frame"], np.float32), py, rtol=1e-6, atol=1e-7)
     obj_page, obj_ref = page.sum(-1) > 12, ref.sum(-1) > 12
@@ -319,7 +319,7 @@ def test_page_animates_moving_objects(site, bh_renderer):
     wall-clock time from t=T, and packs the Frame the Python renderer packs for that time."""
     import dataclasses
 
-    from bhraster.render.projection import frame_uniform
+    from bhraster.render.projection import frame_uniform, world_lines
     from bhraster.scene.builtin import BUILTIN
 
     if MOVING not in BUILTIN:
@@ -332,7 +332,7 @@ def test_page_animates_moving_objects(site, bh_renderer):
     t = info["camera"]["time"]
     # time moves on, and not faster than the wall clock allows (the page loads before its first frame)
     assert t_start < t <= t_start + rate * (wait_s + 5.0), t
-    lines = bh_renderer._worldlines([o for o in scene.objects if o.n_primitives > 0])[0]
+    lines = world_lines([o for o in scene.objects if o.n_primitives > 0])[0]
     py = np.frombuffer(frame_uniform(dataclasses.replace(camera, time=t), scene.subdivision_px, bh_renderer.cull_px,
                                      False, lines), np.float32)
     assert np.allclose(np.asarray(info["frame"], np.float32), py, rtol=1e-6, atol=1e-6)

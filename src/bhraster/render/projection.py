@@ -20,12 +20,12 @@ import numpy as np
 import wgpu
 
 from .. import R_MAX, R_MIN
+from ..errors import InputError
+from ..scene.motion import MAX_KEYFRAMES, MAX_WORLDLINES
 
 SHADERS = Path(__file__).with_name("shaders")
 WORKGROUP = 64
 FRAME_BYTES = 9 * 16 + 8 * 32 + 64 * 16  # struct Frame (project.wgsl): 9 vec4 + 8 WorldLine + 64 keys
-MAX_WORLDLINES = 8
-MAX_KEYFRAMES = 64
 PASSINFO_BYTES = 16
 WVERT_BYTES = 80   # struct WVert (project.wgsl)
 PVERT_BYTES = 64   # struct PVert (project.wgsl)
@@ -96,10 +96,7 @@ def frame_uniform(camera, subdivision_px: float, cull_px: float, flat: bool = Fa
         perp = np.cross(vhat, [1.0, 0.0, 0.0] if abs(vhat[0]) < 0.9 else [0.0, 1.0, 0.0])
     perp = np.cross(perp, vhat)
     perp /= np.linalg.norm(perp)
-    if len(worldlines) > MAX_WORLDLINES:
-        from ..errors import InputError
-
-        raise InputError(f"a scene may have at most {MAX_WORLDLINES} moving objects, got {len(worldlines)}")
+    packed, keys = pack_world_lines(worldlines)
     a = np.zeros((9 + 2 * MAX_WORLDLINES + MAX_KEYFRAMES, 4), np.float32)
     a[0, :3], a[0, 3] = V, v
     a[1, :3], a[2, :3], a[3, :3] = right, up, fwd
@@ -107,25 +104,38 @@ def frame_uniform(camera, subdivision_px: float, cull_px: float, flat: bool = Fa
     a[5] = (max(v, 1.0), R_MIN, R_MAX, cull_px)
     a[6, :3] = perp
     a[6, 3] = 2.0 if flat else shadow_cos(v)
-    beta = np.asarray(getattr(camera, "velocity", None) if getattr(camera, "velocity", None) is not None else (0, 0, 0), float)
-    a[7, :3] = beta
-    a[7, 3] = 1.0 / np.sqrt(1.0 - float(beta @ beta))
-    a[8] = (float(getattr(camera, "time", 0.0)), 0.0 if flat else 1.0, len(worldlines), 0.0)
-    n_keys = 0
-    for i, wl in enumerate(worldlines):
-        keys = getattr(wl, "keys", None)
-        if keys is None:
-            a[9 + 2 * i: 11 + 2 * i] = np.asarray(wl.pack(), np.float32).reshape(2, 4)
-            continue
-        if n_keys + len(keys) > MAX_KEYFRAMES:
-            from ..errors import InputError
-
-            raise InputError(f"the moving objects of a scene may have at most {MAX_KEYFRAMES} keyframes in all")
-        a[9 + 2 * i: 11 + 2 * i] = np.asarray(wl.pack(n_keys), np.float32).reshape(2, 4)
-        k0 = 9 + 2 * MAX_WORLDLINES + n_keys
-        a[k0: k0 + len(keys)] = keys
-        n_keys += len(keys)
+    a[7, :3] = camera.velocity
+    a[7, 3] = camera.gamma
+    a[8] = (camera.time, 0.0 if flat else 1.0, len(worldlines), 0.0)
+    a[9: 9 + 2 * len(packed)] = packed.reshape(-1, 4)
+    a[9 + 2 * MAX_WORLDLINES: 9 + 2 * MAX_WORLDLINES + len(keys)] = keys
     return a.tobytes()
+
+
+def world_lines(objs) -> tuple[list, list[int]]:
+    """World lines of the moving objects among `objs` (in scene order) and each object's line id as
+    WVert.vel.w holds it (0: none, i: worldlines[i − 1])."""
+    lines, ids = [], []
+    for o in objs:
+        if o.motion is not None:
+            lines.append(o.motion)
+        ids.append(0 if o.motion is None else len(lines))
+    return lines, ids
+
+
+def pack_world_lines(worldlines) -> tuple[np.ndarray, np.ndarray]:
+    """(N, 8) float32 world lines and (M, 4) float32 keyframe pool as the Frame holds them (keyframed
+    lines index the pool); InputError beyond the Frame's room."""
+    if len(worldlines) > MAX_WORLDLINES:
+        raise InputError(f"a scene may have at most {MAX_WORLDLINES} moving objects, got {len(worldlines)}")
+    packed, keys = np.zeros((len(worldlines), 8), np.float32), []
+    for i, wl in enumerate(worldlines):
+        packed[i] = wl.pack(len(keys))
+        if wl.keys is not None:
+            keys.extend(wl.keys)
+    if len(keys) > MAX_KEYFRAMES:
+        raise InputError(f"the moving objects of a scene may have at most {MAX_KEYFRAMES} keyframes in all")
+    return packed, np.asarray(keys, np.float32).reshape(-1, 4)
 
 
 class TableBindings:
@@ -193,18 +203,16 @@ def world_line_mode(worldlines):
     """Pipeline variant a frame needs: False (no world lines), FLOW (only stationary flows) or True."""
     if not worldlines:
         return False
-    return FLOW if all(getattr(m, "stationary", False) for m in worldlines) else True
+    return FLOW if all(m.stationary for m in worldlines) else True
 
 
-def pipeline_constants(source: str, world_lines) -> dict:
-    """Override constants of a compute pass built from project.wgsl: world_lines False compiles the
-    moving-object code out (frames without world lines), FLOW keeps only the stationary flows' velocity
-    field (MOVING_WORLD_LINES = False), True keeps everything."""
-    if "override WORLD_LINES" not in source or world_lines is True:
+def pipeline_constants(world_lines) -> dict:
+    """Override constants of a compute pass (every one is built on project.wgsl, compute_source): world_lines
+    False compiles the moving-object code out (frames without world lines), FLOW keeps only the
+    stationary flows' velocity field (MOVING_WORLD_LINES = False), True keeps everything."""
+    if world_lines is True:
         return {}
-    if world_lines == FLOW:
-        return {"MOVING_WORLD_LINES": 0} if "override MOVING_WORLD_LINES" in source else {}
-    return {} if world_lines else {"WORLD_LINES": 0}
+    return {"MOVING_WORLD_LINES": 0} if world_lines == FLOW else {"WORLD_LINES": 0}
 
 
 class ProjectionPass:
@@ -215,8 +223,7 @@ class ProjectionPass:
         self.device = device
         self.layout = device.create_bind_group_layout(entries=[
             storage_entry(0, True), storage_entry(1, True), storage_entry(2, False)])
-        self._source = compute_source(("project_vertices.wgsl",), flat)
-        self._module = device.create_shader_module(code=self._source)
+        self._module = device.create_shader_module(code=compute_source(("project_vertices.wgsl",), flat))
         self._playout = device.create_pipeline_layout(bind_group_layouts=[frame_layout, tables.layout, self.layout])
         self._pipelines = {}
 
@@ -225,7 +232,7 @@ class ProjectionPass:
         if key not in self._pipelines:
             self._pipelines[key] = self.device.create_compute_pipeline(layout=self._playout, compute={
                 "module": self._module, "entry_point": "main",
-                "constants": pipeline_constants(self._source, key)})
+                "constants": pipeline_constants(key)})
         return self._pipelines[key]
 
     @property

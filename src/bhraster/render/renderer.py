@@ -22,7 +22,7 @@ from ..errors import InputError
 from ..scene.objects import DirectionalLight, Lines, Mesh, Points
 from .gpu import get_device, max_binding_size
 from .projection import (FRAME_BYTES, ProjectionPass, TableBindings, dispatch_size, frame_uniform, storage_entry,
-                         world_line_mode)
+                         world_line_mode, world_lines)
 from .raster import Raster
 from .subdivision import Budget, Job, Subdivider
 
@@ -284,19 +284,6 @@ class Renderer:
             og = self._objects[id(obj)] = _ObjectGPU(self, obj, orders, line_id)
         return og
 
-    @staticmethod
-    def _worldlines(objs) -> tuple[list, list[int]]:
-        """World lines of the moving objects (in scene order) and each object's line id (0: none)."""
-        lines, ids = [], []
-        for o in objs:
-            m = getattr(o, "motion", None)
-            if m is None:
-                ids.append(0)
-            else:
-                lines.append(m)
-                ids.append(len(lines))
-        return lines, ids
-
     def _sync(self):
         self.device.queue.read_buffer(self._tiny, 0, 4)
 
@@ -308,7 +295,8 @@ class Renderer:
         t0 = time.perf_counter()
         lights = list(scene.lights) or [DirectionalLight()]
         objs = [o for o in scene.objects if o.n_primitives > 0 and len(o.positions) > 0]
-        worldlines, line_ids = self._worldlines(objs)
+        worldlines, line_ids = world_lines(objs)
+        wl_mode = world_line_mode(worldlines)  # the pipeline variant every pass of this frame uses
         d.queue.write_buffer(self.frame_buf, 0, frame_uniform(camera, scene.subdivision_px, self.cull_px, self.flat,
                                                               worldlines))
         ogs = [self._object(o, orders, i) for o, i in zip(objs, line_ids)]
@@ -319,7 +307,7 @@ class Renderer:
         # 1. projection of the base vertices, every order
         enc = d.create_command_encoder()
         cp = enc.begin_compute_pass()
-        cp.set_pipeline(self.projection.pipeline_for(world_line_mode(worldlines)))
+        cp.set_pipeline(self.projection.pipeline_for(wl_mode))
         jobs = []
         for og in ogs:
             if og.kind == "point":
@@ -340,7 +328,7 @@ class Renderer:
         self._sync()
         t1 = time.perf_counter()
         # 2. subdivision of lines and triangles
-        self.subdivider.run(self.frame_group, [j for j in jobs if j.kind != "point"], world_line_mode(worldlines))
+        self.subdivider.run(self.frame_group, [j for j in jobs if j.kind != "point"], wl_mode)
         t2 = time.perf_counter()
         # 3. raster, all orders into one frame
         draws = []

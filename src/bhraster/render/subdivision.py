@@ -188,12 +188,11 @@ class Subdivider:
             storage_entry(0, True), storage_entry(1, False), storage_entry(2, False), storage_entry(3, True),
             storage_entry(4, False), storage_entry(5, False), storage_entry(6, False), storage_entry(7, True)])
         self._playout = device.create_pipeline_layout(bind_group_layouts=[frame_layout, tables.layout, self.layout])
-        self._sources = {kind: compute_source(("subdivide_common.wgsl", name), flat)
-                         for kind, name in (("tri", "subdivide_triangles.wgsl"), ("line", "subdivide_lines.wgsl"))}
-        # level 0 of meshes: per unique edge (subdivide_edges.wgsl), then per triangle (subdivide_triangles0.wgsl)
-        self._sources["edge"] = compute_source(("subdivide_common.wgsl", "subdivide_edges.wgsl"), flat)
-        self._sources["tri0"] = compute_source(("subdivide_common.wgsl", "subdivide_triangles0.wgsl"), flat)
-        self._modules = {kind: device.create_shader_module(code=src) for kind, src in self._sources.items()}
+        # tri/line: one level; level 0 of meshes: per unique edge (edge), then per triangle (tri0)
+        passes = {"tri": "subdivide_triangles.wgsl", "line": "subdivide_lines.wgsl",
+                  "edge": "subdivide_edges.wgsl", "tri0": "subdivide_triangles0.wgsl"}
+        self._modules = {kind: device.create_shader_module(code=compute_source(("subdivide_common.wgsl", name), flat))
+                         for kind, name in passes.items()}
         self.edge_layout = device.create_bind_group_layout(entries=[
             storage_entry(0, True), storage_entry(1, False), storage_entry(2, False), storage_entry(6, False),
             storage_entry(7, True), storage_entry(8, True), storage_entry(9, False)])
@@ -215,7 +214,7 @@ class Subdivider:
             layout = self._layouts.get(kind, self._playout)
             self._pipelines[key] = self.device.create_compute_pipeline(layout=layout, compute={
                 "module": self._modules[kind], "entry_point": "main",
-                "constants": pipeline_constants(self._sources[kind], key[1])})
+                "constants": pipeline_constants(key[1])})
         return self._pipelines[key]
 
     def _group(self, job: Job, src: str, dst: str):

@@ -124,8 +124,18 @@ def fall_speed(r, from_radius: float | None):
     return np.sqrt(np.clip((1.0 / r - 1.0 / R) / (1.0 - 1.0 / R), 0.0, None))
 
 
+class WorldLine:
+    """What every world line tells the renderers: `kind` (its code in the Frame, project.wgsl),
+    `stationary` (the picture does not change with t), `keys` ((N, 4) rows (t_i, X_i) of the shared
+    keyframe pool, or None) and `pack(first_key)` (its 8 floats in the Frame)."""
+
+    kind = 0
+    stationary = False
+    keys = None
+
+
 @dataclass
-class Orbit:
+class Orbit(WorldLine):
     """Rigid rotation about +z at angular velocity `omega` (radians per unit coordinate time; None: the
     circular geodesic's Ω = sqrt(1/(2 ρ³)) at the mean cylindrical radius ρ of the vertices, set by
     `bind`)."""
@@ -153,12 +163,12 @@ class Orbit:
         P0 = np.asarray(P0, float)
         return np.stack([c * P0[..., 0] - s * P0[..., 1], s * P0[..., 0] + c * P0[..., 1], P0[..., 2]], -1)
 
-    def pack(self) -> np.ndarray:
+    def pack(self, first_key: int = 0) -> np.ndarray:
         return np.array([self.kind, self.omega, 0, 0, 0, 0, 0, 0], np.float32)
 
 
 @dataclass
-class Fall:
+class Fall(WorldLine):
     """Radial geodesic fall of the centroid (rigid translation of all vertices), from rest at infinity
     (`from_radius` None) or at r = from_radius (>= the centroid's radius at t = 0), until `end_radius`."""
 
@@ -194,14 +204,14 @@ class Fall:
     def time(self, rc):
         return fall_time(rc, self.r0, self.from_radius)
 
-    def pack(self) -> np.ndarray:
+    def pack(self, first_key: int = 0) -> np.ndarray:
         R = 0.0 if self.from_radius is None else self.from_radius
         ref = _fall_F(self.r0) if self.from_radius is None else _fall_G(self.r0, self.from_radius)
         return np.array([self.kind, R, self.end_radius, self.r0, *self.n, ref], np.float32)
 
 
 @dataclass
-class Linear:
+class Linear(WorldLine):
     """Constant coordinate velocity `velocity` = dP/dt (units of c, world axes) for t_start <= t <= t_end,
     at rest before and after (P = P(0) + U·clamp(t, t_start, t_end))."""
 
@@ -229,12 +239,12 @@ class Linear:
     def position(self, P0, t):
         return np.asarray(P0, float) + self.velocity * min(max(t, self.t_start), self.t_end)
 
-    def pack(self) -> np.ndarray:
+    def pack(self, first_key: int = 0) -> np.ndarray:
         return np.array([self.kind, self.t_start, self.t_end, 0, *self.velocity, 0], np.float32)
 
 
 @dataclass
-class Keyframes:
+class Keyframes(WorldLine):
     """Rigid translation through keyframes: at coordinate time `times[i]` the object is translated by
     `translations[i]` (3 floats, units of a) from its positions; linear in t in between (constant
     velocity per segment), at rest before the first and after the last keyframe."""
@@ -280,7 +290,7 @@ class Keyframes:
 
 
 @dataclass
-class Rotation:
+class Rotation(WorldLine):
     """Stationary differential rotation about +z (rotating matter, e.g. the accretion disc): matter at
     cylindrical radius ρ moves at coordinate angular velocity Ω(ρ) = direction · omega1 · ρ^(−power)
     (radians per unit t; default Keplerian: omega1 = sqrt(1/2), power = 3/2, so that in the plane z = 0
@@ -326,7 +336,7 @@ class Rotation:
     def position(self, P0, t):
         return np.asarray(P0, float)  # the pattern is stationary
 
-    def pack(self) -> np.ndarray:
+    def pack(self, first_key: int = 0) -> np.ndarray:
         return np.array([self.kind, self.omega1 * self.direction, self.power, 0, 0, 0, 0, 0], np.float32)
 
 

@@ -180,6 +180,7 @@ def _attributes(wv: np.ndarray, kind: str) -> dict:
 def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
     """(scene.json content, the glTF writer, {relative path: bytes} of textures) of a Scene + Camera."""
     from ..colour import LUT_T_MAX, LUT_T_MIN
+    from ..render.projection import pack_world_lines, world_lines
     from ..render.renderer import _chunks, _vertex_normals, _wverts
     from ..scene.objects import DirectionalLight, Lines, Mesh, Points
 
@@ -188,18 +189,10 @@ def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
     objects = []
     textures = {}
     objs = [o for o in scene.objects if o.n_primitives > 0 and len(o.positions) > 0]
-    # moving objects (issue 7): world lines by scene order, WVert.vel.w = line id (renderer._worldlines)
-    lines, line_ids = [], []
-    for o in objs:
-        m = getattr(o, "motion", None)
-        if m is not None:
-            lines.append(m)
-        line_ids.append(0 if m is None else len(lines))
-    from ..render import projection
-
-    most = getattr(projection, "MAX_WORLDLINES", 0)
-    if len(lines) > most:
-        raise InputError(f"the scene has {len(lines)} moving objects; the renderer draws at most {most}")
+    # moving objects (issue 7): world lines by scene order, WVert.vel.w = line id, packed as the Frame
+    # holds them (keyframed ones index a shared key pool)
+    lines, line_ids = world_lines(objs)
+    packed_lines, keys = pack_world_lines(lines)
     for i, obj in enumerate(objs):
         if isinstance(obj, Points):
             kind, mode = "point", 0
@@ -244,30 +237,19 @@ def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
             desc["pieces"].append(g.add_primitive(mode, _attributes(w, kind), p,
                                                   {"bhraster": {"object": i, "kind": desc["kind"]}}, material))
         objects.append(desc)
-    # world lines as frame_uniform() packs them: 8 float32 each; keyframed ones index a shared key pool
-    packed_lines, keys = [], []
-    for m in lines:
-        k = getattr(m, "keys", None)
-        if k is None:
-            packed_lines.append([float(x) for x in np.asarray(m.pack(), np.float32)])
-        else:
-            packed_lines.append([float(x) for x in np.asarray(m.pack(len(keys)), np.float32)])
-            keys.extend(np.asarray(k, np.float32).reshape(-1, 4))
     lights = list(scene.lights) or [DirectionalLight()]
-    beta = getattr(camera, "velocity", None)
-    beta = np.zeros(3) if beta is None else np.asarray(beta, float)
     doc = {
         "format": SCENE_FORMAT, "version": VERSION, "name": name,
         "camera": {"position": [float(x) for x in camera.position], "look_at": [float(x) for x in camera.look_at],
                    "up": [float(x) for x in camera.up], "fov_deg": camera.fov_deg,
                    "width": camera.width, "height": camera.height,
                    # moving viewer (issue 7): static-frame 3-velocity β (units of c) and coordinate time
-                   "velocity": [float(x) for x in beta],
-                   "time": float(getattr(camera, "time", 0.0))},
-        "worldlines": packed_lines,
+                   "velocity": [float(x) for x in camera.velocity],
+                   "time": camera.time},
+        "worldlines": packed_lines.tolist(),
         # per world line: a stationary flow (the picture does not change with t; projection.world_line_mode)
-        "worldline_stationary": [bool(getattr(m, "stationary", False)) for m in lines],
-        "keyframes": [[float(x) for x in row] for row in keys],
+        "worldline_stationary": [bool(m.stationary) for m in lines],
+        "keyframes": keys.tolist(),
         "render": {"orders": list(scene.orders), "subdivision_px": scene.subdivision_px,
                    "background": list(scene.background), "magnification": scene.magnification,
                    "exposure": scene.exposure},
