@@ -34,25 +34,16 @@ T_MASK = LUT_T_MAX
 def static_directions(camera, d) -> np.ndarray:
     """Unit directions d (..., 3) in the moving viewer's frame -> the static frame at V (inverse boost;
     identity for a static viewer)."""
-    beta = getattr(camera, "velocity", None)
-    if beta is None or not np.any(beta):
+    if not camera.moving:
         return d
-    beta = np.asarray(beta, float)
-    g = 1.0 / math.sqrt(1.0 - float(beta @ beta))
+    beta, g = camera.velocity, camera.gamma
     bd = -(d @ beta)[..., None]
     return (d - (g * g / (g + 1.0) * bd + g) * beta) / (g * (1.0 + bd))
 
 
 def shadow_cone(camera) -> np.ndarray:
     """(H, W) bool: pixel centres whose direction lies inside the hole's shadow (BRIEF / shadow.wgsl)."""
-    W, H = camera.width, camera.height
-    right, up, fwd = camera.basis
-    t = camera.tan_half_fov
-    xs = (2.0 * (np.arange(W) + 0.5) / W - 1.0) * t
-    ys = (1.0 - 2.0 * (np.arange(H) + 0.5) / H) * t * H / W
-    d = xs[None, :, None] * right + ys[:, None, None] * up + fwd
-    d /= np.linalg.norm(d, axis=2, keepdims=True)
-    d = static_directions(camera, d)  # a moving viewer's pixel directions -> the static frame at V
+    d = static_directions(camera, camera.pixel_directions())  # a moving viewer's pixel directions -> the static frame at V
     V = np.asarray(camera.position, float)
     v = float(np.linalg.norm(V))
     s = 1.5 * math.sqrt(3.0) * math.sqrt(1.0 - 1.0 / v) / v

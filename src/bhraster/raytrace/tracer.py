@@ -93,45 +93,31 @@ def _velocity(o, P, interpolated):
     """Static-frame 3-velocity (units of c) of object o's emitter at the hit points P (N, 3): its
     stationary flow's (scene.motion.Rotation.beta_at, the GPU's definition), else the interpolated
     per-vertex velocities (`interpolated()`, None when the object has none)."""
-    m = getattr(o, "motion", None)
-    if m is not None:
-        return m.beta_at(P)
+    if o.motion is not None:
+        return o.motion.beta_at(P)
     return interpolated() if o.velocities is not None else None
 
 
 def _cam_array(camera) -> np.ndarray:
     """The kernel's camera: (V, right, up, fwd, β, γ), β the viewer's static-frame 3-velocity (units of c)."""
     right, up, fwd = camera.basis
-    beta = np.asarray(getattr(camera, "velocity", None) if getattr(camera, "velocity", None) is not None
-                      else (0.0, 0.0, 0.0), float)
-    g = 1.0 / math.sqrt(1.0 - float(beta @ beta))
-    return np.concatenate([camera.position, right, up, fwd, beta, [g]]).astype(np.float64)
+    return np.concatenate([camera.position, right, up, fwd, camera.velocity, [camera.gamma]]).astype(np.float64)
 
 
 def viewer_doppler(camera) -> np.ndarray:
     """(H, W) frequency ratio ν_viewer/ν_static of each pixel centre's light, D = 1/(γ (1 − β·d')), d' the
     pixel's direction in the moving viewer's frame (1 for a static viewer); it multiplies f."""
-    beta = np.asarray(getattr(camera, "velocity", None) if getattr(camera, "velocity", None) is not None
-                      else (0.0, 0.0, 0.0), float)
-    W, H = camera.width, camera.height
-    if not np.any(beta):
-        return np.ones((H, W))
-    right, up, fwd = camera.basis
-    t = camera.tan_half_fov
-    xs = (2.0 * (np.arange(W) + 0.5) / W - 1.0) * t
-    ys = (1.0 - 2.0 * (np.arange(H) + 0.5) / H) * t * H / W
-    d = xs[None, :, None] * right + ys[:, None, None] * up + fwd
-    d /= np.linalg.norm(d, axis=2, keepdims=True)
-    g = 1.0 / math.sqrt(1.0 - float(beta @ beta))
-    return 1.0 / (g * (1.0 - d @ beta))
+    if not camera.moving:
+        return np.ones((camera.height, camera.width))
+    return 1.0 / (camera.gamma * (1.0 - camera.pixel_directions() @ camera.velocity))
 
 
 def check_static(scene) -> None:
     """InputError for scene objects on world lines other than stationary flows (retarded-time tracing is
     not implemented)."""
     for o in scene.objects:
-        m = getattr(o, "motion", None)
-        if m is not None and not getattr(m, "stationary", False):
+        m = o.motion
+        if m is not None and not m.stationary:
             raise InputError(f"the ray tracer does not support moving objects yet (a {type(o).__name__.lower()} "
                              f"moves on the world line {type(m).__name__}); render this scene with bhraster render")
 

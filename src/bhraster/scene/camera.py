@@ -191,6 +191,16 @@ class Camera:
         py = (1.0 - y / (z * t) * self.width / self.height) * self.height / 2.0
         return np.stack([px, py], axis=-1)
 
+    def pixel_directions(self) -> np.ndarray:
+        """(height, width, 3) unit world directions of the pixel centres (the inverse of
+        pixel_of_direction at px = i + 0.5, py = j + 0.5), in the viewer's own (moving) frame."""
+        right, up, fwd = self._basis
+        t = self.tan_half_fov
+        xs = (2.0 * (np.arange(self.width) + 0.5) / self.width - 1.0) * t
+        ys = (1.0 - 2.0 * (np.arange(self.height) + 0.5) / self.height) * t * self.height / self.width
+        d = xs[None, :, None] * right + ys[:, None, None] * up + fwd
+        return d / np.linalg.norm(d, axis=2, keepdims=True)
+
     def with_size(self, width: int | None = None, height: int | None = None) -> "Camera":
         """A copy with another image size (None keeps that side)."""
         return self.moved(width=width or self.width, height=height or self.height)
