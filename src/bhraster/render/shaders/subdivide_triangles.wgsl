@@ -55,31 +55,5 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
   for (var j = 0u; j < 3u; j++) {
     if (split[j]) { m[j] = k; put_vertex(k, MW[j], MQ[j]); k++; }
   }
-  let w0 = atomicAdd(&counters.work, n_split + 1u);  // 1, 2, 3 splits -> 2, 3, 4 children
-  if (n_split == 3u) {
-    put_work(w0, vec4<u32>(id[0], m[0], m[2], 0u));
-    put_work(w0 + 1u, vec4<u32>(m[0], id[1], m[1], 0u));
-    put_work(w0 + 2u, vec4<u32>(m[2], m[1], id[2], 0u));
-    put_work(w0 + 3u, vec4<u32>(m[0], m[1], m[2], 0u));
-  } else if (n_split == 1u) {
-    var s = 0u;
-    if (split[1]) { s = 1u; } else if (split[2]) { s = 2u; }
-    let a = id[s];
-    let b = id[(s + 1u) % 3u];
-    let c = id[(s + 2u) % 3u];
-    put_work(w0, vec4<u32>(a, m[s], c, 0u));
-    put_work(w0 + 1u, vec4<u32>(m[s], b, c, 0u));
-  } else {
-    // Two split edges e_{u+1}, e_{u+2}; the unsplit one is e_u = (v_u, v_{u+1}).
-    var u = 0u;
-    if (!split[1]) { u = 1u; } else if (!split[2]) { u = 2u; }
-    let a = id[u];
-    let b = id[(u + 1u) % 3u];
-    let c = id[(u + 2u) % 3u];
-    let m1 = m[(u + 1u) % 3u];  // on b–c
-    let m2 = m[(u + 2u) % 3u];  // on c–a
-    put_work(w0, vec4<u32>(m1, c, m2, 0u));
-    put_work(w0 + 1u, vec4<u32>(a, b, m1, 0u));
-    put_work(w0 + 2u, vec4<u32>(a, m1, m2, 0u));
-  }
+  put_children(id, m, split, n_split);
 }
