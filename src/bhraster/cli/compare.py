@@ -15,16 +15,14 @@ import sys
 from pathlib import Path
 
 from ..errors import InputError
+from .render import add_scene_args
 
 
 def add_parser(sub):
     p = sub.add_parser("compare", help="compare the rasterizer with the reference ray tracer on a scene",
                        description="Render a scene with the GPU rasterizer and the CPU reference ray tracer and "
                                    "report classification, edge and colour differences and run times.")
-    p.add_argument("scene", help="scene file (.toml) or built-in scene name")
-    p.add_argument("--width", type=int, help="image width in pixels (overrides the scene)")
-    p.add_argument("--height", type=int, help="image height in pixels (overrides the scene)")
-    p.add_argument("--orders", help="image orders to draw, comma separated (overrides the scene)")
+    add_scene_args(p)
     p.add_argument("--json", action="store_true", help="print only one JSON object")
     p.add_argument("--subdivision", type=float, metavar="PX",
                    help="the rasterizer's subdivision threshold Δ in pixels (overrides the scene)")

@@ -7,17 +7,16 @@ bhraster/web/export.py. NAME is a built-in scene or a TOML scene file.
 
 from __future__ import annotations
 
+from .render import add_scene_args
+
 
 def add_parser(sub):
     p = sub.add_parser("export-scene", help="export a scene (glTF + PNG + JSON) for the web page",
                        description="Export a built-in scene or a TOML scene file for the web page "
                                    "(web/): glTF meshes/lines/points, PNG textures, a JSON camera and "
                                    "materials.")
-    p.add_argument("scene", help="built-in scene name (e.g. default, teapot, earth) or scene file (.toml)")
+    add_scene_args(p)
     p.add_argument("-o", "--output", required=True, help="output folder")
-    p.add_argument("--width", type=int, help="image width in pixels (overrides the scene)")
-    p.add_argument("--height", type=int, help="image height in pixels (overrides the scene)")
-    p.add_argument("--orders", help="image orders to draw, comma separated (overrides the scene), e.g. 0,1")
     p.set_defaults(func=run)
     return p
 

@@ -9,17 +9,15 @@ from __future__ import annotations
 import sys
 
 from ..errors import InputError
+from .render import add_scene_args
 
 
 def add_parser(sub):
     p = sub.add_parser("raytrace", help="render a scene with the reference CPU ray tracer (exact geodesics)",
                        description="Render a scene (TOML file or built-in name) by tracing every pixel's exact "
                                    "light ray back from the viewer (CPU, numba), to an sRGB PNG.")
-    p.add_argument("scene", help="scene file (.toml) or built-in scene name")
+    add_scene_args(p)
     p.add_argument("-o", "--output", required=True, help="output PNG path")
-    p.add_argument("--width", type=int, help="image width in pixels (overrides the scene)")
-    p.add_argument("--height", type=int, help="image height in pixels (overrides the scene)")
-    p.add_argument("--orders", help="image orders to draw, comma separated (overrides the scene)")
     p.add_argument("--step", type=float, default=None, help="azimuth step of the orbit integration (radians, "
                                                            "default 0.04)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -17,16 +17,22 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p = subparsers.add_parser("render", help="render a scene file or a built-in scene to a PNG",
                               description="Render a scene (TOML file or built-in name, e.g. 'default') as seen "
                                           "near a Schwarzschild black hole, to an sRGB PNG.")
-    p.add_argument("scene", help="scene file (.toml) or built-in scene name (default)")
+    add_scene_args(p)
     p.add_argument("-o", "--output", required=True, help="output PNG path")
-    p.add_argument("--width", type=int, help="image width in pixels (overrides the scene)")
-    p.add_argument("--height", type=int, help="image height in pixels (overrides the scene)")
     p.add_argument("--flat", action="store_true", help="flat space: straight rays, one image")
     p.add_argument("--stats", action="store_true", help="print frame statistics to standard error")
-    p.add_argument("--orders", help="image orders to draw, comma separated (overrides the scene), e.g. 0,1")
     p.add_argument("--samples", type=int, default=1, choices=(1, 4), help="MSAA samples per pixel (default 1)")
     p.set_defaults(func=run)
     return p
+
+
+def add_scene_args(p) -> None:
+    """The arguments every scene-drawing subcommand shares (read back by load_sized): SCENE, --width,
+    --height, --orders."""
+    p.add_argument("scene", help="scene file (.toml) or built-in scene name (e.g. default, teapot, earth)")
+    p.add_argument("--width", type=int, help="image width in pixels (overrides the scene)")
+    p.add_argument("--height", type=int, help="image height in pixels (overrides the scene)")
+    p.add_argument("--orders", help="image orders to draw, comma separated (overrides the scene), e.g. 0,1")
 
 
 def _parse_orders(text: str) -> tuple[int, ...]:
