@@ -16,12 +16,12 @@ def to_object(kind: str, geom, size_px: float = 2.0, width_px: float = 1.0):
     """One asset geometry as a scene object; kind: 'points', 'lines' or 'mesh'."""
     if kind == "points":
         return Points(geom.positions, temperature=geom.temperature, size_px=size_px,
-                      brightness=getattr(geom, "brightness", 1.0))
+                      brightness=geom.brightness)
     if kind == "lines":
         return Lines(geom.positions, geom.segments, temperature=geom.temperature, width_px=width_px)
     if kind == "mesh":
         texture = None
-        if getattr(geom, "texture", None) is not None:
+        if geom.texture is not None:
             from PIL import Image
 
             with Image.open(geom.texture) as im:
@@ -30,13 +30,11 @@ def to_object(kind: str, geom, size_px: float = 2.0, width_px: float = 1.0):
         if geom.uvs is not None:
             uvs = np.array(geom.uvs, dtype=float)
             uvs[:, 1] = 1.0 - uvs[:, 1]
-        temps = getattr(geom, "temperature", None)
-        colors = getattr(geom, "colors", None)
+        temps, colors = geom.temperature, geom.colors
         base_t = None if (texture is not None or colors is not None or temps is not None) else 6500.0
-        material = Material(temperature=base_t, texture=texture, emissive=bool(getattr(geom, "emissive", False)))
+        material = Material(temperature=base_t, texture=texture, emissive=geom.emissive)
         # moving matter with a world line (the disc's Rotation): the renderers take its velocity from it
-        flow = getattr(geom, "flow", None)
         return Mesh(geom.positions, geom.indices, material, normals=geom.normals, uvs=uvs, temperatures=temps,
-                    colors=colors, velocities=None if flow is not None else getattr(geom, "velocity_static", None),
-                    motion=flow)
+                    colors=colors, velocities=None if geom.flow is not None else geom.velocity_static,
+                    motion=geom.flow)
     raise ValueError(f"unknown asset kind {kind!r}")

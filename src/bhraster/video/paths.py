@@ -139,7 +139,7 @@ def fall(camera: Camera, seconds: float, r_start: float | None = None,
     seconds = _seconds(seconds)
     pos = np.asarray(camera.position, float)
     r_cam = float(np.linalg.norm(pos))
-    if r_start is None and getattr(camera, "fall_from", None) is not None and camera.fall_from > r_end:
+    if r_start is None and camera.fall_from is not None and camera.fall_from > r_end:
         r_start = float(camera.fall_from)  # a camera already falling from rest there (scene `fall`)
     if r_start is None:
         r_start = r_cam if r_cam > r_end else FALL_DEFAULT_START

@@ -121,8 +121,7 @@ class ViewController:
         viewer's velocity, are kept)."""
         changes = dict(position=tuple(self.eye), look_at=tuple(self.eye + self.gaze), up=tuple(self.up),
                        fov_deg=self.fov_deg, width=int(width), height=int(height))
-        moved = getattr(self.base_camera, "moved", None)
-        return moved(**changes) if moved is not None else dataclasses.replace(self.base_camera, **changes)
+        return self.base_camera.moved(**changes)
 
     def scene(self):
         """The Scene to draw: the visible orders and the magnification switch (no order visible: the
