@@ -397,14 +397,14 @@ class Renderer:
 
     def _project_group(self, job: Job):
         key = ("project", id(job.bufs["wverts"]), id(job.bufs["pverts"]))
-        g = getattr(job, "_project_group", None)
+        g = job.project_group
         if g is None or g[0] != key:
             b = job.bufs
             grp = self.device.create_bind_group(layout=self.projection.layout, entries=[
                 {"binding": 0, "resource": {"buffer": job.info, "offset": 0, "size": 16}},
                 {"binding": 1, "resource": {"buffer": b["wverts"], "offset": 0, "size": b["wverts"].size}},
                 {"binding": 2, "resource": {"buffer": b["pverts"], "offset": 0, "size": b["pverts"].size}}])
-            job._project_group = g = (key, grp)
+            job.project_group = g = (key, grp)
         return g[1]
 
 

@@ -89,6 +89,7 @@ class Job:
         self.counters = device.create_buffer(size=16, usage=_USAGE)
         self.bufs: dict[str, object] = {}
         self.caps = {"verts": 0, "work": 0, "done": 0}
+        self.project_group = None  # (buffer key, bind group) of the projection pass (Renderer._project_group)
         grow_v = 1 if kind == "point" else 4
         self._alloc("verts", max(self.n_base_verts * grow_v, budget.min_entries), keep=0, force=True)
         if self.caps["verts"] < self.n_base_verts:
@@ -205,6 +206,7 @@ class Subdivider:
             "edge": device.create_pipeline_layout(bind_group_layouts=[frame_layout, tables.layout, self.edge_layout]),
             "tri0": device.create_pipeline_layout(bind_group_layouts=[frame_layout, self._empty, self.tri0_layout])}
         self._pipelines = {}
+        self._gather = None  # readback of every active job's counters after a level (grown on demand)
 
     def pipeline(self, kind: str, world_lines: bool):
         """Pipeline of one pass ('tri', 'line', or level 0 of meshes: 'edge', 'tri0'), with or without the
@@ -251,7 +253,7 @@ class Subdivider:
         """Subdivide every job of this frame (after projection of the base vertices); world_lines: some
         vertex follows a world line (else the passes without the moving-object code are used)."""
         device = self.device
-        gather = getattr(self, "_gather", None)
+        gather = self._gather
         for level in range(self.level_cap + 1):
             active = [j for j in jobs if j.n_in > 0]
             if not active:
