@@ -140,35 +140,37 @@ fn off_screen3(a: PVert, b: PVert, c: PVert, margin: f32) -> bool {
   return hi.x < -margin || hi.y < -margin || lo.x > frame.screen.x + margin || lo.y > frame.screen.y + margin;
 }
 
-// Children of a triangle (vertex ids id[0..2]) whose edges e_j = (v_j, v_{j+1}) are split where split[j]
+// (v_s, v_{s+1}, v_{s+2}) of a triangle's three values v = (v_0, v_1, v_2), s = 0, 1 or 2. (Vectors and
+// swizzles, not arrays: lavapipe lowers dynamic indexing of a function's local arrays to per-lane
+// memory traffic, which made a level of subdivide_triangles.wgsl about 1.5× slower.)
+fn rotate3(v: vec3<u32>, s: u32) -> vec3<u32> {
+  return select(select(v, v.yzx, s == 1u), v.zxy, s == 2u);
+}
+
+// Children of a triangle (vertex ids id.xyz) whose edges e_j = (v_j, v_{j+1}) are split where split[j]
 // at the midpoint vertex m[j] (n_split of them, 1–3): 2, 3 or 4 triangles into work_out, decided per
 // edge so that neighbours sharing an edge agree (no T-junctions).
-fn put_children(id: array<u32, 3>, m: array<u32, 3>, split: array<bool, 3>, n_split: u32) {
+fn put_children(id: vec3<u32>, m: vec3<u32>, split: vec3<bool>, n_split: u32) {
   let w0 = atomicAdd(&counters.work, n_split + 1u);  // 1, 2, 3 splits -> 2, 3, 4 children
   if (n_split == 3u) {
-    put_work(w0, vec4<u32>(id[0], m[0], m[2], 0u));
-    put_work(w0 + 1u, vec4<u32>(m[0], id[1], m[1], 0u));
-    put_work(w0 + 2u, vec4<u32>(m[2], m[1], id[2], 0u));
-    put_work(w0 + 3u, vec4<u32>(m[0], m[1], m[2], 0u));
+    put_work(w0, vec4<u32>(id.x, m.x, m.z, 0u));
+    put_work(w0 + 1u, vec4<u32>(m.x, id.y, m.y, 0u));
+    put_work(w0 + 2u, vec4<u32>(m.z, m.y, id.z, 0u));
+    put_work(w0 + 3u, vec4<u32>(m.x, m.y, m.z, 0u));
   } else if (n_split == 1u) {
-    var s = 0u;
-    if (split[1]) { s = 1u; } else if (split[2]) { s = 2u; }
-    let a = id[s];
-    let b = id[(s + 1u) % 3u];
-    let c = id[(s + 2u) % 3u];
-    put_work(w0, vec4<u32>(a, m[s], c, 0u));
-    put_work(w0 + 1u, vec4<u32>(m[s], b, c, 0u));
+    // The split edge e_s = (v_s, v_{s+1}) at midpoint m_s: (a, m_s, c) and (m_s, b, c).
+    let s = select(select(0u, 1u, split.y), 2u, split.z);
+    let v = rotate3(id, s);
+    let ms = rotate3(m, s).x;
+    put_work(w0, vec4<u32>(v.x, ms, v.z, 0u));
+    put_work(w0 + 1u, vec4<u32>(ms, v.y, v.z, 0u));
   } else {
-    // Two split edges e_{u+1}, e_{u+2}; the unsplit one is e_u = (v_u, v_{u+1}).
-    var u = 0u;
-    if (!split[1]) { u = 1u; } else if (!split[2]) { u = 2u; }
-    let a = id[u];
-    let b = id[(u + 1u) % 3u];
-    let c = id[(u + 2u) % 3u];
-    let m1 = m[(u + 1u) % 3u];  // on b–c
-    let m2 = m[(u + 2u) % 3u];  // on c–a
-    put_work(w0, vec4<u32>(m1, c, m2, 0u));
-    put_work(w0 + 1u, vec4<u32>(a, b, m1, 0u));
-    put_work(w0 + 2u, vec4<u32>(a, m1, m2, 0u));
+    // Two split edges e_{u+1}, e_{u+2}; the unsplit one is e_u = (v_u, v_{u+1}) = (a, b).
+    let u = select(select(0u, 1u, !split.y), 2u, !split.z);
+    let v = rotate3(id, u);
+    let mu = rotate3(m, u);  // mu.y on b–c, mu.z on c–a
+    put_work(w0, vec4<u32>(mu.y, v.z, mu.z, 0u));
+    put_work(w0 + 1u, vec4<u32>(v.x, v.y, mu.y, 0u));
+    put_work(w0 + 2u, vec4<u32>(v.x, mu.y, mu.z, 0u));
   }
 }

@@ -11,25 +11,20 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
   if (t >= info.n) { return; }
   let tri = work_in[2u * t];
   let eid = work_in[2u * t + 1u];
-  let id = array<u32, 3>(tri.x, tri.y, tri.z);
-  let em = array<vec4<u32>, 3>(edge_mid[eid.x], edge_mid[eid.y], edge_mid[eid.z]);
-  var split = array<bool, 3>(false, false, false);
-  var m = array<u32, 3>(0u, 0u, 0u);
-  var n_split = 0u;
-  var cull = false;
-  var deviation = 0.0;       // largest edge_delta (pixels)
-  var mids_drawable = true;
-  for (var j = 0u; j < 3u; j++) {
-    deviation = max(deviation, bitcast<f32>(em[j].z));
-    mids_drawable = mids_drawable && (em[j].y & 4u) != 0u;
-    split[j] = (em[j].y & 1u) != 0u;
-    m[j] = em[j].x;
-    if (split[j]) { n_split++; }
-    cull = cull || (em[j].y & 2u) != 0u;
-  }
-  let q0 = pverts[id[0]];
-  let q1 = pverts[id[1]];
-  let q2 = pverts[id[2]];
+  // edge_mid entries of the edges e_j = (v_j, v_{j+1}): (midpoint vertex, flags, delta bits, 0)
+  let e0 = edge_mid[eid.x];
+  let e1 = edge_mid[eid.y];
+  let e2 = edge_mid[eid.z];
+  let flags = vec3<u32>(e0.y, e1.y, e2.y);
+  let split = (flags & vec3<u32>(1u)) != vec3<u32>(0u);
+  let m = vec3<u32>(e0.x, e1.x, e2.x);
+  let n_split = dot(select(vec3<u32>(0u), vec3<u32>(1u), split), vec3<u32>(1u));
+  let cull = any((flags & vec3<u32>(2u)) != vec3<u32>(0u));
+  let mids_drawable = all((flags & vec3<u32>(4u)) != vec3<u32>(0u));
+  let deviation = max(bitcast<f32>(e0.z), max(bitcast<f32>(e1.z), bitcast<f32>(e2.z)));  // largest edge_delta (px)
+  let q0 = pverts[tri.x];
+  let q1 = pverts[tri.y];
+  let q2 = pverts[tri.z];
   let drawable = all_drawable3(q0, q1, q2);
   // entirely outside the picture: culled (as in subdivide_triangles.wgsl)
   if (drawable && mids_drawable && off_screen3(q0, q1, q2, deviation + 2.0 * frame.screen.w)) {
@@ -41,5 +36,5 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     return;
   }
 
-  put_children(id, m, split, n_split);
+  put_children(tri.xyz, m, split, n_split);
 }

@@ -25,19 +25,31 @@ const EDGE_EPS: f32 = 0.015625;
 const COORD_MAX: f32 = 8192.0;
 const MAX_LINES: f32 = 16.0;  // more scan lines than this: not tested (kept)
 
+// Row interval iv = (xa, xb) of x on the scan line y narrowed to the points within EDGE_EPS of the inner
+// side of the edge from a along d (s: the triangle's orientation, inside is s·cross(d, x − a) >= 0):
+// s·(d.x (y − a.y) − d.y (x − a.x)) >= −EDGE_EPS |d|  <=>  A x + B >= 0.
+fn narrow_row(iv: vec2<f32>, a: vec2<f32>, d: vec2<f32>, y: f32, s: f32) -> vec2<f32> {
+  let A = -s * d.y;
+  let B = s * (d.x * (y - a.y) + d.y * a.x) + EDGE_EPS * length(d);
+  if (A > 0.0) { return vec2<f32>(max(iv.x, -B / A), iv.y); }
+  if (A < 0.0) { return vec2<f32>(iv.x, min(iv.y, -B / A)); }
+  if (B < 0.0) { return vec2<f32>(iv.x, iv.x - 1.0); }
+  return iv;
+}
+
 // True when the triangle with pixel coordinates (BRIEF: (0, 0) = top-left corner, pixel centres at
 // i + ½) p0, p1, p2 covers no pixel centre of the picture: on every line of pixel centres across its
-// shorter extent, the triangle widened by EDGE_EPS holds no centre. False when unsure.
+// shorter extent, the triangle widened by EDGE_EPS holds no centre. False when unsure. (Written without
+// local arrays, which lavapipe indexes per lane through memory.)
 fn covers_no_centre(p0: vec2<f32>, p1: vec2<f32>, p2: vec2<f32>) -> bool {
-  var p = array<vec2<f32>, 3>(p0, p1, p2);
-  var size = frame.screen.xy;
   let e = max(p0, max(p1, p2)) - min(p0, min(p1, p2));
-  if (e.x < e.y) {  // scan lines along the shorter extent: swap the axes so that they are rows
-    for (var k = 0u; k < 3u; k++) { p[k] = p[k].yx; }
-    size = size.yx;
-  }
-  let lo = min(p[0], min(p[1], p[2]));
-  let hi = max(p[0], max(p[1], p[2]));
+  let swap = e.x < e.y;  // scan lines along the shorter extent: swap the axes so that they are rows
+  let a = select(p0, p0.yx, swap);
+  let b = select(p1, p1.yx, swap);
+  let c = select(p2, p2.yx, swap);
+  let size = select(frame.screen.xy, frame.screen.yx, swap);
+  let lo = min(a, min(b, c));
+  let hi = max(a, max(b, c));
   if (!(all(abs(lo) < vec2<f32>(COORD_MAX)) && all(abs(hi) < vec2<f32>(COORD_MAX)))) { return false; }
   // candidate centres (i + ½, j + ½): within EDGE_EPS of the bounding box, inside the picture
   let j0 = max(ceil(lo.y - EDGE_EPS - 0.5), 0.0);
@@ -46,22 +58,16 @@ fn covers_no_centre(p0: vec2<f32>, p1: vec2<f32>, p2: vec2<f32>) -> bool {
   let i1 = min(floor(hi.x + EDGE_EPS - 0.5), size.x - 1.0);
   if (j1 < j0 || i1 < i0) { return true; }
   if (j1 - j0 >= MAX_LINES) { return false; }
-  let u = p[1] - p[0];
-  let v = p[2] - p[0];
-  let s = select(-1.0, 1.0, u.x * v.y - u.y * v.x >= 0.0);  // orientation: inside is s·cross(d, x − a) >= 0
+  let u = b - a;
+  let v = c - a;
+  let s = select(-1.0, 1.0, u.x * v.y - u.y * v.x >= 0.0);  // orientation
   for (var j = j0; j <= j1; j += 1.0) {
     let y = j + 0.5;
-    var xa = i0 + 0.5;  // interval of x on this row, within EDGE_EPS of every edge's inner side
-    var xb = i1 + 0.5;
-    for (var k = 0u; k < 3u; k++) {
-      let a = p[k];
-      let d = p[(k + 1u) % 3u] - a;
-      // s·(d.x (y − a.y) − d.y (x − a.x)) >= −EDGE_EPS |d|  <=>  A x + B >= 0
-      let A = -s * d.y;
-      let B = s * (d.x * (y - a.y) + d.y * a.x) + EDGE_EPS * length(d);
-      if (A > 0.0) { xa = max(xa, -B / A); } else if (A < 0.0) { xb = min(xb, -B / A); } else if (B < 0.0) { xb = xa - 1.0; }
-    }
-    if (ceil(xa - 0.5) <= floor(xb - 0.5)) { return false; }  // a centre i + ½ in [xa, xb]
+    // interval of x on this row, within EDGE_EPS of every edge's inner side
+    var iv = narrow_row(vec2<f32>(i0 + 0.5, i1 + 0.5), a, b - a, y, s);
+    iv = narrow_row(iv, b, c - b, y, s);
+    iv = narrow_row(iv, c, a - c, y, s);
+    if (ceil(iv.x - 0.5) <= floor(iv.y - 0.5)) { return false; }  // a centre i + ½ in [xa, xb]
   }
   return true;
 }
