@@ -61,10 +61,14 @@ class Raster:
         device.queue.write_texture({"texture": white}, bytes([255] * 4), {"bytes_per_row": 4}, (1, 1, 1))
         self.white_view = white.create_view()
         add = {"operation": "add", "src_factor": "one", "dst_factor": "one"}
+        # meshes: "tri" / "tri_indexed" for double-sided materials, with "/single" for single-sided ones
+        # (mesh.wgsl SINGLE_SIDED: a shader that may discard loses the early depth test on llvmpipe)
+        mesh = {f"{kind}{suffix}": self._pipeline("mesh.wgsl", self.material_layout, self.data3_layout, True, None,
+                                                  frame_layout, vertex_entry=entry,
+                                                  constants={"SINGLE_SIDED": bool(suffix)})
+                for kind, entry in (("tri", "vs_main"), ("tri_indexed", "vs_indexed")) for suffix in ("", "/single")}
         self.pipelines = {
-            "tri": self._pipeline("mesh.wgsl", self.material_layout, self.data3_layout, True, None, frame_layout),
-            "tri_indexed": self._pipeline("mesh.wgsl", self.material_layout, self.data3_layout, True, None,
-                                          frame_layout, vertex_entry="vs_indexed"),
+            **mesh,
             "line": self._pipeline("lines.wgsl", self.style_layout, self.data3_layout, True, None, frame_layout),
             "point": self._pipeline("points.wgsl", self.style_layout, self.data2_layout, False,
                                     {"color": add, "alpha": add}, frame_layout),
@@ -89,9 +93,14 @@ class Raster:
             compute={"module": device.create_shader_module(code=index_src), "entry_point": "main"})
         self._targets = {}
 
-    def _pipeline(self, name, group1, group2, depth_write, blend, frame_layout, vertex_entry="vs_main"):
+    def _pipeline(self, name, group1, group2, depth_write, blend, frame_layout, vertex_entry="vs_main",
+                  constants=None):
         d = self.device
         module = d.create_shader_module(code=render_source(name))
+        fragment = {"module": module, "entry_point": "fs_main",
+                    "targets": [{"format": COLOR_FORMAT, "blend": blend}]}
+        if constants:
+            fragment["constants"] = constants
         return d.create_render_pipeline(
             layout=d.create_pipeline_layout(bind_group_layouts=[frame_layout, group1, group2]),
             vertex={"module": module, "entry_point": vertex_entry, "buffers": []},
@@ -99,8 +108,7 @@ class Raster:
             depth_stencil={"format": DEPTH_FORMAT, "depth_write_enabled": depth_write,
                            "depth_compare": "less" if depth_write else "less-equal"},
             multisample={"count": self.samples},
-            fragment={"module": module, "entry_point": "fs_main",
-                      "targets": [{"format": COLOR_FORMAT, "blend": blend}]},
+            fragment=fragment,
         )
 
     def texture_view(self, image: np.ndarray | None):
@@ -144,11 +152,11 @@ class Raster:
 
     def draw(self, frame_group, draws, width: int, height: int, background) -> None:
         """draws: (kind, group1, group2, vertex_count, instance_count[, index]), meshes and lines before
-        points; kind "tri_indexed" carries index = (index-pass bind group, index buffer) and
+        points (mesh kinds "tri", "tri_indexed", + "/single" for single-sided materials); "tri_indexed" carries index = (index-pass bind group, index buffer) and
         vertex_count = 3 × triangles."""
         color, cview, dview, msaa = self.targets(width, height)
         enc = self.device.create_command_encoder()
-        indexed = [d for d in draws if d[0] == "tri_indexed" and d[3] > 0]
+        indexed = [d for d in draws if d[0].startswith("tri_indexed") and d[3] > 0]
         if indexed:  # index buffers from the triangle lists, before the render pass
             cp = enc.begin_compute_pass()
             cp.set_pipeline(self.index_pipeline)
@@ -168,7 +176,7 @@ class Raster:
         rp.set_bind_group(0, frame_group)
         rp.draw(3, 1)
         order = {"tri": 0, "tri_indexed": 0, "line": 1, "point": 2}
-        for kind, g1, g2, nv, ni, *index in sorted(draws, key=lambda d: order[d[0]]):
+        for kind, g1, g2, nv, ni, *index in sorted(draws, key=lambda d: order[d[0].split("/")[0]]):
             if nv == 0 or ni == 0:
                 continue
             rp.set_pipeline(self.pipelines[kind])

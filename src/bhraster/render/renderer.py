@@ -341,10 +341,12 @@ class Renderer:
                     stats.primitives_out += j.n_base_verts
                 else:
                     nv, ni = (3 * j.n_done, 1) if og.kind == "tri" else (6, j.n_done)
+                    sided = "" if og.kind != "tri" or og.obj.material.double_sided else "/single"
                     if og.kind == "tri" and self.indexed_draw and not self.wireframe:
-                        draws.append(("tri_indexed", og.group1, og.draw_group(self, j), nv, ni, og.index_buffer(self, j)))
+                        draws.append(("tri_indexed" + sided, og.group1, og.draw_group(self, j), nv, ni,
+                                      og.index_buffer(self, j)))
                     else:
-                        draws.append((og.kind, og.group1, og.draw_group(self, j), nv, ni))
+                        draws.append((og.kind + sided, og.group1, og.draw_group(self, j), nv, ni))
                     stats.primitives_out += j.n_done
                     stats.primitives_culled += j.n_culled
                     stats.levels = max(stats.levels, j.levels)

@@ -37,11 +37,11 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
   if (distance(sa, sb) > 1e-6) { dir = normalize(sb - sa); }
   let nrm = vec2<f32>(-dir.y, dir.x);
   let hw = 0.5 * max(style.size.x, 1.0) + 0.01;
-  // Quad corners: (end, side) for the two triangles.
-  let ends = array<f32, 6>(0.0, 1.0, 1.0, 0.0, 1.0, 0.0);
-  let sides = array<f32, 6>(-1.0, -1.0, 1.0, -1.0, 1.0, 1.0);
-  let e = ends[vi];
-  let px = mix(sa - dir * hw, sb + dir * hw, e) + sides[vi] * hw * nrm;
+  // Quad corners vi = 0..5 of the two triangles: end e = 0, 1, 1, 0, 1, 0 and side −1, −1, 1, −1, 1, 1
+  // (bit vi of 0x16 and 0x34; bit masks rather than a local array, which lavapipe indexes through memory).
+  let e = f32((0x16u >> vi) & 1u);
+  let side = 2.0 * f32((0x34u >> vi) & 1u) - 1.0;
+  let px = mix(sa - dir * hw, sb + dir * hw, e) + side * hw * nrm;
   let depth = mix(a.clip.z / a.clip.w, b.clip.z / b.clip.w, e);
   o.pos = vec4<f32>(2.0 * px.x / frame.screen.x - 1.0, 1.0 - 2.0 * px.y / frame.screen.y, depth, 1.0);
   let i = select(s.x, s.y, e > 0.5);

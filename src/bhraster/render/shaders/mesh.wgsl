@@ -10,6 +10,11 @@
 // Wireframe overlay (mat.wire.w = 1): the edges of the triangles drawn, i.e. of the subdivision, in
 // mat.wire.rgb, about one pixel wide (distance to the nearest edge from barycentrics and fwidth).
 
+// Pipeline constant: false compiles the single-sided test (and its `discard`) out. A fragment shader
+// that may discard makes CPU rasterizers (llvmpipe) test depth after shading instead of before, so the
+// renderer draws double-sided materials with SINGLE_SIDED = false (teapot on lavapipe: raster −11 %).
+override SINGLE_SIDED: bool = true;
+
 struct Material {
   color: vec4<f32>,              // rgb: linear base colour; w: 1 = multiply by the texture
   bb: vec4<f32>,                 // x: 1 = black body at the vertex temperatures, y: emissive, z: shininess,
@@ -89,7 +94,7 @@ fn fs_main(in: VOut) -> @location(0) vec4<f32> {
   if (mat.wire.w > 0.5) { keep = surface_weight(in.bary); }
   // Single-sided: the surface is seen from its front iff the ray to the viewer leaves P on the side
   // of the normal (exact in curved space, whatever the image's parity; no winding assumed).
-  if (mat.bb.w > 0.5 && dot(in.nrm, in.view) < 0.0) { discard; }
+  if (SINGLE_SIDED && mat.bb.w > 0.5 && dot(in.nrm, in.view) < 0.0) { discard; }
   var base = mat.color.rgb * in.col;
   if (mat.color.w > 0.5) { base = base * texel.rgb; }
   if (mat.bb.x > 0.5) { base = base * blackbody(in.t_rest, in.f); }

@@ -35,9 +35,9 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
   let gain = mag * (r0 * r0) / (r * r);
   let c = pixel_of(q);
   let ext = r + 1.0;
-  let cx = array<f32, 6>(-1.0, 1.0, 1.0, -1.0, 1.0, -1.0);
-  let cy = array<f32, 6>(-1.0, -1.0, 1.0, -1.0, 1.0, 1.0);
-  let px = c + ext * vec2<f32>(cx[vi], cy[vi]);
+  // Quad corners vi = 0..5: x = −1, 1, 1, −1, 1, −1 and y = −1, −1, 1, −1, 1, 1 (bit vi of 0x16 and 0x34).
+  let corner = 2.0 * vec2<f32>(f32((0x16u >> vi) & 1u), f32((0x34u >> vi) & 1u)) - 1.0;
+  let px = c + ext * corner;
   o.pos = vec4<f32>(2.0 * px.x / frame.screen.x - 1.0, 1.0 - 2.0 * px.y / frame.screen.y,
                     q.clip.z / q.clip.w, 1.0);
   o.center = c;
