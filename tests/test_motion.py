@@ -479,7 +479,8 @@ def test_translated_object_on_the_axis_behind_the_hole_is_cut_like_a_static_one(
 
     from bhraster.render import Renderer
 
-    r = Renderer(flat=False, tables=test_tables, device=gpu_device, cull_px=1e4)
+    # the Einstein-ring fans are for static geometry only: the static reference refines isotropically too
+    r = Renderer(flat=False, tables=test_tables, device=gpu_device, cull_px=1e4, einstein_fans=False)
     cam = Camera(position=(30.0, 0.01, 0.003), look_at=(0, 0, 0), up=(0, 0, 1), fov_deg=40, width=160, height=90)
     X = np.array([0.0, 0.0, -4.0])
     sphere = Mesh.sphere((-12.0, 0.0, 0.0), 1.0, n_lat=12, n_lon=24)

@@ -301,3 +301,26 @@ def test_metrics_detect_a_small_error(bh_renderer):
     assert m["class_diff"] > 0.005 and m["edge_p99_px"] >= 1.9, m
     m = metrics(img, raytrace(scene, other, progress=False), scene, cam)  # the colour rule, both images
     assert m["class_diff"] > 0.005 and m["edge_p99_px"] >= 1.9, m
+
+
+def test_einstein_ring_fans_match_the_ray_tracer_with_fewer_primitives(gpu_device, test_tables):
+    """A sphere on the axis behind the hole is seen as two rings (orders 0 and 1). Cut into sectors about
+    the axis' pierce points (Einstein-ring fans), its subdivision settles before the level cap with far
+    fewer primitives than the paper's isotropic refinement, which runs to the cap there; the picture
+    agrees with the ray tracer at least as well. (Viewer a little off the x axis: no vertex on it.)"""
+    from bhraster.render import Renderer
+
+    cam = Camera(position=(30.0, 0.01, 0.003), look_at=(0, 0, 0), up=(0, 0, 1), fov_deg=40, width=320, height=180)
+    sphere = Mesh.sphere((-12.0, 0.0, 0.0), 1.0, n_lat=12, n_lon=24)
+    scene = Scene(orders=(0, 1), objects=[Mesh(sphere.positions, sphere.faces, Material(temperature=6500.0))])
+    fans = Renderer(flat=False, tables=test_tables, device=gpu_device)
+    iso = Renderer(flat=False, tables=test_tables, device=gpu_device, einstein_fans=False)
+    m_fan = compare(scene, cam, renderer=fans)["metrics"]
+    s_fan = fans.last_stats
+    m_iso = compare(scene, cam, renderer=iso)["metrics"]
+    s_iso = iso.last_stats
+    assert s_iso.levels == iso.level_cap + 1  # isotropic: to the cap at the pierce points
+    assert s_fan.levels < fans.level_cap + 1 and s_fan.primitives_out < 0.7 * s_iso.primitives_out, (s_fan, s_iso)
+    _assert_targets(m_fan, 0.01)
+    assert m_fan["class_diff"] <= m_iso["class_diff"] + 2e-4, (m_fan, m_iso)
+    assert m_fan["colour_diff_mean_objects"] <= m_iso["colour_diff_mean_objects"] + 0.5, (m_fan, m_iso)

@@ -54,9 +54,11 @@ def test_off_screen_culling_changes_no_pixel(bh_renderer):
 
 
 # Sky-direction noise of ~1.6e-4 rad, as SwiftShader's sin/cos give (relative error ~1.3e-4): psi plus
-# eps × a hash of the world point in [-1, 1] (the same for the same point, as a GPU's rounding is).
-_NOISY_PSI = ("let hh = fract(sin(dot(P, vec3<f32>(12.9898, 78.233, 37.719))) * 43758.5453) * 2.0 - 1.0;\n"
-              "  let psi_n = ray.psi + 1.6e-4 * hh;\n"
+# eps × a hash of the world point (its polar description p, phi, ŵ) in [-1, 1] (the same for the same
+# point, as a GPU's rounding is).
+_NOISY_PSI = ("let hh = fract(sin(dot(vec4<f32>(w, p + phi), vec4<f32>(12.9898, 78.233, 37.719, 4.581))) * 43758.5453)"
+              " * 2.0 - 1.0;\n"
+              "  let psi_n = psi + 1.6e-4 * hh;\n"
               "  let sky_static = cos(psi_n) * (-vhat) + (s * sin(psi_n)) * w;")
 
 
@@ -74,7 +76,7 @@ def test_segment_reaching_far_off_screen_near_camera_plane_settles(gpu_device, m
 
     if noisy:
         read = projection._read
-        old = "let sky_static = cos(ray.psi) * (-vhat) + (s * sin(ray.psi)) * w;"
+        old = "let sky_static = cos(psi) * (-vhat) + (s * sin(psi)) * w;"
         assert old in read("project.wgsl")
         monkeypatch.setattr(projection, "_read",
                             lambda name: read(name).replace(old, _NOISY_PSI) if name == "project.wgsl" else read(name))

@@ -60,6 +60,14 @@ export function uniqueEdges(prims: Uint32Array, nTris: number): { edges: Uint32A
   return { edges: new Uint32Array(edges), triEdges };
 }
 
+/** subdivision.py worst_case: (new vertices, children, drawn entries) at most per primitive in one level.
+ * A segment 1, 2, 2 (drawn as two chords); a triangle 3, 4, 1 at level 0, and 4, 6, 2 after it, where it
+ * may become an Einstein-ring fan and a finished sector is drawn as 2 triangles (subdivide_common.wgsl). */
+export function worstCase(kind: Kind, level0: boolean): [number, number, number] {
+  if (kind !== "tri") return [1, 2, 2];
+  return level0 ? [3, 4, 1] : [4, 6, 2];
+}
+
 /** GPU state of one object chunk for one image order (subdivision.py Job). */
 export class Job {
   readonly info: GPUBuffer;

@@ -9,7 +9,7 @@
 // Device: WebGPU default limits (128 MiB storage bindings, 8 storage buffers per stage in the "uniform"
 // bind mode, 3D textures up to 2048), no optional feature.
 import { frameBytes, packFrame, structLayout, type CameraDesc } from "./frame";
-import { Budget, dispatchSize, Job, type Kind, LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP, PVERT_BYTES } from "./jobs";
+import { Budget, dispatchSize, Job, type Kind, LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP, PVERT_BYTES, worstCase } from "./jobs";
 import { COMPUTE_PASSES, computeSource, declared, declaredEntries, projectWgsl, renderSource, shader, usedNames } from "./shaders";
 import type { LoadedScene, SceneObject } from "./scene";
 import type { Tables } from "./tables";
@@ -418,8 +418,7 @@ export class Renderer {
   }
 
   /** subdivision.py Subdivider.run: every job one level per submission, its counters read back to size
-   * the next level (worst case: 3 new vertices, 4 children and 1 drawn entry per triangle, 2 per line
-   * segment, drawn as the two chords through its projected midpoint). */
+   * the next level (worst case: worstCase()). */
   private async subdivide(jobs: Job[], worldLines: WorldLineMode) {
     const d = this.device;
     for (let level = 0; level <= this.levelCap; level++) {
@@ -428,13 +427,17 @@ export class Renderer {
       const finals: number[] = [];
       for (const j of active) {
         let final = level === this.levelCap ? LEVEL_FINAL_CAP : LEVEL_CONTINUE;
+        const [newVerts, children, drawn] = worstCase(j.kind, j.src === "base");
         if (final === LEVEL_CONTINUE) {
           const keepWork = j.src !== "base" ? j.nIn : 0;
-          const ok = j.ensure("verts", j.nVerts + 3 * j.nIn, j.nVerts) && j.ensure("work", 4 * j.nIn, keepWork)
-            && j.ensure("done", j.nDone + (j.kind === "line" ? 2 : 1) * j.nIn, j.nDone);
+          const ok = j.ensure("verts", j.nVerts + newVerts * j.nIn, j.nVerts) && j.ensure("work", children * j.nIn, keepWork)
+            && j.ensure("done", j.nDone + drawn * j.nIn, j.nDone);
           if (!ok) { final = LEVEL_FINAL_BUDGET; j.budgetHit = true; }
         }
-        if (final !== LEVEL_CONTINUE) j.ensure("done", j.nDone + j.nIn, j.nDone, true); // the last level must fit
+        if (final !== LEVEL_CONTINUE) { // the last level must fit
+          j.ensure("verts", j.nVerts + newVerts * j.nIn, j.nVerts, true);
+          j.ensure("done", j.nDone + drawn * j.nIn, j.nDone, true);
+        }
         finals.push(final);
         d.queue.writeBuffer(j.info, 0, new Uint32Array([j.nIn, j.order, final, j.nEdges]));
         d.queue.writeBuffer(j.capsBuf!, 0, new Uint32Array([j.caps.verts, j.caps.work, j.caps.done, 0]));

@@ -205,13 +205,16 @@ class Renderer:
     subdivision may take (every binding also stays <= the device's max binding size). cull_px: at the
     level cap, a primitive whose edge still needs splitting and spans more than this (pixels) has no
     continuous image and is culled. min_capacity: smallest initial length of the GPU lists (they grow
-    ×2 on demand within the budget). samples: MSAA samples per pixel (1 or 4).
+    ×2 on demand within the budget). samples: MSAA samples per pixel (1 or 4). einstein_fans: cut a
+    triangle that a singular half-axis crosses into sectors about the pierce point (subdivide_common.wgsl;
+    False: the paper's isotropic refinement down to level_cap there).
     Attribute `wireframe` (default False): overlay the edges of the subdivided triangles of meshes in
     `wireframe_color` (linear RGB), as in the paper's Fig. 14.
     """
 
     def __init__(self, flat: bool = False, tables=None, level_cap: int = 12, memory_budget_mib: float = 1024,
-                 cull_px: float = 8.0, device=None, min_capacity: int = 256, samples: int = 1):
+                 cull_px: float = 8.0, device=None, min_capacity: int = 256, samples: int = 1,
+                 einstein_fans: bool = True):
         self.flat = bool(flat)
         self.device = device or get_device()
         self.level_cap = int(level_cap)
@@ -227,7 +230,8 @@ class Renderer:
             {"binding": 0, "resource": {"buffer": self.frame_buf, "offset": 0, "size": FRAME_BYTES}}])
         self.tables = TableBindings(d, self.flat)
         self.projection = ProjectionPass(d, self.frame_layout, self.tables, self.flat)
-        self.subdivider = Subdivider(d, self.frame_layout, self.tables, self.flat, self.level_cap)
+        self.subdivider = Subdivider(d, self.frame_layout, self.tables, self.flat, self.level_cap,
+                                     fans=einstein_fans)
         if samples not in (1, 4):
             raise InputError(f"samples (MSAA) must be 1 or 4, got {samples}")
         self.raster = Raster(d, self.frame_layout, samples)

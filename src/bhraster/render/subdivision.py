@@ -8,7 +8,8 @@ edges' midpoint deviation (+ 2 Δ) is culled at any level instead of being refin
 
 Host loop: all jobs advance one level per submit; after each level the counters of every job are read
 back in one small copy, which sizes the next level exactly. Before a level the host makes sure the
-worst case fits (3 new vertices and 4 children per triangle), growing the buffers (×2, contents copied)
+worst case fits (worst_case(): 3 new vertices and 4 children per triangle at level 0, 4 and 6 after it,
+where a triangle may become an Einstein-ring fan), growing the buffers (×2, contents copied)
 up to the per-binding limit (device max binding size, ≤ 128 MiB) and the renderer's memory budget. When
 that is impossible, or at the level cap, the level is the last one: everything left is drawn as is —
 coarser but connected, since the split decision is per edge — and the budget hit is counted.
@@ -40,6 +41,16 @@ _USAGE = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage
 _PARAMS = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST
 
 LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP = 0, 1, 2
+
+
+def worst_case(kind: str, level0: bool) -> tuple[int, int, int]:
+    """(new vertices, children, drawn entries) at most per primitive in one level. A segment: 1, 2, 2
+    (drawn as two chords). A triangle: 3, 4, 1 (all edges split); after level 0 a triangle may become an
+    Einstein-ring fan (4 vertices, 6 sectors) and a finished sector is drawn as 2 triangles with 2 new
+    vertices (subdivide_common.wgsl): 4, 6, 2."""
+    if kind != "tri":
+        return 1, 2, 2
+    return (3, 4, 1) if level0 else (4, 6, 2)
 
 
 class Budget:
@@ -181,10 +192,11 @@ class Job:
 class Subdivider:
     """Compute pipelines of the two subdivision passes, and the level loop over jobs."""
 
-    def __init__(self, device, frame_layout, tables, flat: bool, level_cap: int = 12):
+    def __init__(self, device, frame_layout, tables, flat: bool, level_cap: int = 12, fans: bool = True):
         self.device = device
         self.tables = tables
         self.level_cap = int(level_cap)
+        self.fans = bool(fans)  # Einstein-ring fans (EINSTEIN_FANS in subdivide_common.wgsl)
         self.layout = device.create_bind_group_layout(entries=[
             storage_entry(0, True), storage_entry(1, False), storage_entry(2, False), storage_entry(3, True),
             storage_entry(4, False), storage_entry(5, False), storage_entry(6, False), storage_entry(7, True)])
@@ -216,7 +228,7 @@ class Subdivider:
             layout = self._layouts.get(kind, self._playout)
             self._pipelines[key] = self.device.create_compute_pipeline(layout=layout, compute={
                 "module": self._modules[kind], "entry_point": "main",
-                "constants": pipeline_constants(key[1])})
+                "constants": pipeline_constants(key[1]) | ({} if self.fans else {"EINSTEIN_FANS": 0})})
         return self._pipelines[key]
 
     def _group(self, job: Job, src: str, dst: str):
@@ -261,16 +273,18 @@ class Subdivider:
             finals = []
             for j in active:
                 final = LEVEL_FINAL_CAP if level == self.level_cap else LEVEL_CONTINUE
+                new_verts, children, drawn = worst_case(j.kind, j.src == "base")
                 if final == LEVEL_CONTINUE:
                     keep_work = j.n_in if j.src != "base" else 0
-                    ok = (j.ensure("verts", j.n_verts + 3 * j.n_in, j.n_verts)
-                          and j.ensure("work", 4 * j.n_in, keep_work)
-                          and j.ensure("done", j.n_done + (2 if j.kind == "line" else 1) * j.n_in, j.n_done))
+                    ok = (j.ensure("verts", j.n_verts + new_verts * j.n_in, j.n_verts)
+                          and j.ensure("work", children * j.n_in, keep_work)
+                          and j.ensure("done", j.n_done + drawn * j.n_in, j.n_done))
                     if not ok:
                         final = LEVEL_FINAL_BUDGET
                         j.budget_hit = True
                 if final != LEVEL_CONTINUE:  # the last level must fit whatever is left (beyond the budget)
-                    j.ensure("done", j.n_done + j.n_in, j.n_done, force=True)
+                    j.ensure("verts", j.n_verts + new_verts * j.n_in, j.n_verts, force=True)
+                    j.ensure("done", j.n_done + drawn * j.n_in, j.n_done, force=True)
                 finals.append(final)
                 device.queue.write_buffer(j.info, 0, struct.pack("4I", j.n_in, j.order, final, j.n_edges))
                 device.queue.write_buffer(j.caps_buf, 0, struct.pack(

@@ -106,9 +106,12 @@ fn rotz(v: vec3<f32>, a: f32) -> vec3<f32> {
   return vec3<f32>(c * v.x - s * v.y, s * v.x + c * v.y, v.z);
 }
 
-// P: world position (units of a), k: image order. Returns the projected vertex; sky.w = 0 when P is
-// outside r_min <= |P| <= r_max or the table has no ray.
-fn project_point(P: vec3<f32>, k: u32) -> PVert {
+// A world point in the plane O–V–P: radius p = |P|, angle phi = ∠P–O–V (radians), w = unit vector ⟂ V̂
+// towards P; singular: P lies on a singular half-axis of the image order (its image is a whole ring).
+struct Polar { w: vec3<f32>, p: f32, phi: f32, singular: bool };
+
+// P: world position (units of a), k: image order -> its Polar description.
+fn polar_of(P: vec3<f32>, k: u32) -> Polar {
   let V = frame.eye.xyz;
   let v = frame.eye.w;
   let p = length(P);
@@ -122,11 +125,28 @@ fn project_point(P: vec3<f32>, k: u32) -> PVert {
   if (on_axis) { w = frame.axis_perp.xyz; } else { w = w / wl; }
   // On a singular half-axis (behind the hole for every order, in front for orders >= 1) the image of
   // P is a whole Einstein ring, not a point: such a vertex is not drawable (its neighbours are).
-  let singular = on_axis && (phi > 1.5707964 || k >= 1u);
+  return Polar(w, p, phi, on_axis && (phi > 1.5707964 || k >= 1u));
+}
+
+// P: world position (units of a), k: image order. Returns the projected vertex; sky.w = 0 when P is
+// outside r_min <= |P| <= r_max or the table has no ray.
+fn project_point(P: vec3<f32>, k: u32) -> PVert {
+  let q = polar_of(P, k);
+  return project_polar(q.p, q.phi, q.w, q.singular, k, 0.0, 0.0);
+}
+
+// project_point for P given in the plane O–V–P: radius p, angle phi = ∠P–O–V, ŵ = unit vector ⟂ V̂
+// towards P; singular: P is on a singular half-axis (not drawable). The image's angle psi from the
+// hole's centre is moved by `shift` radians away from psi_ref (0 but for the inner corners of
+// Einstein-ring fans, subdivide_common.wgsl).
+fn project_polar(p: f32, phi: f32, w: vec3<f32>, singular: bool, k: u32, psi_ref: f32, shift: f32) -> PVert {
+  let v = frame.eye.w;
+  let vhat = frame.eye.xyz / v;
   let ray = rays(p, phi, v);
   // Odd orders go round the far side of the hole: image on the other side, light leaving P backwards.
   let s = select(1.0, -1.0, (k & 1u) == 1u);
-  let sky_static = cos(ray.psi) * (-vhat) + (s * sin(ray.psi)) * w;
+  let psi = ray.psi + select(-shift, shift, ray.psi >= psi_ref);
+  let sky_static = cos(psi) * (-vhat) + (s * sin(psi)) * w;
   let ab = aberrate(sky_static);  // the moving viewer's sky (identity for β = 0)
   let sky = ab.xyz;
   // At P: P̂ = cos(phi) V̂ + sin(phi) ŵ, and ê = sin(phi) V̂ − cos(phi) ŵ is ⟂ P̂ in the plane, pointing

@@ -105,6 +105,151 @@ fn mid_vertex(a: WVert, b: WVert) -> WVert {
   return m;
 }
 
+// Einstein-ring fans. A surface that crosses a singular half-axis of order k (behind the hole for every
+// order, in front for orders >= 1) at X is seen as a whole ring: near X its image is X's surroundings in
+// polar form (azimuth about X -> azimuth about the shadow's centre, distance from X -> radius). Halving
+// triangles about X refines that ring isotropically: the triangles at distance d from X must be smaller
+// than about d·sqrt(8Δ/R) for a ring of R pixels, a few hundred more per level and pierce point for a
+// dozen levels, and the innermost part is never drawn. Instead the triangle containing X is cut into
+// sectors (X, a, b), one per edge (two where the edge splits): a segment from X outwards lies in a plane
+// through the axis, whose image is a straight line through the shadow's centre, so a sector's radial
+// sides never need splitting. Its outer edge a–b is tested like any edge and split into sectors
+// (X, a, m), (X, m, b). A finished sector is drawn as the quad (X_a, a, b, X_b), X_v = X + ε (v − X) on
+// its radial sides next to X (X itself has no image point: it is the whole ring); while the inner
+// side X_a–X_b, an arc of the ring, is more than Δ from its chord (ring_arc_delta) although a–b is
+// not, the sector is cut radially instead (SECTOR_INWARD, next level): the sector (X, a', b') and the
+// triangles (a', a, b), (a', b, b') with a', b' the midpoints of its radial sides. (New vertices on a
+// radial side lie on its straight image, so neighbours need not split it too.) Work entries of sectors
+// carry SECTOR or SECTOR_INWARD in w, the apex X first. Only without world lines (wverts holds
+// positions at t = 0 only; the disc's flow keeps the isotropic refinement).
+// Pipeline constant: false turns the fans off (the paper's isotropic refinement about X).
+override EINSTEIN_FANS: bool = true;
+const SECTOR: u32 = 1u;
+const SECTOR_INWARD: u32 = 2u;
+// |X_v − X| / |X| (polar_inner keeps X_v's azimuth exact): the undrawn core of a fan is ~1e-6 |X| across
+const FAN_OFFSET: f32 = 1e-6;
+// The inner corners' images are moved FAN_OVERLAP radians further across the ring (psi_shift): the
+// tables' ring radius differs between image orders by up to their error (~0.01°), and the two orders'
+// fans about X, which meet on the ring, would leave a hairline gap there.
+const FAN_OVERLAP: f32 = 2e-4;
+// A fan is made when X lies inside the triangle, or beyond one edge by at most FAN_INSIDE (barycentric)
+// and FAN_EXTEND |X| (world): a pierce point next to an edge (a symmetry plane through the axis) then
+// fans the triangles on both sides, instead of leaving one of them to the isotropic refinement down to
+// the level cap. The sectors of the triangle that X lies beyond reach over that edge by the sliver
+// between it and X (the same surface continued by at most FAN_EXTEND |X|); a sector whose edge X lies
+// on or beyond (barycentric coordinate opposite it <= FAN_EDGE) is not made.
+const FAN_INSIDE: f32 = 0.02;
+const FAN_EXTEND: f32 = 3e-4;
+const FAN_EDGE: f32 = 1e-6;
+
+// Pierce point of the singular half-axis of order k through triangle (a, b, c) (world positions): its
+// barycentric coordinates (w = 1), or w = 0 for none (also: within r_min of the hole, or within
+// 4 FAN_OFFSET |X| of a corner, where the sectors' inner corners would not be resolved).
+fn axis_pierce(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, k: u32) -> vec4<f32> {
+  let none = vec4<f32>(0.0);
+  if (!EINSTEIN_FANS || frame.clock.y < 0.5) { return none; }  // (flat space: no rings)
+  let n = cross(b - a, c - a);
+  let vhat = frame.eye.xyz / frame.eye.w;
+  let dn = dot(n, vhat);
+  if (abs(dn) <= 1e-6 * length(n)) { return none; }  // plane (nearly) containing the axis
+  let s = dot(n, a) / dn;  // X = s V̂: s < 0 behind the hole (φ = π), s > 0 in front (φ = 0)
+  if (!(s < 0.0 || k >= 1u) || abs(s) < frame.params.y) { return none; }
+  let X = s * vhat;
+  let l = vec3<f32>(dot(n, cross(c - b, X - b)), dot(n, cross(a - c, X - c)), dot(n, cross(b - a, X - a))) / dot(n, n);
+  // inside, or beyond one edge only, by little: (l_j < 0 for at most one j)
+  let beyond = l < vec3<f32>(0.0);
+  let n_beyond = dot(select(vec3<u32>(0u), vec3<u32>(1u), beyond), vec3<u32>(1u));
+  let lo = min(l.x, min(l.y, l.z));
+  if (n_beyond > 1u || lo < -FAN_INSIDE) { return none; }
+  if (n_beyond == 1u) {
+    // distance from X to that edge's line: -l_j times the triangle's height over it
+    let e = select(select(b - a, a - c, beyond.y), c - b, beyond.x);
+    if (-lo * length(n) / length(e) > FAN_EXTEND * abs(s)) { return none; }
+  }
+  return vec4<f32>(l, 1.0);
+}
+
+// Apex X of a fan: the vertex at barycentric coordinates l of triangle (a, b, c) (attributes linear,
+// normals renormalised, as mid_vertex).
+fn bary_vertex(a: WVert, b: WVert, c: WVert, l: vec3<f32>) -> WVert {
+  var m: WVert;
+  m.pos = l.x * a.pos + l.y * b.pos + l.z * c.pos;
+  let n = l.x * a.nrm.xyz + l.y * b.nrm.xyz + l.z * c.nrm.xyz;
+  m.nrm = vec4<f32>(select(vec3<f32>(0.0), normalize(n), dot(n, n) > 0.0), l.x * a.nrm.w + l.y * b.nrm.w + l.z * c.nrm.w);
+  m.uv = l.x * a.uv + l.y * b.uv + l.z * c.uv;
+  m.col = l.x * a.col + l.y * b.col + l.z * c.col;
+  m.vel = l.x * a.vel + l.y * b.vel + l.z * c.vel;
+  return m;
+}
+
+// Fraction ε of the way from the apex x to v of a sector's inner corner X_v = X + ε (v − X) on its
+// radial side towards v: |X_v − X| = FAN_OFFSET |X| (ε at most ½); the same for both sectors sharing
+// that side.
+fn inner_t(x: WVert, v: WVert) -> f32 {
+  return min(FAN_OFFSET * length(x.pos.xyz) / max(distance(v.pos.xyz, x.pos.xyz), 1e-30), 0.5);
+}
+
+// The inner corner X_v of a sector with apex x: attributes (as mid_vertex) at fraction inner_t.
+fn inner_vertex(x: WVert, v: WVert) -> WVert {
+  let t = inner_t(x, v);
+  var m: WVert;
+  m.pos = mix(x.pos, v.pos, t);
+  let n = mix(x.nrm.xyz, v.nrm.xyz, t);
+  m.nrm = vec4<f32>(select(vec3<f32>(0.0), normalize(n), dot(n, n) > 0.0), mix(x.nrm.w, v.nrm.w, t));
+  m.uv = mix(x.uv, v.uv, t);
+  m.col = mix(x.col, v.col, t);
+  m.vel = mix(x.vel, v.vel, t);
+  return m;
+}
+
+// Polar description of the inner corner X_v, computed from the apex's foot X = (x·V̂) V̂ on the axis and
+// the offset d = ε (v − X) rather than from X_v's rounded position: its plane O–V–X_v (the azimuth of
+// its image about the shadow's centre) is then exact however small |d|, where polar_of(X_v) would be
+// off by ~1e-7 |X| / |d| radians.
+fn polar_inner(x: WVert, v: WVert) -> Polar {
+  let vhat = frame.eye.xyz / frame.eye.w;
+  let s = dot(x.pos.xyz, vhat);
+  let d = inner_t(x, v) * (v.pos.xyz - s * vhat);
+  let along = s + dot(d, vhat);
+  let perp = d - dot(d, vhat) * vhat;
+  let rho = length(perp);
+  return Polar(perp / max(rho, 1e-30), sqrt(along * along + rho * rho), atan2(rho, along), false);
+}
+
+// Deviation (pixels, as edge_delta) of the ring arc between the images qa, qb of a sector's inner
+// corners from its chord: the arc's middle is the direction at their mean angle psi from the hole's
+// centre, on the bisector of their azimuths about it (static frame). Huge for a half turn or more.
+fn ring_arc_delta(qa: PVert, qb: PVert) -> f32 {
+  let u = -frame.eye.xyz / frame.eye.w;
+  let da = to_static(qa.sky.xyz);
+  let db = to_static(qb.sky.xyz);
+  let pa = da - dot(da, u) * u;
+  let pb = db - dot(db, u) * u;
+  let bis = pa / max(length(pa), 1e-30) + pb / max(length(pb), 1e-30);
+  if (length(bis) < 1e-3) { return 1e6; }
+  let psi = 0.5 * (acos(clamp(dot(da, u), -1.0, 1.0)) + acos(clamp(dot(db, u), -1.0, 1.0)));
+  let sky = aberrate(cos(psi) * u + sin(psi) * normalize(bis)).xyz;
+  var m: PVert;
+  let c = frame.screen.z;
+  let z = dot(sky, frame.fwd.xyz);
+  m.clip = vec4<f32>(dot(sky, frame.right.xyz) * c, dot(sky, frame.up.xyz) * c * frame.screen.x / frame.screen.y, 0.0, z);
+  m.sky = vec4<f32>(sky, 1.0);
+  return edge_delta(qa, qb, m);
+}
+
+// The sectors of a fan with apex x on edge e_j = (a, b), split at m or not, from work slot w; returns
+// how many (1 or 2).
+fn put_sectors(w: u32, x: u32, a: u32, b: u32, m: u32, split: bool, area: f32) -> u32 {
+  if (area <= FAN_EDGE) { return 0u; }  // X on or beyond this edge: no sector
+  if (!split) {
+    put_work(w, vec4<u32>(x, a, b, SECTOR));
+    return 1u;
+  }
+  put_work(w, vec4<u32>(x, a, m, SECTOR));
+  put_work(w + 1u, vec4<u32>(x, m, b, SECTOR));
+  return 2u;
+}
+
 // Output slots are reserved with one global atomicAdd per invocation and list. (Summing a workgroup's
 // requests first needs workgroupBarrier(), which CPU Vulkan drivers run as coroutine switches: the
 // two-step scheme made a level about 1.5× slower on lavapipe.)

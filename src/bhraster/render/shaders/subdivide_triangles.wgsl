@@ -6,19 +6,38 @@
 // edges split (orientation kept), whose new midpoint vertices are interpolated in world space and
 // projected at once; the children go to work_out for the next level. At the last level
 // (final_level != 0) every triangle goes to `done` unless edge_culls() finds it has no continuous image.
-// A triangle whose image is outside the picture (off_screen3) is culled at any level. (Level 0 of a base
-// mesh runs in subdivide_edges.wgsl + subdivide_triangles0.wgsl instead.)
+// A triangle whose image is outside the picture (off_screen3) is culled at any level. A triangle that a
+// singular half-axis crosses becomes a fan of sectors instead (Einstein-ring fans, subdivide_common.wgsl).
+// (Level 0 of a base mesh runs in subdivide_edges.wgsl + subdivide_triangles0.wgsl instead.)
 
-// Edge e_j = (a, b) of a triangle with world and projected end points: its world midpoint, projected.
+// Edge e_j = (a, b) of a triangle with projected end points qa, qb, its world midpoint mw projected as
+// mq: the split decision and its deviation delta (pixels).
 struct Edge { mw: WVert, mq: PVert, split: bool, delta: f32 };
 
-fn test_edge(wa: WVert, wb: WVert, qa: PVert, qb: PVert) -> Edge {
-  var e: Edge;
-  e.mw = mid_vertex(wa, wb);
-  e.mq = project_vertex(e.mw, info.order);
-  e.split = edge_splits(qa, qb, e.mq);
-  e.delta = edge_delta(qa, qb, e.mq);
-  return e;
+fn test_edge(mw: WVert, mq: PVert, qa: PVert, qb: PVert) -> Edge {
+  return Edge(mw, mq, edge_splits(qa, qb, mq), edge_delta(qa, qb, mq));
+}
+
+// Midpoint of side (x, v); for a sector (apex x, mode SECTOR) its inner corner X_v on that radial side.
+fn side_vertex(x: WVert, v: WVert, mode: u32) -> WVert {
+  if (mode == SECTOR) { return inner_vertex(x, v); }
+  return mid_vertex(x, v);
+}
+
+// Projection of side_vertex(x, v, mode) = mw (one projection whichever it is: CPU drivers run both
+// sides of a branch); qv: v projected. A sector's inner corner is moved FAN_OVERLAP across the ring,
+// away from the image of v (psi decreasing from v to X_v: decreased further).
+fn side_projection(x: WVert, v: WVert, mw: WVert, qv: PVert, mode: u32) -> PVert {
+  if (WORLD_LINES) { return project_vertex(mw, info.order); }  // (no sectors with world lines)
+  var q = polar_of(mw.pos.xyz, info.order);
+  var psi_v = 0.0;  // psi of v's image: the shift goes from there beyond X_v
+  var shift = 0.0;
+  if (mode == SECTOR) {
+    q = polar_inner(x, v);
+    psi_v = acos(clamp(dot(to_static(qv.sky.xyz), -frame.eye.xyz / frame.eye.w), -1.0, 1.0));
+    shift = FAN_OVERLAP;
+  }
+  return project_polar(q.p, q.phi, q.w, q.singular, info.order, psi_v, shift);
 }
 
 @compute @workgroup_size(64)
@@ -32,36 +51,104 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
   let q0 = pverts[tri.x];
   let q1 = pverts[tri.y];
   let q2 = pverts[tri.z];
+  // A sector (apex X = v0, SECTOR or SECTOR_INWARD in w; subdivide_common.wgsl) tests only its outer
+  // edge e1; the places of e0 and e2 project its inner corners X_v1, X_v2 (SECTOR) or the midpoints
+  // a', b' of its radial sides (SECTOR_INWARD) instead.
+  let mode = tri.w;
+  let sector = mode != 0u;
+  let last = info.final_level != 0u;
   // the three edges e_j = (v_j, v_{j+1}), written out (no local arrays: see rotate3)
-  let e0 = test_edge(w0, w1, q0, q1);
-  let e1 = test_edge(w1, w2, q1, q2);
-  let e2 = test_edge(w2, w0, q2, q0);
-  let split = vec3<bool>(e0.split, e1.split, e2.split);
+  let m0 = side_vertex(w0, w1, mode);
+  let m1 = mid_vertex(w1, w2);
+  let m2 = side_vertex(w0, w2, mode);
+  let e0 = test_edge(m0, side_projection(w0, w1, m0, q1, mode), q0, q1);
+  let e1 = test_edge(m1, project_vertex(m1, info.order), q1, q2);
+  let e2 = test_edge(m2, side_projection(w0, w2, m2, q2, mode), q2, q0);
+  let split = vec3<bool>(e0.split && !sector, e1.split, e2.split && !sector);
   let n_split = dot(select(vec3<u32>(0u), vec3<u32>(1u), split), vec3<u32>(1u));
-  let deviation = max(e0.delta, max(e1.delta, e2.delta));  // largest edge_delta (pixels)
+  let deviation = max(e0.delta, max(e1.delta, e2.delta));  // largest edge_delta (px)
   var cull = false;
-  if (info.final_level != 0u) {
-    cull = edge_culls(w0.pos.xyz, w1.pos.xyz, q0, q1, e0.mq, info.order)
-        || edge_culls(w1.pos.xyz, w2.pos.xyz, q1, q2, e1.mq, info.order)
-        || edge_culls(w2.pos.xyz, w0.pos.xyz, q2, q0, e2.mq, info.order);
+  if (last) {
+    cull = edge_culls(w1.pos.xyz, w2.pos.xyz, q1, q2, e1.mq, info.order)
+        || (!sector && (edge_culls(w0.pos.xyz, w1.pos.xyz, q0, q1, e0.mq, info.order)
+                        || edge_culls(w2.pos.xyz, w0.pos.xyz, q2, q0, e2.mq, info.order)));
   }
-  let drawable = all_drawable3(q0, q1, q2);
+  // drawn corners: v0, v1, v2, or for a sector v1, v2 and e0.mq, e2.mq
+  let drawable = select(all_drawable3(q0, q1, q2), all_drawable3(e0.mq, q1, q2) && e2.mq.sky.w > 0.5, sector);
   // Entirely outside the picture (edge midpoints drawable too, so that the deviations are meaningful):
-  // culled now instead of being refined and drawn.
+  // culled now instead of being refined and drawn. (Not sectors: their inner arc may bulge far.)
   let margin = deviation + 2.0 * frame.screen.w;
-  if (drawable && all_drawable3(e0.mq, e1.mq, e2.mq) && off_screen3(q0, q1, q2, margin)) {
+  if (!sector && drawable && all_drawable3(e0.mq, e1.mq, e2.mq) && off_screen3(q0, q1, q2, margin)) {
     atomicAdd(&counters.culled, 1u);
     return;
   }
-  if (info.final_level != 0u || n_split == 0u) {  // finished: drawn, or culled
-    if (drawable && !cull) { put_done(atomicAdd(&counters.done, 1u), tri); } else { atomicAdd(&counters.culled, 1u); }
+  // a sector whose outer edge does not split but whose inner arc is too far from its chord: cut inwards
+  let inward = mode == SECTOR && !e1.split && !last && ring_arc_delta(e0.mq, e2.mq) >= frame.screen.w;
+  if (inward) {
+    put_work(atomicAdd(&counters.work, 1u), vec4<u32>(tri.xyz, SECTOR_INWARD));
+    return;
+  }
+  if (mode == SECTOR_INWARD && !e1.split) {
+    // (X, a', b') and the triangles (a', v1, v2), (a', v2, b'); at the last level only the latter
+    if (!drawable || cull) { atomicAdd(&counters.culled, 1u); return; }
+    let k = atomicAdd(&counters.verts, 2u);
+    put_vertex(k, e0.mw, e0.mq);
+    put_vertex(k + 1u, e2.mw, e2.mq);
+    if (last) {
+      let d = atomicAdd(&counters.done, 2u);
+      put_done(d, vec4<u32>(k, tri.y, tri.z, 0u));
+      put_done(d + 1u, vec4<u32>(k, tri.z, k + 1u, 0u));
+    } else {
+      let w = atomicAdd(&counters.work, 3u);
+      put_work(w, vec4<u32>(tri.x, k, k + 1u, SECTOR));
+      put_work(w + 1u, vec4<u32>(k, tri.y, tri.z, 0u));
+      put_work(w + 2u, vec4<u32>(k, tri.z, k + 1u, 0u));
+    }
+    return;
+  }
+  if (last || n_split == 0u) {  // finished: drawn, or culled
+    if (!drawable || cull) {
+      atomicAdd(&counters.culled, 1u);
+    } else if (!sector) {
+      put_done(atomicAdd(&counters.done, 1u), tri);
+    } else {  // the quad (X_v1, v1, v2, X_v2)
+      let k = atomicAdd(&counters.verts, 2u);
+      put_vertex(k, e0.mw, e0.mq);
+      put_vertex(k + 1u, e2.mw, e2.mq);
+      let d = atomicAdd(&counters.done, 2u);
+      put_done(d, vec4<u32>(k, tri.y, tri.z, 0u));
+      put_done(d + 1u, vec4<u32>(k, tri.z, k + 1u, 0u));
+    }
     return;
   }
 
+  // A triangle crossed by a singular half-axis becomes a fan of sectors about the pierce point X (one
+  // more vertex, up to 3 + n_split sectors).
+  var pierce = vec4<f32>(0.0);
+  if (!sector && !WORLD_LINES) {
+    pierce = axis_pierce(w0.pos.xyz, w1.pos.xyz, w2.pos.xyz, info.order);
+  }
+  let fan = pierce.w > 0.0;
   var m = vec3<u32>(0u);
-  var k = atomicAdd(&counters.verts, n_split);
-  if (e0.split) { m.x = k; put_vertex(k, e0.mw, e0.mq); k++; }
-  if (e1.split) { m.y = k; put_vertex(k, e1.mw, e1.mq); k++; }
-  if (e2.split) { m.z = k; put_vertex(k, e2.mw, e2.mq); }
-  put_children(tri.xyz, m, split, n_split);
+  var k = atomicAdd(&counters.verts, n_split + select(0u, 1u, fan));
+  if (split.x) { m.x = k; put_vertex(k, e0.mw, e0.mq); k++; }
+  if (split.y) { m.y = k; put_vertex(k, e1.mw, e1.mq); k++; }
+  if (split.z) { m.z = k; put_vertex(k, e2.mw, e2.mq); k++; }
+  if (sector) {  // outer edge split at m.y: (X, v1, m), (X, m, v2)
+    put_sectors(atomicAdd(&counters.work, 2u), tri.x, tri.y, tri.z, m.y, true, 1.0);
+  } else if (fan) {
+    var apex = q0;  // X has no image point of its own: never drawn, only interpolated from (inner_vertex)
+    apex.sky.w = 0.0;
+    put_vertex(k, bary_vertex(w0, w1, w2, pierce.xyz), apex);
+    // sectors per edge e_j: none where X lies on it (area, the barycentric coordinate of X opposite
+    // e_j, within FAN_EDGE of 0), else 1, or 2 if it splits
+    let area = pierce.zxy;
+    let per_edge = select(vec3<u32>(0u), select(vec3<u32>(1u), vec3<u32>(2u), split), area > vec3<f32>(FAN_EDGE));
+    var w = atomicAdd(&counters.work, dot(per_edge, vec3<u32>(1u)));
+    w += put_sectors(w, k, tri.x, tri.y, m.x, split.x, area.x);
+    w += put_sectors(w, k, tri.y, tri.z, m.y, split.y, area.y);
+    put_sectors(w, k, tri.z, tri.x, m.z, split.z, area.z);
+  } else {
+    put_children(tri.xyz, m, split, n_split);
+  }
 }
