@@ -93,3 +93,33 @@ def test_segment_reaching_far_off_screen_near_camera_plane_settles(gpu_device, m
     y_a = (1.0 + 0.2 / math.tan(math.radians(30.0)) * 320 / 180) * 90.0
     assert set(range(0, int(y_a) - 1)) <= set(rows.tolist()) and rows.max() <= y_a + 1.5
     assert cols.min() >= 158 and cols.max() <= 161
+
+
+def test_boundary_flags_mark_edges_of_one_triangle():
+    from bhraster.render.subdivision import boundary_flags
+
+    faces = np.array([[0, 1, 2], [2, 1, 3]])  # a quad: edge 1–2 shared
+    edges, tri_edges = unique_edges(faces)
+    flags = boundary_flags(tri_edges, len(edges))
+    # e_j = (v_j, v_{j+1}): triangle 0: 0–1 alone, 1–2 shared, 2–0 alone; triangle 1: 2–1 shared, 1–3, 3–2 alone
+    assert flags.tolist() == [(1 << 2) | (1 << 4), (1 << 3) | (1 << 4)]
+
+
+@pytest.mark.gpu
+def test_einstein_fans_do_not_reach_over_the_mesh_boundary(gpu_device, test_tables):
+    """A lone triangle behind the hole whose edge passes 0.01 from the axis (within the fans' reach over
+    an edge towards a neighbour, FAN_INSIDE / FAN_EXTEND): it has no neighbour there, so no fan may cover
+    the sliver up to the axis (whose image would close the gap between its arc and the Einstein ring).
+    Its picture with fans agrees with the ray tracer as the paper's isotropic refinement does."""
+    from bhraster.raytrace.compare import compare
+    from bhraster.render import Renderer
+
+    cam = Camera((30.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 40.0, 320, 180)
+    tri = np.array([(-12.0, 0.01, -1.0), (-12.0, 0.01, 1.0), (-12.0, 0.6, 0.0)])
+    scene = Scene(orders=(0, 1)).add(Mesh(tri, np.array([[0, 1, 2]]), Material(temperature=6500.0, emissive=True)))
+    m = {}
+    for fans in (True, False):
+        r = Renderer(flat=False, tables=test_tables, device=gpu_device, einstein_fans=fans)
+        m[fans] = compare(scene, cam, renderer=r)["metrics"]
+    assert m[True]["object_fraction_trace"] > 0.01
+    assert m[True]["class_diff"] <= m[False]["class_diff"] + 1e-4, (m[True], m[False])

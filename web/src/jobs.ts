@@ -94,13 +94,17 @@ export class Job {
     if (this.caps.verts < p.nVerts) throw new Error(`object too large: ${p.nVerts} vertices do not fit one storage binding`);
     device.queue.writeBuffer(this.bufs.get("wverts")!, 0, p.wverts);
     let base: Uint32Array<ArrayBuffer> | null = p.prims;
-    if (kind === "tri") { // level 0 per unique edge: base = (v0, v1, v2, 0), (e0, e1, e2, 0) per triangle
+    if (kind === "tri") { // level 0 per unique edge: base = (v0, v1, v2, flags), (e0, e1, e2, 0) per triangle
       const { edges, triEdges } = uniqueEdges(p.prims!, p.nPrims);
       this.nEdges = edges.length / 2;
       base = new Uint32Array(8 * p.nPrims);
+      const uses = new Uint32Array(this.nEdges); // triangles per edge: 1 on the mesh's boundary
+      for (const e of triEdges) uses[e]++;
       for (let t = 0; t < p.nPrims; t++) for (let j = 0; j < 3; j++) {
         base[8 * t + j] = p.prims![4 * t + j];
         base[8 * t + 4 + j] = triEdges[3 * t + j];
+        // subdivision.py boundary_flags: bit 2 + j for a boundary edge e_j (subdivide_common.wgsl entry_boundary)
+        if (uses[triEdges[3 * t + j]] === 1) base[8 * t + 3] |= 1 << (2 + j);
       }
       this.edges = device.createBuffer({ size: Math.max(16, edges.byteLength), usage: STORAGE });
       device.queue.writeBuffer(this.edges, 0, edges);

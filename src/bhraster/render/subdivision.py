@@ -86,6 +86,14 @@ def unique_edges(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return edges, inverse.reshape(-1, 3).astype(np.uint32)
 
 
+def boundary_flags(tri_edges: np.ndarray, n_edges: int) -> np.ndarray:
+    """(T,) uint32 w of base triangle entries (subdivide_common.wgsl entry_boundary): bit 2 + j set when
+    edge e_j of the triangle belongs to no other triangle (the mesh's boundary)."""
+    te = np.asarray(tri_edges, np.int64)
+    alone = np.bincount(te.ravel(), minlength=n_edges)[te] == 1
+    return (alone.astype(np.uint32) << np.array([2, 3, 4], np.uint32)).sum(axis=1).astype(np.uint32)
+
+
 class Job:
     """GPU state of one object for one image order: vertex pool (world + projected), base primitives,
     two work lists (ping-pong) and the final list `done`. kind: 'tri', 'line' or 'point'."""
@@ -110,11 +118,12 @@ class Job:
                              f"fit one storage binding on this device")
         device.queue.write_buffer(self.bufs["wverts"], 0, np.ascontiguousarray(wverts, np.float32).tobytes())
         self.n_edges = 0
-        if kind == "tri":  # level 0 per unique edge: base = (v0, v1, v2, 0), (e0, e1, e2, 0) per triangle
+        if kind == "tri":  # level 0 per unique edge: base = (v0, v1, v2, flags), (e0, e1, e2, 0) per triangle
             edges, tri_edges = unique_edges(prims)
             self.n_edges = len(edges)
             p = np.zeros((self.n_base_prims, 2, 4), np.uint32)
             p[:, 0, :3] = prims
+            p[:, 0, 3] = boundary_flags(tri_edges, len(edges))
             p[:, 1, :3] = tri_edges
             self.base = device.create_buffer_with_data(data=p.tobytes(), usage=_USAGE)
             self.edges = device.create_buffer_with_data(data=np.ascontiguousarray(edges, np.uint32).tobytes(),

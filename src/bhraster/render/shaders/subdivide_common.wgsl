@@ -138,14 +138,14 @@ const FAN_OVERLAP: f32 = 2e-4;
 // the level cap. The sectors of the triangle that X lies beyond reach over that edge by the sliver
 // between it and X (the same surface continued by at most FAN_EXTEND |X|); a sector whose edge X lies
 // on or beyond (barycentric coordinate opposite it <= FAN_EDGE) is not made.
-const FAN_INSIDE: f32 = 0.02;
-const FAN_EXTEND: f32 = 3e-4;
+const FAN_INSIDE: f32 = 0.3;
+const FAN_EXTEND: f32 = 1e-2;
 const FAN_EDGE: f32 = 1e-6;
 
-// Pierce point of the singular half-axis of order k through triangle (a, b, c) (world positions): its
-// barycentric coordinates (w = 1), or w = 0 for none (also: within r_min of the hole, or within
-// 4 FAN_OFFSET |X| of a corner, where the sectors' inner corners would not be resolved).
-fn axis_pierce(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, k: u32) -> vec4<f32> {
+// Pierce point of the singular half-axis of order k through triangle (a, b, c) (world positions;
+// boundary: which of its edges e_j lie on the mesh's boundary): its barycentric coordinates (w = 1),
+// or w = 0 for none, within r_min of the hole, or X beyond the triangle otherwise than FAN_INSIDE says.
+fn axis_pierce(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, k: u32, boundary: vec3<bool>) -> vec4<f32> {
   let none = vec4<f32>(0.0);
   if (!EINSTEIN_FANS || frame.clock.y < 0.5) { return none; }  // (flat space: no rings)
   let n = cross(b - a, c - a);
@@ -162,6 +162,8 @@ fn axis_pierce(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, k: u32) -> vec4<f32> {
   let lo = min(l.x, min(l.y, l.z));
   if (n_beyond > 1u || lo < -FAN_INSIDE) { return none; }
   if (n_beyond == 1u) {
+    // not over the mesh's boundary (l_j < 0: X beyond the edge opposite v_j, e_{j+1})
+    if (any(beyond & boundary.yzx)) { return none; }
     // distance from X to that edge's line: -l_j times the triangle's height over it
     let e = select(select(b - a, a - c, beyond.y), c - b, beyond.x);
     if (-lo * length(n) / length(e) > FAN_EXTEND * abs(s)) { return none; }
@@ -237,16 +239,17 @@ fn ring_arc_delta(qa: PVert, qb: PVert) -> f32 {
   return edge_delta(qa, qb, m);
 }
 
-// The sectors of a fan with apex x on edge e_j = (a, b), split at m or not, from work slot w; returns
-// how many (1 or 2).
-fn put_sectors(w: u32, x: u32, a: u32, b: u32, m: u32, split: bool, area: f32) -> u32 {
+// The sectors of a fan with apex x on edge e_j = (a, b) (on the mesh's boundary or not), split at m or
+// not, from work slot w; returns how many (1 or 2).
+fn put_sectors(w: u32, x: u32, a: u32, b: u32, m: u32, split: bool, area: f32, boundary: bool) -> u32 {
   if (area <= FAN_EDGE) { return 0u; }  // X on or beyond this edge: no sector
+  let kind = entry_w(SECTOR, vec3<bool>(false, boundary, false));  // (radial sides: inside the mesh)
   if (!split) {
-    put_work(w, vec4<u32>(x, a, b, SECTOR));
+    put_work(w, vec4<u32>(x, a, b, kind));
     return 1u;
   }
-  put_work(w, vec4<u32>(x, a, m, SECTOR));
-  put_work(w + 1u, vec4<u32>(x, m, b, SECTOR));
+  put_work(w, vec4<u32>(x, a, m, kind));
+  put_work(w + 1u, vec4<u32>(x, m, b, kind));
   return 2u;
 }
 
@@ -292,30 +295,50 @@ fn rotate3(v: vec3<u32>, s: u32) -> vec3<u32> {
   return select(select(v, v.yzx, s == 1u), v.zxy, s == 2u);
 }
 
-// Children of a triangle (vertex ids id.xyz) whose edges e_j = (v_j, v_{j+1}) are split where split[j]
-// at the midpoint vertex m[j] (n_split of them, 1–3): 2, 3 or 4 triangles into work_out, decided per
-// edge so that neighbours sharing an edge agree (no T-junctions).
-fn put_children(id: vec3<u32>, m: vec3<u32>, split: vec3<bool>, n_split: u32) {
+fn rotate3b(v: vec3<bool>, s: u32) -> vec3<bool> {
+  return select(select(v, v.yzx, s == 1u), v.zxy, s == 2u);
+}
+
+// Work and base entries (vec4<u32>): vertex ids in xyz; in w, bits 0-1 the kind (0 triangle, SECTOR,
+// SECTOR_INWARD) and bits 2-4 whether edge e_j = (v_j, v_{j+1}) lies on the mesh's boundary (an edge of
+// one base triangle only; its halves inherit it): an Einstein-ring fan may reach over an edge only where
+// a neighbour lies beyond it (axis_pierce).
+fn entry_kind(w: u32) -> u32 { return w & 3u; }
+fn entry_boundary(w: u32) -> vec3<bool> { return (vec3<u32>(w >> 2u, w >> 3u, w >> 4u) & vec3<u32>(1u)) != vec3<u32>(0u); }
+fn entry_w(kind: u32, boundary: vec3<bool>) -> u32 {
+  return kind | dot(select(vec3<u32>(0u), vec3<u32>(4u, 8u, 16u), boundary), vec3<u32>(1u));
+}
+fn tri_entry(a: u32, b: u32, c: u32, boundary: vec3<bool>) -> vec4<u32> {
+  return vec4<u32>(a, b, c, entry_w(0u, boundary));
+}
+
+// Children of a triangle (vertex ids id.xyz, boundary flags bnd of its edges) whose edges e_j =
+// (v_j, v_{j+1}) are split where split[j] at the midpoint vertex m[j] (n_split of them, 1–3): 2, 3 or 4
+// triangles into work_out, decided per edge so that neighbours sharing an edge agree (no T-junctions).
+fn put_children(id: vec3<u32>, m: vec3<u32>, split: vec3<bool>, n_split: u32, bnd: vec3<bool>) {
   let w0 = atomicAdd(&counters.work, n_split + 1u);  // 1, 2, 3 splits -> 2, 3, 4 children
+  let no = false;
   if (n_split == 3u) {
-    put_work(w0, vec4<u32>(id.x, m.x, m.z, 0u));
-    put_work(w0 + 1u, vec4<u32>(m.x, id.y, m.y, 0u));
-    put_work(w0 + 2u, vec4<u32>(m.z, m.y, id.z, 0u));
-    put_work(w0 + 3u, vec4<u32>(m.x, m.y, m.z, 0u));
+    put_work(w0, tri_entry(id.x, m.x, m.z, vec3<bool>(bnd.x, no, bnd.z)));
+    put_work(w0 + 1u, tri_entry(m.x, id.y, m.y, vec3<bool>(bnd.x, bnd.y, no)));
+    put_work(w0 + 2u, tri_entry(m.z, m.y, id.z, vec3<bool>(no, bnd.y, bnd.z)));
+    put_work(w0 + 3u, tri_entry(m.x, m.y, m.z, vec3<bool>(no)));
   } else if (n_split == 1u) {
-    // The split edge e_s = (v_s, v_{s+1}) at midpoint m_s: (a, m_s, c) and (m_s, b, c).
+    // The split edge e_s = (v_s, v_{s+1}) = (a, b) at midpoint m_s: (a, m_s, c) and (m_s, b, c).
     let s = select(select(0u, 1u, split.y), 2u, split.z);
     let v = rotate3(id, s);
+    let b = rotate3b(bnd, s);  // a–b, b–c, c–a
     let ms = rotate3(m, s).x;
-    put_work(w0, vec4<u32>(v.x, ms, v.z, 0u));
-    put_work(w0 + 1u, vec4<u32>(ms, v.y, v.z, 0u));
+    put_work(w0, tri_entry(v.x, ms, v.z, vec3<bool>(b.x, no, b.z)));
+    put_work(w0 + 1u, tri_entry(ms, v.y, v.z, vec3<bool>(b.x, b.y, no)));
   } else {
     // Two split edges e_{u+1}, e_{u+2}; the unsplit one is e_u = (v_u, v_{u+1}) = (a, b).
     let u = select(select(0u, 1u, !split.y), 2u, !split.z);
     let v = rotate3(id, u);
+    let b = rotate3b(bnd, u);  // a–b, b–c, c–a
     let mu = rotate3(m, u);  // mu.y on b–c, mu.z on c–a
-    put_work(w0, vec4<u32>(mu.y, v.z, mu.z, 0u));
-    put_work(w0 + 1u, vec4<u32>(v.x, v.y, mu.y, 0u));
-    put_work(w0 + 2u, vec4<u32>(v.x, mu.y, mu.z, 0u));
+    put_work(w0, tri_entry(mu.y, v.z, mu.z, vec3<bool>(b.y, b.z, no)));
+    put_work(w0 + 1u, tri_entry(v.x, v.y, mu.y, vec3<bool>(b.x, b.y, no)));
+    put_work(w0 + 2u, tri_entry(v.x, mu.y, mu.z, vec3<bool>(no, no, b.z)));
   }
 }

@@ -54,7 +54,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
   // A sector (apex X = v0, SECTOR or SECTOR_INWARD in w; subdivide_common.wgsl) tests only its outer
   // edge e1; the places of e0 and e2 project its inner corners X_v1, X_v2 (SECTOR) or the midpoints
   // a', b' of its radial sides (SECTOR_INWARD) instead.
-  let mode = tri.w;
+  let mode = entry_kind(tri.w);
+  let bnd = entry_boundary(tri.w);
   let sector = mode != 0u;
   let last = info.final_level != 0u;
   // the three edges e_j = (v_j, v_{j+1}), written out (no local arrays: see rotate3)
@@ -85,7 +86,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
   // a sector whose outer edge does not split but whose inner arc is too far from its chord: cut inwards
   let inward = mode == SECTOR && !e1.split && !last && ring_arc_delta(e0.mq, e2.mq) >= frame.screen.w;
   if (inward) {
-    put_work(atomicAdd(&counters.work, 1u), vec4<u32>(tri.xyz, SECTOR_INWARD));
+    put_work(atomicAdd(&counters.work, 1u), vec4<u32>(tri.xyz, entry_w(SECTOR_INWARD, bnd)));
     return;
   }
   if (mode == SECTOR_INWARD && !e1.split) {
@@ -100,9 +101,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
       put_done(d + 1u, vec4<u32>(k, tri.z, k + 1u, 0u));
     } else {
       let w = atomicAdd(&counters.work, 3u);
-      put_work(w, vec4<u32>(tri.x, k, k + 1u, SECTOR));
-      put_work(w + 1u, vec4<u32>(k, tri.y, tri.z, 0u));
-      put_work(w + 2u, vec4<u32>(k, tri.z, k + 1u, 0u));
+      put_work(w, vec4<u32>(tri.x, k, k + 1u, entry_w(SECTOR, vec3<bool>(false))));
+      put_work(w + 1u, tri_entry(k, tri.y, tri.z, vec3<bool>(false, bnd.y, false)));
+      put_work(w + 2u, tri_entry(k, tri.z, k + 1u, vec3<bool>(false)));
     }
     return;
   }
@@ -126,7 +127,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
   // more vertex, up to 3 + n_split sectors).
   var pierce = vec4<f32>(0.0);
   if (!sector && !WORLD_LINES) {
-    pierce = axis_pierce(w0.pos.xyz, w1.pos.xyz, w2.pos.xyz, info.order);
+    pierce = axis_pierce(w0.pos.xyz, w1.pos.xyz, w2.pos.xyz, info.order, bnd);
   }
   let fan = pierce.w > 0.0;
   var m = vec3<u32>(0u);
@@ -135,7 +136,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
   if (split.y) { m.y = k; put_vertex(k, e1.mw, e1.mq); k++; }
   if (split.z) { m.z = k; put_vertex(k, e2.mw, e2.mq); k++; }
   if (sector) {  // outer edge split at m.y: (X, v1, m), (X, m, v2)
-    put_sectors(atomicAdd(&counters.work, 2u), tri.x, tri.y, tri.z, m.y, true, 1.0);
+    put_sectors(atomicAdd(&counters.work, 2u), tri.x, tri.y, tri.z, m.y, true, 1.0, bnd.y);
   } else if (fan) {
     var apex = q0;  // X has no image point of its own: never drawn, only interpolated from (inner_vertex)
     apex.sky.w = 0.0;
@@ -145,10 +146,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let area = pierce.zxy;
     let per_edge = select(vec3<u32>(0u), select(vec3<u32>(1u), vec3<u32>(2u), split), area > vec3<f32>(FAN_EDGE));
     var w = atomicAdd(&counters.work, dot(per_edge, vec3<u32>(1u)));
-    w += put_sectors(w, k, tri.x, tri.y, m.x, split.x, area.x);
-    w += put_sectors(w, k, tri.y, tri.z, m.y, split.y, area.y);
-    put_sectors(w, k, tri.z, tri.x, m.z, split.z, area.z);
+    w += put_sectors(w, k, tri.x, tri.y, m.x, split.x, area.x, bnd.x);
+    w += put_sectors(w, k, tri.y, tri.z, m.y, split.y, area.y, bnd.y);
+    put_sectors(w, k, tri.z, tri.x, m.z, split.z, area.z, bnd.z);
   } else {
-    put_children(tri.xyz, m, split, n_split);
+    put_children(tri.xyz, m, split, n_split, bnd);
   }
 }

@@ -1,6 +1,7 @@
 // Compute pass: level 0 of triangle subdivision from the per-edge decisions of subdivide_edges.wgsl (after
 // project.wgsl and subdivide_common.wgsl): work_in holds two entries per base triangle, its vertices
-// (v0, v1, v2) and the indices of its edges e_j = (v_j, v_{j+1}) in edge_mid. No projection here: the
+// (v0, v1, v2, boundary flags in w: entry_boundary) and the indices of its edges e_j = (v_j, v_{j+1}) in
+// edge_mid. No projection here: the
 // children are those of subdivide_triangles.wgsl, with the shared midpoint vertices.
 
 @group(2) @binding(9) var<storage, read> edge_mid: array<vec4<u32>>;
@@ -36,5 +37,5 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     return;
   }
 
-  put_children(tri.xyz, m, split, n_split);
+  put_children(tri.xyz, m, split, n_split, entry_boundary(tri.w));
 }
