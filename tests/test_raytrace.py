@@ -324,3 +324,19 @@ def test_einstein_ring_fans_match_the_ray_tracer_with_fewer_primitives(gpu_devic
     _assert_targets(m_fan, 0.01)
     assert m_fan["class_diff"] <= m_iso["class_diff"] + 2e-4, (m_fan, m_iso)
     assert m_fan["colour_diff_mean_objects"] <= m_iso["colour_diff_mean_objects"] + 0.5, (m_fan, m_iso)
+
+
+def test_einstein_ring_fan_of_a_large_pierced_triangle(gpu_device, test_tables):
+    """One triangle 60 units across, 12 behind the hole, the axis through it: its two rings (orders 0 and
+    1) are each drawn from a fan of a few hundred triangles and agree with the ray tracer (edge max
+    <= 2 px). The isotropic refinement reaches the level cap with ~2,000 triangles and leaves holes where
+    the pierce point's neighbourhood is cut at the cap (edge max ~16 px on this machine)."""
+    from bhraster.render import Renderer
+
+    cam = Camera((30.0, 0.3, 0.2), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 60.0, 320, 180)
+    tri = np.array([(-12.0, -30.0, -18.0), (-12.0, 30.0, -18.0), (-12.0, 0.1, 30.0)])
+    scene = Scene(orders=(0, 1)).add(Mesh(tri, np.array([[0, 1, 2]]), Material(temperature=6500.0, emissive=True)))
+    r = Renderer(flat=False, tables=test_tables, device=gpu_device)
+    m = compare(scene, cam, renderer=r)["metrics"]
+    assert r.last_stats.primitives_out < 1000 and r.last_stats.levels < r.level_cap + 1, r.last_stats
+    _assert_targets(m, 0.005)

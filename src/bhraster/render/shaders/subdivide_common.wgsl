@@ -115,23 +115,37 @@ fn mid_vertex(a: WVert, b: WVert) -> WVert {
 // through the axis, whose image is a straight line through the shadow's centre, so a sector's radial
 // sides never need splitting. Its outer edge a–b is tested like any edge and split into sectors
 // (X, a, m), (X, m, b). A finished sector is drawn as the quad (X_a, a, b, X_b), X_v = X + ε (v − X) on
-// its radial sides next to X (X itself has no image point: it is the whole ring); while the inner
-// side X_a–X_b, an arc of the ring, is more than Δ from its chord (ring_arc_delta) although a–b is
-// not, the sector is cut radially instead (SECTOR_INWARD, next level): the sector (X, a', b') and the
-// triangles (a', a, b), (a', b, b') with a', b' the midpoints of its radial sides. (New vertices on a
-// radial side lie on its straight image, so neighbours need not split it too.) Work entries of sectors
-// carry SECTOR or SECTOR_INWARD in w, the apex X first. Only without world lines (wverts holds
+// its radial sides next to X (X itself has no image point: it is the whole ring); its inner side
+// X_a–X_b, an arc of the ring, as a chord (FAN_ARC below). Should that chord be far from the arc while
+// a–b is not, the sector is cut radially instead (SECTOR_INWARD, next level): the sector (X, a', b') and
+// the triangles (a', a, b), (a', b, b') with a', b' the midpoints of its radial sides. Work entries of
+// sectors carry SECTOR or SECTOR_INWARD in their kind bits (entry_kind), the apex X first. Only without world lines (wverts holds
 // positions at t = 0 only; the disc's flow keeps the isotropic refinement).
 // Pipeline constant: false turns the fans off (the paper's isotropic refinement about X).
 override EINSTEIN_FANS: bool = true;
 const SECTOR: u32 = 1u;
 const SECTOR_INWARD: u32 = 2u;
-// |X_v − X| / |X| (polar_inner keeps X_v's azimuth exact): the undrawn core of a fan is ~1e-6 |X| across
+// |X_v − X| / |X| (polar_radial keeps X_v's azimuth exact): the undrawn core of a fan is ~1e-6 |X| across
 const FAN_OFFSET: f32 = 1e-6;
-// The inner corners' images are moved FAN_OVERLAP radians further across the ring (psi_shift): the
-// tables' ring radius differs between image orders by up to their error (~0.01°), and the two orders'
-// fans about X, which meet on the ring, would leave a hairline gap there.
-const FAN_OVERLAP: f32 = 2e-4;
+// A sector's inner side X_a–X_b is drawn as a chord of the ring. Its outer edge's test bounds it: the
+// outer edge spans the same azimuths about the shadow's centre, at a larger radius for the image order
+// whose pictures lie outside the ring (more curved), at a slightly smaller one for the order inside it,
+// where the chord then falls short of the ring by up to about that edge's deviation. The tables' ring
+// radius also differs between image orders by up to their error (~0.01°). So the inner corners' images
+// are moved across the ring by FAN_ARC Δ + FAN_MARGIN pixels (fan_overlap): the fans of the two orders
+// about X overlap on the ring instead of leaving a hairline gap. A sector whose inner side is still more
+// than FAN_ARC_MAX Δ from the ring (ring_arc_delta) although its outer edge does not split is cut
+// inwards (SECTOR_INWARD); rare, as that needs an outer edge with a nearly straight image spanning a
+// wide angle about the axis (its new vertices lie on radial sides that the neighbouring sector may keep
+// whole: a T-junction, exact only up to rounding).
+const FAN_ARC: f32 = 0.25;
+const FAN_ARC_MAX: f32 = 2.0;
+const FAN_MARGIN: f32 = 0.15;
+
+// fan_overlap in radians on the sky (pixels per radian at the image centre: W/2 · 1/tan(fov/2)).
+fn fan_overlap() -> f32 {
+  return (FAN_ARC * frame.screen.w + FAN_MARGIN) / (0.5 * frame.screen.x * frame.screen.z);
+}
 // A fan is made when X lies inside the triangle, or beyond one edge by at most FAN_INSIDE (barycentric)
 // and FAN_EXTEND |X| (world): a pierce point next to an edge (a symmetry plane through the axis) then
 // fans the triangles on both sides, instead of leaving one of them to the isotropic refinement down to
@@ -204,14 +218,15 @@ fn inner_vertex(x: WVert, v: WVert) -> WVert {
   return m;
 }
 
-// Polar description of the inner corner X_v, computed from the apex's foot X = (x·V̂) V̂ on the axis and
-// the offset d = ε (v − X) rather than from X_v's rounded position: its plane O–V–X_v (the azimuth of
-// its image about the shadow's centre) is then exact however small |d|, where polar_of(X_v) would be
-// off by ~1e-7 |X| / |d| radians.
-fn polar_inner(x: WVert, v: WVert) -> Polar {
+// Polar description of the point X + t (v − X) on a sector's radial side (apex x, t: inner_t for its
+// inner corner X_v, ½ for the midpoint a' of SECTOR_INWARD), computed from the apex's foot X = (x·V̂) V̂
+// on the axis and the offset d = t (v − X) rather than from the point's rounded position: it then lies
+// exactly in the plane O–V–v, on v's straight radial image (polar_of would put it ~1e-7 |X| / |d|
+// radians off: cracks between sectors that split a shared radial side and those that do not).
+fn polar_radial(x: WVert, v: WVert, t: f32) -> Polar {
   let vhat = frame.eye.xyz / frame.eye.w;
   let s = dot(x.pos.xyz, vhat);
-  let d = inner_t(x, v) * (v.pos.xyz - s * vhat);
+  let d = t * (v.pos.xyz - s * vhat);
   let along = s + dot(d, vhat);
   let perp = d - dot(d, vhat) * vhat;
   let rho = length(perp);

@@ -25,17 +25,20 @@ fn side_vertex(x: WVert, v: WVert, mode: u32) -> WVert {
 }
 
 // Projection of side_vertex(x, v, mode) = mw (one projection whichever it is: CPU drivers run both
-// sides of a branch); qv: v projected. A sector's inner corner is moved FAN_OVERLAP across the ring,
-// away from the image of v (psi decreasing from v to X_v: decreased further).
+// sides of a branch); on a sector's radial side by polar_radial; qv: v projected. A sector's inner
+// corner is moved fan_overlap() across the ring, away from the image of v (psi decreasing from v to
+// X_v: decreased further).
 fn side_projection(x: WVert, v: WVert, mw: WVert, qv: PVert, mode: u32) -> PVert {
   if (WORLD_LINES) { return project_vertex(mw, info.order); }  // (no sectors with world lines)
   var q = polar_of(mw.pos.xyz, info.order);
   var psi_v = 0.0;  // psi of v's image: the shift goes from there beyond X_v
   var shift = 0.0;
   if (mode == SECTOR) {
-    q = polar_inner(x, v);
+    q = polar_radial(x, v, inner_t(x, v));
     psi_v = acos(clamp(dot(to_static(qv.sky.xyz), -frame.eye.xyz / frame.eye.w), -1.0, 1.0));
-    shift = FAN_OVERLAP;
+    shift = fan_overlap();
+  } else if (mode == SECTOR_INWARD) {
+    q = polar_radial(x, v, 0.5);
   }
   return project_polar(q.p, q.phi, q.w, q.singular, info.order, psi_v, shift);
 }
@@ -83,8 +86,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     atomicAdd(&counters.culled, 1u);
     return;
   }
-  // a sector whose outer edge does not split but whose inner arc is too far from its chord: cut inwards
-  let inward = mode == SECTOR && !e1.split && !last && ring_arc_delta(e0.mq, e2.mq) >= frame.screen.w;
+  // a sector whose outer edge does not split but whose inner arc is far from its chord: cut inwards
+  let inward = mode == SECTOR && !e1.split && !last && ring_arc_delta(e0.mq, e2.mq) >= FAN_ARC_MAX * frame.screen.w;
   if (inward) {
     put_work(atomicAdd(&counters.work, 1u), vec4<u32>(tri.xyz, entry_w(SECTOR_INWARD, bnd)));
     return;
