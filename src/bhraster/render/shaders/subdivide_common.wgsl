@@ -119,8 +119,9 @@ fn mid_vertex(a: WVert, b: WVert) -> WVert {
 // X_a–X_b, an arc of the ring, as a chord (FAN_ARC below). Should that chord be far from the arc while
 // a–b is not, the sector is cut radially instead (SECTOR_INWARD, next level): the sector (X, a', b') and
 // the triangles (a', a, b), (a', b, b') with a', b' the midpoints of its radial sides. Work entries of
-// sectors carry SECTOR or SECTOR_INWARD in their kind bits (entry_kind), the apex X first. Only without world lines (wverts holds
-// positions at t = 0 only; the disc's flow keeps the isotropic refinement).
+// sectors carry SECTOR or SECTOR_INWARD in their kind bits (entry_kind), the apex X first. Only in
+// passes without world lines (WORLD_LINES false: wverts holds positions at t = 0 only; frames with
+// moving objects or the disc's flow keep the isotropic refinement for every object).
 // Pipeline constant: false turns the fans off (the paper's isotropic refinement about X).
 override EINSTEIN_FANS: bool = true;
 const SECTOR: u32 = 1u;
