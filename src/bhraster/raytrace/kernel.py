@@ -356,6 +356,21 @@ def _line_covers(i, t0, k, xp, yp, hw, seg_a, seg_b, cam, params, rlim, sol, pie
 
 
 @_jit
+def _memo_has(memo, key):
+    """memo = [count, keys…] (a ring buffer of the last len − 1 keys): is `key` among them?"""
+    for q in range(min(memo[0], memo.shape[0] - 1)):
+        if memo[1 + q] == key:
+            return True
+    return False
+
+
+@_jit
+def _memo_add(memo, key):
+    memo[1 + memo[0] % (memo.shape[0] - 1)] = key
+    memo[0] += 1
+
+
+@_jit
 def _segs_chord(P0, D, best, frame, J, jmin, seg_a, seg_b, seg_hw, seg_kind, magnify, V, hwmax, rrange, rlim,
                 k_order, xp, yp, cam, params, sol, pieces, hitq, memo,
                 lo, hi, left, right, start, count, order, stack, pts_idx, pts_w, pts_s, pts_view, n_pts):
@@ -445,17 +460,11 @@ def _segs_chord(P0, D, best, frame, J, jmin, seg_a, seg_b, seg_hw, seg_kind, mag
                 if gx_ * gx_ + gy_ * gy_ + gz_ * gz_ > r_bound * r_bound:
                     continue
                 key = 4 * i + k_order
-                seen = False
-                for q in range(min(memo[0], memo.shape[0] - 1)):
-                    if memo[1 + q] == key:
-                        seen = True
-                        break
-                if seen:  # already found not to cover this pixel at an earlier chord
+                if _memo_has(memo, key):  # already found not to cover this pixel at an earlier chord
                     continue
                 covered, t = _line_covers(i, t, k_order, xp, yp, hw, seg_a, seg_b, cam, params, rlim, sol, pieces)
                 if not covered:
-                    memo[1 + memo[0] % (memo.shape[0] - 1)] = key
-                    memo[0] += 1
+                    _memo_add(memo, key)
                     continue
                 best = sc
                 prim = i
@@ -473,15 +482,9 @@ def _segs_chord(P0, D, best, frame, J, jmin, seg_a, seg_b, seg_hw, seg_kind, mag
                 if gx_ * gx_ + gy_ * gy_ + gz_ * gz_ > r_bound * r_bound:  # farther than the pixel's reach
                     continue
                 key = 4 * i + k_order
-                seen = False
-                for q in range(min(memo[0], memo.shape[0] - 1)):
-                    if memo[1 + q] == key:
-                        seen = True
-                        break
-                if seen:
+                if _memo_has(memo, key):
                     continue
-                memo[1 + memo[0] % (memo.shape[0] - 1)] = key
-                memo[0] += 1
+                _memo_add(memo, key)
                 # exact image of the sprite's centre and its exact magnification (points.wgsl's rules)
                 px, py, okp = _image_pixel(seg_a[i, 0], seg_a[i, 1], seg_a[i, 2], k_order, cam, params, sol,
                                            magnify)
