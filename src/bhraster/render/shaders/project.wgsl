@@ -106,6 +106,17 @@ fn rotz(v: vec3<f32>, a: f32) -> vec3<f32> {
   return vec3<f32>(c * v.x - s * v.y, s * v.x + c * v.y, v.z);
 }
 
+// Clip position of the viewer's sky direction `sky` (unit, world axes) at normalised depth `depth`: the
+// BRIEF pinhole camera, px = (1 + x·c/z)·W/2, py = (1 − y·c·W/(z·H))·H/2 with (x, y, z) its camera
+// components and c = 1/tan(fov/2); clip.z = depth·z so that the depth test sees `depth`.
+fn pinhole_clip(sky: vec3<f32>, depth: f32) -> vec4<f32> {
+  let x = dot(sky, frame.right.xyz);
+  let y = dot(sky, frame.up.xyz);
+  let z = dot(sky, frame.fwd.xyz);
+  let c = frame.screen.z;
+  return vec4<f32>(x * c, y * c * frame.screen.x / frame.screen.y, depth * z, z);
+}
+
 // A world point in the plane O–V–P: radius p = |P|, angle phi = ∠P–O–V (radians), w = unit vector ⟂ V̂
 // towards P; singular: P lies on a singular half-axis of the image order (its image is a whole ring).
 struct Polar { w: vec3<f32>, p: f32, phi: f32, singular: bool };
@@ -154,14 +165,8 @@ fn project_polar(p: f32, phi: f32, w: vec3<f32>, singular: bool, k: u32, psi_ref
   let phat = cos(phi) * vhat + sin(phi) * w;
   let ehat = sin(phi) * vhat - cos(phi) * w;
   let view = cos(ray.gamma) * phat + (s * sin(ray.gamma)) * ehat;
-  // BRIEF pinhole camera, in clip space: px = (1 + x·c/z)·W/2, py = (1 − y·c·W/(z·H))·H/2.
-  let x = dot(sky, frame.right.xyz);
-  let y = dot(sky, frame.up.xyz);
-  let z = dot(sky, frame.fwd.xyz);
-  let c = frame.screen.z;
-  let depth = ray.length / (ray.length + frame.params.x);
   var out: PVert;
-  out.clip = vec4<f32>(x * c, y * c * frame.screen.x / frame.screen.y, depth * z, z);
+  out.clip = pinhole_clip(sky, ray.length / (ray.length + frame.params.x));
   let ok = p >= frame.params.y && p <= frame.params.z && ray.valid > 0.5 && ray.psi == ray.psi && !singular;
   out.sky = vec4<f32>(sky, select(0.0, 1.0, ok));
   out.view = vec4<f32>(view, redshift(p, v) * ab.w);

@@ -206,17 +206,10 @@ fn inner_t(x: WVert, v: WVert) -> f32 {
   return min(FAN_OFFSET * length(x.pos.xyz) / max(distance(v.pos.xyz, x.pos.xyz), 1e-30), 0.5);
 }
 
-// The inner corner X_v of a sector with apex x: attributes (as mid_vertex) at fraction inner_t.
+// The inner corner X_v of a sector with apex x: its attributes at fraction inner_t from x to v.
 fn inner_vertex(x: WVert, v: WVert) -> WVert {
   let t = inner_t(x, v);
-  var m: WVert;
-  m.pos = mix(x.pos, v.pos, t);
-  let n = mix(x.nrm.xyz, v.nrm.xyz, t);
-  m.nrm = vec4<f32>(select(vec3<f32>(0.0), normalize(n), dot(n, n) > 0.0), mix(x.nrm.w, v.nrm.w, t));
-  m.uv = mix(x.uv, v.uv, t);
-  m.col = mix(x.col, v.col, t);
-  m.vel = mix(x.vel, v.vel, t);
-  return m;
+  return bary_vertex(x, v, x, vec3<f32>(1.0 - t, t, 0.0));
 }
 
 // Polar description of the point X + t (v − X) on a sector's radial side (apex x, t: inner_t for its
@@ -248,17 +241,21 @@ fn ring_arc_delta(qa: PVert, qb: PVert) -> f32 {
   let psi = 0.5 * (acos(clamp(dot(da, u), -1.0, 1.0)) + acos(clamp(dot(db, u), -1.0, 1.0)));
   let sky = aberrate(cos(psi) * u + sin(psi) * normalize(bis)).xyz;
   var m: PVert;
-  let c = frame.screen.z;
-  let z = dot(sky, frame.fwd.xyz);
-  m.clip = vec4<f32>(dot(sky, frame.right.xyz) * c, dot(sky, frame.up.xyz) * c * frame.screen.x / frame.screen.y, 0.0, z);
+  m.clip = pinhole_clip(sky, 0.0);
   m.sky = vec4<f32>(sky, 1.0);
   return edge_delta(qa, qb, m);
+}
+
+// Sectors of a fan on an edge split or not, area: the barycentric coordinate of X opposite that edge:
+// none where X lies on or beyond it (area within FAN_EDGE of 0 or below), else 1, or 2 if it splits.
+fn sector_count(split: bool, area: f32) -> u32 {
+  return select(0u, select(1u, 2u, split), area > FAN_EDGE);
 }
 
 // The sectors of a fan with apex x on edge e_j = (a, b) (on the mesh's boundary or not), split at m or
 // not, from work slot w; returns how many (1 or 2).
 fn put_sectors(w: u32, x: u32, a: u32, b: u32, m: u32, split: bool, area: f32, boundary: bool) -> u32 {
-  if (area <= FAN_EDGE) { return 0u; }  // X on or beyond this edge: no sector
+  if (sector_count(split, area) == 0u) { return 0u; }
   let kind = entry_w(SECTOR, vec3<bool>(false, boundary, false));  // (radial sides: inside the mesh)
   if (!split) {
     put_work(w, vec4<u32>(x, a, b, kind));

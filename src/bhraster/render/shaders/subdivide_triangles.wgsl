@@ -43,6 +43,22 @@ fn side_projection(x: WVert, v: WVert, mw: WVert, qv: PVert, mode: u32) -> PVert
   return project_polar(q.p, q.phi, q.w, q.singular, info.order, psi_v, shift);
 }
 
+// Two new pool vertices: the side points of a sector's edges e0 and e2 (inner corners X_v1, X_v2, or the
+// midpoints a', b' of its radial sides); returns the first one's id.
+fn put_side_points(e0: Edge, e2: Edge) -> u32 {
+  let k = atomicAdd(&counters.verts, 2u);
+  put_vertex(k, e0.mw, e0.mq);
+  put_vertex(k + 1u, e2.mw, e2.mq);
+  return k;
+}
+
+// Draws the quad (k, v1, v2, k + 1) of sector `tri` (k, k + 1 from put_side_points) as two triangles.
+fn put_quad_done(k: u32, tri: vec4<u32>) {
+  let d = atomicAdd(&counters.done, 2u);
+  put_done(d, vec4<u32>(k, tri.y, tri.z, 0u));
+  put_done(d + 1u, vec4<u32>(k, tri.z, k + 1u, 0u));
+}
+
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
   let t = gid.x + gid.y * 65535u * 64u;
@@ -95,13 +111,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
   if (mode == SECTOR_INWARD && !e1.split) {
     // (X, a', b') and the triangles (a', v1, v2), (a', v2, b'); at the last level only the latter
     if (!drawable || cull) { atomicAdd(&counters.culled, 1u); return; }
-    let k = atomicAdd(&counters.verts, 2u);
-    put_vertex(k, e0.mw, e0.mq);
-    put_vertex(k + 1u, e2.mw, e2.mq);
+    let k = put_side_points(e0, e2);
     if (last) {
-      let d = atomicAdd(&counters.done, 2u);
-      put_done(d, vec4<u32>(k, tri.y, tri.z, 0u));
-      put_done(d + 1u, vec4<u32>(k, tri.z, k + 1u, 0u));
+      put_quad_done(k, tri);
     } else {
       let w = atomicAdd(&counters.work, 3u);
       put_work(w, vec4<u32>(tri.x, k, k + 1u, entry_w(SECTOR, vec3<bool>(false))));
@@ -116,12 +128,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     } else if (!sector) {
       put_done(atomicAdd(&counters.done, 1u), tri);
     } else {  // the quad (X_v1, v1, v2, X_v2)
-      let k = atomicAdd(&counters.verts, 2u);
-      put_vertex(k, e0.mw, e0.mq);
-      put_vertex(k + 1u, e2.mw, e2.mq);
-      let d = atomicAdd(&counters.done, 2u);
-      put_done(d, vec4<u32>(k, tri.y, tri.z, 0u));
-      put_done(d + 1u, vec4<u32>(k, tri.z, k + 1u, 0u));
+      put_quad_done(put_side_points(e0, e2), tri);
     }
     return;
   }
@@ -144,11 +151,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var apex = q0;  // X has no image point of its own: never drawn, only interpolated from (inner_vertex)
     apex.sky.w = 0.0;
     put_vertex(k, bary_vertex(w0, w1, w2, pierce.xyz), apex);
-    // sectors per edge e_j: none where X lies on it (area, the barycentric coordinate of X opposite
-    // e_j, within FAN_EDGE of 0), else 1, or 2 if it splits
+    // area: the barycentric coordinate of X opposite each edge e_j (sector_count)
     let area = pierce.zxy;
-    let per_edge = select(vec3<u32>(0u), select(vec3<u32>(1u), vec3<u32>(2u), split), area > vec3<f32>(FAN_EDGE));
-    var w = atomicAdd(&counters.work, dot(per_edge, vec3<u32>(1u)));
+    var w = atomicAdd(&counters.work, sector_count(split.x, area.x) + sector_count(split.y, area.y)
+                                      + sector_count(split.z, area.z));
     w += put_sectors(w, k, tri.x, tri.y, m.x, split.x, area.x, bnd.x);
     w += put_sectors(w, k, tri.y, tri.z, m.y, split.y, area.y, bnd.y);
     put_sectors(w, k, tri.z, tri.x, m.z, split.z, area.z, bnd.z);
