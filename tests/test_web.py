@@ -187,30 +187,46 @@ def _page(url, *extra, timeout=150):
     return json.loads(lines[-1])
 
 
+def _screenshot(url, tmp_path, name, *extra):
+    """The page at `url` once it is ready: its JSON report and its canvas as (H, W, 3) int sRGB."""
+    from PIL import Image
+
+    shot = tmp_path / f"{name}.png"
+    info = _page(url, "--screenshot", str(shot), *extra)
+    assert info["state"] == "ready", info
+    return info, np.asarray(Image.open(shot).convert("RGB")).astype(int)
+
+
+def _python_image(renderer, scene, camera):
+    """The Python renderer's picture of the same scene, (H, W, 3) int sRGB."""
+    from bhraster.render.renderer import encode_srgb
+
+    return encode_srgb(renderer.render(scene, camera)).astype(int)
+
+
+def _drawn(img):
+    """Pixels where anything is drawn: the sum of the sRGB channels above a faint star's level."""
+    return img.sum(-1) > 12
+
+
 @needs_browser
 @pytest.mark.slow
 def test_page_matches_python_renderer(site, bh_renderer, tmp_path):
     """The page's canvas and the Python renderer's image of the same scene, camera and tables classify
     ≥ 99 % of the pixels alike (object vs background), and the page packs the same Frame uniform."""
-    from PIL import Image
-
     from bhraster.render.projection import frame_uniform
-    from bhraster.render.renderer import encode_srgb
 
     url, scene, camera = site
-    shot = tmp_path / "page.png"
-    info = _page(f"{url}?scene=default&width={W}&height={H}", "--screenshot", str(shot))
-    assert info["state"] == "ready", info
+    info, page = _screenshot(f"{url}?scene=default&width={W}&height={H}", tmp_path, "page")
     # the default binding runs within WebGPU's default limits (8 storage buffers per stage): no limit asked
     # for, and WebGPU's validation rejects any pipeline that would need more
     b = info["binding"]
     assert b["mode"] == "uniform" and b["requiredLimits"] == {} and b["deviceLimit"] == 8, b
     assert b["storageBuffersPerStage"] <= 8, b
-    page = np.asarray(Image.open(shot).convert("RGB")).astype(int)
     assert page.shape == (H, W, 3)
-    ref = encode_srgb(bh_renderer.render(scene, camera)).astype(int)
-    # classification: anything drawn (sum of sRGB channels above a faint-star level) vs background
-    obj_page, obj_ref = page.sum(-1) > 12, ref.sum(-1) > 12
+    ref = _python_image(bh_renderer, scene, camera)
+    # classification: anything drawn vs background
+    obj_page, obj_ref = _drawn(page), _drawn(ref)
     agree = float((obj_page == obj_ref).mean())
     assert obj_ref.mean() > 0.1  # the scene covers a good part of the frame
     assert agree >= 0.99, f"same classification in {agree:.4f} of the pixels"
@@ -228,31 +244,25 @@ def test_page_matches_python_renderer(site, bh_renderer, tmp_path):
 def test_page_moving_objects_match_python_renderer(site, bh_renderer, tmp_path):
     """A scene with a moving object: the page packs the same Frame (world lines, clock) and its canvas
     classifies ≥ 99 % of the pixels as the Python renderer's image does."""
-    from PIL import Image
-
     from bhraster.render.projection import frame_uniform, world_lines
-    from bhraster.render.renderer import encode_srgb
     from bhraster.scene.builtin import BUILTIN
 
     if MOVING not in BUILTIN:
         pytest.skip(f"no built-in scene {MOVING!r} in this version")
     url = site[0]
     scene, camera = BUILTIN[MOVING](W, H)
-    shot = tmp_path / "moving.png"
     # bind=storage: the parameter structs bound as the package's WGSL declares them (read-only storage);
     # the page asks for more storage buffers per stage than the default 8 when they need it
-    info = _page(f"{url}?scene={MOVING}&width={W}&height={H}&bind=storage", "--screenshot", str(shot))
-    assert info["state"] == "ready", info
+    info, page = _screenshot(f"{url}?scene={MOVING}&width={W}&height={H}&bind=storage", tmp_path, "moving")
     b = info["binding"]
     need = b["storageBuffersPerStage"]
     assert b["mode"] == "storage" and need >= 6, b
     assert b["requiredLimits"] == ({"maxStorageBuffersPerShaderStage": need} if need > 8 else {}), b
-    ref = encode_srgb(bh_renderer.render(scene, camera)).astype(int)
-    page = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+    ref = _python_image(bh_renderer, scene, camera)
     lines = world_lines([o for o in scene.objects if o.n_primitives > 0])[0]
     py = np.frombuffer(frame_uniform(camera, scene.subdivision_px, bh_renderer.cull_px, False, lines), np.float32)
     assert np.allclose(np.asarray(info["frame"], np.float32), py, rtol=1e-6, atol=1e-7)
-    obj_page, obj_ref = page.sum(-1) > 12, ref.sum(-1) > 12
+    obj_page, obj_ref = _drawn(page), _drawn(ref)
     assert obj_ref.mean() > 0.01
     assert float((obj_page == obj_ref).mean()) >= 0.99
 
@@ -264,23 +274,17 @@ def test_page_falling_viewer_subdivides_as_python_renderer(site, bh_renderer, tm
     SwiftShader's sin/cos (~1.3e-4 relative error) move a pixel by more than Δ. The split test measures
     such edges on the sky, so the page's subdivision settles as lavapipe's does (it drew 1.3 M
     primitives, a budget hit, before), and the images agree."""
-    from PIL import Image
-
-    from bhraster.render.renderer import encode_srgb
     from bhraster.scene.builtin import BUILTIN
 
     if FALL not in BUILTIN:
         pytest.skip(f"no built-in scene {FALL!r} in this version")
     scene, camera = BUILTIN[FALL](W, H)
-    shot = tmp_path / "fall.png"
-    info = _page(f"{site[0]}?scene={FALL}&width={W}&height={H}", "--screenshot", str(shot))
-    assert info["state"] == "ready", info
-    ref = encode_srgb(bh_renderer.render(scene, camera)).astype(int)
+    info, page = _screenshot(f"{site[0]}?scene={FALL}&width={W}&height={H}", tmp_path, "fall")
+    ref = _python_image(bh_renderer, scene, camera)
     st = bh_renderer.last_stats
     assert info["stats"]["budgetHits"] == 0 and st.budget_hits == 0, info["stats"]
     assert abs(info["stats"]["primitivesOut"] - st.primitives_out) <= 0.05 * st.primitives_out, info["stats"]
-    page = np.asarray(Image.open(shot).convert("RGB")).astype(int)
-    assert float(((page.sum(-1) > 12) == (ref.sum(-1) > 12)).mean()) >= 0.99
+    assert float((_drawn(page) == _drawn(ref)).mean()) >= 0.99
 
 
 @needs_browser
@@ -289,9 +293,6 @@ def test_page_stationary_flow_matches_python_renderer(site, bh_renderer, tmp_pat
     """A scene whose only world line is a stationary flow (the disc's Keplerian rotation): scene.json marks
     it stationary (the page then picks the pipeline variant of projection.world_line_mode), the page's
     subdivision draws the same primitives (± 1 %) and ≥ 99 % of the pixels classify alike."""
-    from PIL import Image
-
-    from bhraster.render.renderer import encode_srgb
     from bhraster.scene.builtin import BUILTIN
 
     scene, camera = BUILTIN[FLOW](W, H) if FLOW in BUILTIN else (None, None)
@@ -300,12 +301,9 @@ def test_page_stationary_flow_matches_python_renderer(site, bh_renderer, tmp_pat
         pytest.skip(f"no built-in scene {FLOW!r} with a stationary flow in this version")
     doc = json.loads(urllib.request.urlopen(f"{site[0]}data/scenes/{FLOW}/scene.json", timeout=30).read())
     assert doc["worldline_stationary"] == [bool(getattr(m, "stationary", False)) for m in motions if m is not None]
-    shot = tmp_path / "flow.png"
-    info = _page(f"{site[0]}?scene={FLOW}&width={W}&height={H}", "--screenshot", str(shot))
-    assert info["state"] == "ready", info
-    ref = encode_srgb(bh_renderer.render(scene, camera)).astype(int)
-    page = np.asarray(Image.open(shot).convert("RGB")).astype(int)
-    obj_page, obj_ref = page.sum(-1) > 12, ref.sum(-1) > 12
+    info, page = _screenshot(f"{site[0]}?scene={FLOW}&width={W}&height={H}", tmp_path, "flow")
+    ref = _python_image(bh_renderer, scene, camera)
+    obj_page, obj_ref = _drawn(page), _drawn(ref)
     assert obj_ref.mean() > 0.05
     assert float((obj_page == obj_ref).mean()) >= 0.99
     n_ref = bh_renderer.last_stats.primitives_out
@@ -373,17 +371,10 @@ def test_page_flat_space_matches_python_renderer(site, flat_renderer, tmp_path):
     """flat=1 (rays_flat.wgsl, one image): the page and Renderer(flat=True) classify ≥ 99 % of the
     pixels alike up to one pixel (straight 1-px lattice lines lying on pixel boundaries move by one pixel
     with the GPU's rounding: 98.7 % agree exactly), and draw the same number of primitives ± 1 %."""
-    from PIL import Image
-
-    from bhraster.render.renderer import encode_srgb
-
     url, scene, camera = site
-    shot = tmp_path / "flat.png"
-    info = _page(f"{url}?scene=default&width={W}&height={H}&flat=1", "--screenshot", str(shot))
-    assert info["state"] == "ready", info
-    ref = encode_srgb(flat_renderer.render(scene, camera)).astype(int)
-    page = np.asarray(Image.open(shot).convert("RGB")).astype(int)
-    a, b = page.sum(-1) > 12, ref.sum(-1) > 12
+    info, page = _screenshot(f"{url}?scene=default&width={W}&height={H}&flat=1", tmp_path, "flat")
+    ref = _python_image(flat_renderer, scene, camera)
+    a, b = _drawn(page), _drawn(ref)
 
     def grow(m):  # the pixel or one of its 8 neighbours
         g = m.copy()
