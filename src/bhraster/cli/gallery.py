@@ -33,7 +33,7 @@ def run(args):
         t0 = time.perf_counter()
         scene, cam = PAPER_SCENES[name](args.width, args.height)
         img = r.render(scene, cam)
-        write_png(img, out / f"{name}.png")
+        write_png(img, out / f"{name}.png", scene)
         tqdm.write(f"{name}: {scene.n_primitives:,} primitives, {time.perf_counter() - t0:.1f} s "
                    f"-> {out / (name + '.png')}", file=sys.stderr)
     return 0

@@ -105,7 +105,7 @@ def _run(args) -> int:
         print(f"bhraster: error: GPU: {first[0] if first else type(e).__name__}", file=sys.stderr)
         return 1
     try:
-        write_png(image, out)
+        write_png(image, out, scene)
     except OSError as e:
         raise InputError(f"cannot write {out}: {e.strerror or e}") from None
     if args.stats:

@@ -10,6 +10,12 @@ A static emitter at T seen with redshift f has an observed spectrum that is exac
 T' = f·T (I_ν/ν³ is invariant), so the shaders draw  rgb(T') · Y(T')/Y(T): the colour shifts and the
 luminance changes by the physical ratio, while an unshifted object keeps unit luminance.
 
+Radiance modes (RADIANCE_CODES, the value the shaders read in Material.bb.x / style.color.w; see
+blackbody.wgsl): "color" draws rgb(T')·Y(T')/Y(T) as above (unit luminance at rest: ordinary objects);
+"blackbody" draws the physical black body rgb(T')·Y(T'), whose luminance is the CIE Y of B_ν(T')
+relative to a 6500 K black body at rest — the ratio of two pixels' luminances is then the ratio of their
+black bodies' photopic luminances. Point sprites in "blackbody" mode are stars by flux (points.wgsl).
+
 The table is uniform in ln T over [LUT_T_MIN, LUT_T_MAX]; above it the shader clamps, below it (and
 for T = 0) it draws black.
 """
@@ -23,6 +29,8 @@ import numpy as np
 from ..atomic import atomic_open
 
 LUT_T_MIN = 200.0
+#: Radiance mode name -> the code the shaders read (1: colour only, 2: physical black body / by flux).
+RADIANCE_CODES = {"color": 1.0, "blackbody": 2.0}
 LUT_T_MAX = 100000.0
 LUT_SIZE = 1024
 _VERSION = 2
@@ -90,7 +98,7 @@ def blackbody_lut() -> np.ndarray:
     return lut
 
 
-def blackbody_rgb(temperature, rest_temperature=None) -> np.ndarray:
+def blackbody_rgb(temperature, rest_temperature=None, radiance: str = "color") -> np.ndarray:
     """Linear sRGB the shaders draw for an emitter at rest temperature T seen at temperature T' (CPU
     reference of the shader's lookup; T' = temperature, T = rest_temperature or T')."""
     lut = blackbody_lut()
@@ -100,5 +108,7 @@ def blackbody_rgb(temperature, rest_temperature=None) -> np.ndarray:
         w = (x - i)[..., None]
         return lut[i] * (1 - w) + lut[i + 1] * w
     t1 = texel(np.asarray(temperature, float))
+    if radiance == "blackbody":
+        return t1[..., :3] * t1[..., 3:4]
     t0 = texel(np.asarray(rest_temperature if rest_temperature is not None else temperature, float))
     return t1[..., :3] * (t1[..., 3] / t0[..., 3])[..., None]

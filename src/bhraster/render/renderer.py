@@ -18,6 +18,7 @@ import numpy as np
 import wgpu
 
 from ..atomic import atomic_open
+from ..colour import RADIANCE_CODES
 from ..errors import InputError
 from ..scene.objects import DirectionalLight, Lines, Mesh, Points
 from .gpu import get_device, max_binding_size
@@ -112,7 +113,7 @@ class _ObjectGPU:
             self.kind = "point"
             wv, prims = _wverts(obj.positions, obj.temperature, colors=obj.brightness[:, None],
                                 velocities=obj.velocities, line_id=line_id), None
-            style = np.array([*obj.color, 1.0, obj.size_px, 0.0, 0.0, 0.0], np.float32)
+            style = np.array([*obj.color, RADIANCE_CODES[obj.radiance], obj.size_px, 0.0, 0.0, 0.0], np.float32)
             self.style = d.create_buffer_with_data(data=style.tobytes(),
                                                    usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
             self.group1 = r.raster_style_group(self.style)
@@ -120,7 +121,7 @@ class _ObjectGPU:
             self.kind = "line"
             wv = _wverts(obj.positions, obj.temperature, velocities=obj.velocities, line_id=line_id)
             prims = obj.segments.astype(np.uint32)
-            style = np.array([*obj.color, 1.0, obj.width_px, 0.0, 0.0, 0.0], np.float32)
+            style = np.array([*obj.color, RADIANCE_CODES[obj.radiance], obj.width_px, 0.0, 0.0, 0.0], np.float32)
             self.style = d.create_buffer_with_data(data=style.tobytes(), usage=wgpu.BufferUsage.UNIFORM)
             self.group1 = r.raster_style_group(self.style)
         elif isinstance(obj, Mesh):
@@ -152,7 +153,8 @@ class _ObjectGPU:
         a = np.zeros((12, 4), np.float32)
         a[0] = (*m.color, 1.0 if m.texture is not None else 0.0)
         bb = m.temperature is not None or self.obj.temperatures is not None
-        a[1] = (1.0 if bb else 0.0, 1.0 if m.emissive else 0.0, m.shininess, 0.0 if m.double_sided else 1.0)
+        a[1] = (RADIANCE_CODES[m.radiance] if bb else 0.0, 1.0 if m.emissive else 0.0, m.shininess,
+                0.0 if m.double_sided else 1.0)
         a[2] = (m.ambient, m.diffuse, m.specular, min(len(lights), 4))
         for i, light in enumerate(lights[:4]):
             a[3 + 2 * i, :3] = -np.asarray(light.direction)
@@ -421,10 +423,15 @@ def encode_srgb(linear: np.ndarray) -> np.ndarray:
     return np.round(s * 255.0).astype(np.uint8)
 
 
-def write_png(linear: np.ndarray, path) -> None:
-    """Write an sRGB-encoded PNG atomically (temporary file in the same folder, then rename)."""
+def write_png(linear: np.ndarray, path, scene=None) -> None:
+    """Write an sRGB-encoded PNG atomically (temporary file in the same folder, then rename); with a
+    `scene`, through its tone-map stage first (bhraster.render.tonemap; ordinary scenes: unchanged)."""
     from PIL import Image
 
+    if scene is not None:
+        from .tonemap import tonemap
+
+        linear = tonemap(linear, scene)
     with atomic_open(path, suffix=".png") as fh:
         Image.fromarray(encode_srgb(linear), "RGB").save(fh, format="PNG")
 
@@ -432,5 +439,5 @@ def write_png(linear: np.ndarray, path) -> None:
 def render_to_png(scene, camera, path, flat: bool = False, renderer: Renderer | None = None) -> FrameStats:
     """Render one frame to an sRGB PNG at `path` (atomic write); returns the frame stats."""
     r = renderer or Renderer(flat=flat)
-    write_png(r.render(scene, camera), path)
+    write_png(r.render(scene, camera), path, scene)
     return r.last_stats

@@ -74,6 +74,19 @@ def _temperature(t, name="temperature") -> float:
     return t
 
 
+def _radiance(value, name: str) -> str:
+    """A radiance mode name (bhraster.colour.RADIANCE_CODES): "color" or "blackbody"."""
+    from ..colour import RADIANCE_CODES
+
+    if value not in RADIANCE_CODES:
+        raise InputError(f"{name} must be one of {', '.join(map(repr, RADIANCE_CODES))}, got {value!r}")
+    return value
+
+
+#: Tone curves of the PNG stage (bhraster.render.tonemap).
+TONE_CURVES = ("clip", "aces")
+
+
 def _color(value, name: str) -> tuple:
     c = _finite_array(value, (), name)
     if c.shape != (3,):
@@ -87,7 +100,10 @@ class Material:
     × black body at T' = f·`temperature` (if `temperature` is set; f = redshift). `emissive`: drawn as
     is, no shading (the paper's §2.1 first case); otherwise Phong: ambient + diffuse·(N·L) + specular·
     (R·V)^shininess per light. `double_sided = False`: a surface point is drawn only where the ray to
-    the viewer leaves it on the side its (interpolated) normal points to."""
+    the viewer leaves it on the side its (interpolated) normal points to. `radiance`: "color" (the
+    black body at unit luminance at rest, colour and relative shift only) or "blackbody" (physical: the
+    observed specific intensity B_ν(f·T), luminance relative to a 6500 K black body at rest;
+    docs/photometry.md)."""
 
     temperature: float | None = 6500.0
     color: tuple = (1.0, 1.0, 1.0)
@@ -98,8 +114,10 @@ class Material:
     specular: float = 0.1
     shininess: float = 32.0
     double_sided: bool = True
+    radiance: str = "color"
 
     def __post_init__(self):
+        self.radiance = _radiance(self.radiance, "material radiance")
         if self.temperature is not None:
             self.temperature = _temperature(self.temperature)
         self.color = _color(self.color, "material color")
@@ -119,7 +137,10 @@ def BlackbodyMaterial(temperature: float = 6500.0, **kw) -> Material:
 class Points:
     """Point sprites: `positions` (N, 3); `temperature` (scalar or (N,) kelvin); `size_px` diameter;
     `brightness` (scalar or (N,)) multiplies the colour; optional `velocities` (N, 3) (Doppler) or
-    `motion` (a world line, bhraster.scene.motion; `positions` at t = 0)."""
+    `motion` (a world line, bhraster.scene.motion; `positions` at t = 0). `radiance = "blackbody"`:
+    stars by flux — each point is a point source of flux `brightness` (linear image units × pixels, at
+    rest and unlensed), times the magnification and Y(f·T)/Y(T), spread over a normalised Gaussian PSF
+    of σ = size_px / 4 (docs/photometry.md)."""
 
     positions: np.ndarray
     temperature: float | np.ndarray = 6500.0
@@ -128,8 +149,10 @@ class Points:
     brightness: float | np.ndarray = 1.0
     velocities: np.ndarray | None = None
     motion: object | None = None
+    radiance: str = "color"
 
     def __post_init__(self):
+        self.radiance = _radiance(self.radiance, "points radiance")
         self.positions = _finite_array(self.positions, (3,), "points positions")
         n = len(self.positions)
         self.temperature = _per_vertex(self.temperature, n, "points temperature")
@@ -149,7 +172,8 @@ class Points:
 @dataclass
 class Lines:
     """Line segments: `positions` (N, 3), `segments` (M, 2) vertex indices, `width_px` (>= 1 drawn),
-    `temperature` (scalar or per vertex), optional `velocities` (N, 3) (Doppler) or `motion`."""
+    `temperature` (scalar or per vertex), optional `velocities` (N, 3) (Doppler) or `motion`;
+    `radiance` as for Material."""
 
     positions: np.ndarray
     segments: np.ndarray
@@ -158,8 +182,10 @@ class Lines:
     color: tuple = (1.0, 1.0, 1.0)
     velocities: np.ndarray | None = None
     motion: object | None = None
+    radiance: str = "color"
 
     def __post_init__(self):
+        self.radiance = _radiance(self.radiance, "lines radiance")
         self.positions = _finite_array(self.positions, (3,), "lines positions")
         seg = _finite_array(self.segments, (2,), "lines segments", dtype=np.int64)
         if seg.size and (seg.min() < 0 or seg.max() >= len(self.positions)):
@@ -272,7 +298,10 @@ class DirectionalLight:
 class Scene:
     """Objects and lights plus render settings: image `orders`, `subdivision_px` (Δ), linear RGB
     `background`, `magnification` (False: point sprites keep size and brightness), `exposure` (a
-    factor on the linear image before sRGB encoding)."""
+    factor on the linear image), and the tone-map stage that turns the linear image into the PNG
+    (bhraster.render.tonemap): `tonemap` ("clip": clipped to [0, 1]; "aces": the fitted ACES filmic
+    curve), `auto_exposure` (scale the image so that the log-average luminance of its lit pixels is
+    0.18), `bloom` (in [0, 1]: that share of the light spread into a wide Gaussian halo)."""
 
     objects: list = field(default_factory=list)
     lights: list = field(default_factory=list)
@@ -281,6 +310,9 @@ class Scene:
     background: tuple = (0.0, 0.0, 0.0)
     magnification: bool = True
     exposure: float = 1.0
+    tonemap: str = "clip"
+    auto_exposure: bool = False
+    bloom: float = 0.0
 
     def __post_init__(self):
         try:
@@ -303,6 +335,18 @@ class Scene:
             raise InputError(f"render exposure must be a number, got {self.exposure!r}") from None
         if not (np.isfinite(self.exposure) and self.exposure > 0):
             raise InputError(f"render exposure must be a positive number, got {self.exposure}")
+        if self.tonemap not in TONE_CURVES:
+            raise InputError(f"render tonemap must be one of {', '.join(map(repr, TONE_CURVES))}, "
+                             f"got {self.tonemap!r}")
+        if not isinstance(self.auto_exposure, (bool, np.bool_)):
+            raise InputError(f"render auto_exposure must be true or false, got {self.auto_exposure!r}")
+        self.auto_exposure = bool(self.auto_exposure)
+        try:
+            self.bloom = float(self.bloom)
+        except (TypeError, ValueError):
+            raise InputError(f"render bloom must be a number, got {self.bloom!r}") from None
+        if not (0.0 <= self.bloom <= 1.0):
+            raise InputError(f"render bloom must be in [0, 1], got {self.bloom}")
 
     def add(self, *objs) -> "Scene":
         """Add objects (Points, Lines, Mesh) and DirectionalLights; returns the scene (chainable)."""

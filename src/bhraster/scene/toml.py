@@ -2,11 +2,12 @@
 
     [camera]   position, look_at, up, fov_deg, width, height, velocity*, motion*, fall_from*, orbit_axis*,
                time*
-    [render]   orders, subdivision_px, background, magnification, exposure*
-    [[points]] positions, temperature (one or one per point), size_px, color*, brightness*
-    [[lines]]  positions, segments, temperature, width_px, color*
+    [render]   orders, subdivision_px, background, magnification, exposure*, tonemap*, auto_exposure*,
+               bloom*
+    [[points]] positions, temperature (one or one per point), size_px, color*, brightness*, radiance*
+    [[lines]]  positions, segments, temperature, width_px, color*, radiance*
     [[mesh]]   file | shape* ("sphere"), translate, scale, texture, temperature, emissive,
-               color*, ambient*, diffuse*, specular*, shininess*, subdivisions*, double_sided*
+               color*, ambient*, diffuse*, specular*, shininess*, subdivisions*, double_sided*, radiance*
     motion*    in [[points]], [[lines]], [[mesh]]: a world line {kind = "orbit" | "fall" | "linear" |
                "keyframes" | "rotation", ...}
     [[lights]]* direction, color, intensity            (* = extra keys, not in BRIEF)
@@ -29,11 +30,12 @@ from .objects import DirectionalLight, Lines, Material, Mesh, Points, Scene
 _KEYS = {
     "camera": {"position", "look_at", "up", "fov_deg", "width", "height", "velocity", "motion", "fall_from",
                "orbit_axis", "time"},
-    "render": {"orders", "subdivision_px", "background", "magnification", "exposure"},
-    "points": {"positions", "temperature", "size_px", "color", "brightness", "motion"},
-    "lines": {"positions", "segments", "temperature", "width_px", "color", "motion"},
+    "render": {"orders", "subdivision_px", "background", "magnification", "exposure", "tonemap", "auto_exposure",
+               "bloom"},
+    "points": {"positions", "temperature", "size_px", "color", "brightness", "motion", "radiance"},
+    "lines": {"positions", "segments", "temperature", "width_px", "color", "motion", "radiance"},
     "mesh": {"file", "shape", "translate", "scale", "texture", "temperature", "emissive", "color", "ambient",
-             "diffuse", "specular", "shininess", "subdivisions", "double_sided", "motion"},
+             "diffuse", "specular", "shininess", "subdivisions", "double_sided", "motion", "radiance"},
     "lights": {"direction", "color", "intensity"},
 }
 _TABLES = {"camera", "render"}
@@ -128,7 +130,7 @@ def _build(section: str, t: dict, base: Path, where: str):
 
 def _mesh(t: dict, base: Path) -> Mesh:
     mat_kw = {k: t[k] for k in ("color", "ambient", "diffuse", "specular", "shininess", "emissive",
-                                "double_sided") if k in t}
+                                "double_sided", "radiance") if k in t}
     texture = _image(base / t["texture"]) if "texture" in t else None
     if "file" in t and "shape" in t:
         raise InputError("give either file or shape, not both")

@@ -19,3 +19,22 @@ fn blackbody(t_rest: f32, f: f32) -> vec3<f32> {
   let rest = lut_texel(t_rest);
   return seen.rgb * (seen.a / max(rest.a, 1e-30));
 }
+
+// Radiance modes of a material (mesh.wgsl Material.bb.x, lines.wgsl / points.wgsl style.color.w):
+// 1 = colour only (blackbody() above: unit luminance at rest), 2 = physical black body: the observed
+// specific intensity is B_nu(f*T) (I_nu/nu^3 is invariant), drawn as rgb(T')*Y(T') with T' = f*T, i.e.
+// linear RGB whose luminance is that of a black body at T' relative to a 6500 K black body at rest.
+const RADIANCE_PHYSICAL: f32 = 1.5;
+
+fn blackbody_physical(t_rest: f32, f: f32) -> vec3<f32> {
+  if (t_rest <= 0.0 || f * t_rest < LUT_T_MIN) { return vec3<f32>(0.0); }
+  let seen = lut_texel(f * t_rest);
+  return seen.rgb * seen.a;
+}
+
+// Black body of radiance mode `mode` (1: colour only, 2: physical), rest temperature t_rest (kelvin),
+// frequency ratio f.
+fn blackbody_mode(t_rest: f32, f: f32, mode: f32) -> vec3<f32> {
+  if (mode > RADIANCE_PHYSICAL) { return blackbody_physical(t_rest, f); }
+  return blackbody(t_rest, f);
+}

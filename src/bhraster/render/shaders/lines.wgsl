@@ -4,7 +4,8 @@
 // Colour: black body at T' = f·T (f, T per vertex), or a fixed colour.
 
 struct LineStyle {
-  color: vec4<f32>,   // rgb: linear colour (multiplies the black body); w: 1 = black body on
+  color: vec4<f32>,   // rgb: linear colour (multiplies the black body); w: 1 = black body (colour only),
+                      // 2 = physical black body (blackbody.wgsl)
   size: vec4<f32>,    // x: width in pixels
 };
 
@@ -54,6 +55,6 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
 @fragment
 fn fs_main(in: VOut) -> @location(0) vec4<f32> {
   var rgb = style.color.rgb * in.col;
-  if (style.color.w > 0.5) { rgb = rgb * blackbody(in.t_rest, in.f); }
+  if (style.color.w > 0.5) { rgb = rgb * blackbody_mode(in.t_rest, in.f, style.color.w); }
   return vec4<f32>(rgb, 1.0);
 }

@@ -17,7 +17,8 @@ override SINGLE_SIDED: bool = true;
 
 struct Material {
   color: vec4<f32>,              // rgb: linear base colour; w: 1 = multiply by the texture
-  bb: vec4<f32>,                 // x: 1 = black body at the vertex temperatures, y: emissive, z: shininess,
+  bb: vec4<f32>,                 // x: 1 = black body at the vertex temperatures (colour only), 2 = physical
+                                 // black body (blackbody.wgsl), y: emissive, z: shininess,
                                  // w: 1 = single-sided (only the side the normals point to is seen)
   phong: vec4<f32>,              // ambient, diffuse, specular, number of lights (<= 4)
   lights: array<vec4<f32>, 8>,   // [2i].xyz: unit direction towards light i (world); [2i+1].rgb: its colour
@@ -97,7 +98,7 @@ fn fs_main(in: VOut) -> @location(0) vec4<f32> {
   if (SINGLE_SIDED && mat.bb.w > 0.5 && dot(in.nrm, in.view) < 0.0) { discard; }
   var base = mat.color.rgb * in.col;
   if (mat.color.w > 0.5) { base = base * texel.rgb; }
-  if (mat.bb.x > 0.5) { base = base * blackbody(in.t_rest, in.f); }
+  if (mat.bb.x > 0.5) { base = base * blackbody_mode(in.t_rest, in.f, mat.bb.x); }
   if (mat.bb.y > 0.5) { return vec4<f32>(mix(mat.wire.rgb, base, keep), 1.0); }
   let vd = normalize(in.view);
   var n = vd;
