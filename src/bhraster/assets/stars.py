@@ -25,8 +25,10 @@ Colour temperature
 
 Brightness
     Relative flux ``10 ** (-0.4 * (V - V_min))`` from the visual magnitude V, so the brightest star
-    (Sirius, V = -1.46) has brightness 1 and a V = 6.5 star about 6.5e-4. This is flux as seen from
-    Earth (the catalogue's own viewpoint); the renderer multiplies it by the magnification.
+    (Sirius, V = -1.46) has brightness 1 and a V = 6.5 star about 6.5e-4; or, with a zero point m0,
+    ``10 ** (-0.4 * (V - m0))``. This is flux as seen from Earth (the catalogue's own viewpoint); the
+    renderer multiplies it by the magnification (and, for stars by flux, by the band factor of the
+    frequency shift).
 
 The package ships a compact extract ``data/bsc5_extract.npz`` (made by :func:`build_extract`
 from ``bsc5.dat``); :func:`star_field` reads it, or the original catalogue if a path is given.
@@ -184,20 +186,22 @@ def radec_to_unit(ra, dec, frame: str = "equatorial") -> np.ndarray:
 
 
 def star_field(radius: float = 200.0, frame: str = "equatorial", catalogue=None,
-               max_vmag: float | None = None) -> PointSet:
+               max_vmag: float | None = None, zero_point_mag: float | None = None) -> PointSet:
     """The Bright Star Catalogue as point sprites on a sphere of ``radius`` about the hole.
 
     Returns a :class:`PointSet` with 9,096 stars (all of the shipped extract; the paper's Table 3
     counts 9,110 HR numbers, 14 of which are non-stellar and have no data). ``brightness`` is the
     relative flux ``10**(-0.4 (V - V_min))`` (brightest = 1), ``temperature`` in kelvin, ``ids`` the
-    HR numbers. ``max_vmag`` keeps only stars at least that bright.
+    HR numbers. ``max_vmag`` keeps only stars at least that bright. ``zero_point_mag`` = m0: the
+    brightness is the flux ``10**(-0.4 (V - m0))`` instead (a V = m0 star has flux 1; stars by flux,
+    docs/photometry.md).
     """
     cat = load_catalogue(catalogue)
     keep = np.ones(len(cat["vmag"]), dtype=bool)
     if max_vmag is not None:
         keep = cat["vmag"] <= max_vmag
     vmag = np.asarray(cat["vmag"], dtype=np.float64)
-    vmin = vmag.min()
+    vmin = vmag.min() if zero_point_mag is None else float(zero_point_mag)
     pos = radius * radec_to_unit(cat["ra"][keep], cat["dec"][keep], frame)
     bright = 10.0 ** (-0.4 * (vmag[keep] - vmin))
     return PointSet(pos, np.asarray(cat["temperature"])[keep], bright, ids=cat["hr"][keep])

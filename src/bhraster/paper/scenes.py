@@ -3,7 +3,14 @@
 Each builder returns (Scene, Camera); cameras follow the figure captions (bhraster.assets.figures),
 geometry comes from bhraster.assets.  Names: stars (Fig. 8), teapot-lines (Fig. 11), teapot (Table 3
 #4), lattice (Fig. 12), triangle (Fig. 14), earth (Fig. 15), shuttle (Fig. 16), disc, galaxy, train
-(parts of Fig. 17) and fig17 (all of Fig. 17 with the star field).
+(parts of Fig. 17) and fig17 (all of Fig. 17 with the star field); disc-classic, the accretion disc
+from the classic view (r = 30, 80° from the disc's axis).
+
+In disc-classic and fig17 the accretion disc radiates as a physical black body (radiance "blackbody":
+the observed intensity is B_ν(g·T), g the gravitational and Doppler frequency ratio;
+docs/photometry.md), drawn through the filmic tone curve, and in fig17 the stars are drawn by flux.
+Every other object, and the disc scene (which the ray tracer's comparisons use), keeps the
+colour-only black body (unit luminance at rest).
 """
 
 from __future__ import annotations
@@ -21,10 +28,31 @@ SUN = (-0.80, -0.35, -0.50)
 def stars_object(ps) -> Points:
     """Star catalogue → point sprites (bhraster.scene.assets.to_object), with the brightness
     10^(−0.4 (V − V_min)) compressed perceptually: intensity 3 b^0.35 (at most 4), sprites 2.5 px;
-    the magnification then multiplies the flux."""
+    the magnification then multiplies the flux (the paper's Fig. 8 look)."""
     pts = to_object("points", ps, size_px=2.5)
     pts.brightness = np.clip(3.0 * np.asarray(ps.brightness, dtype=np.float64) ** 0.35, 0.0, 4.0)
     return pts
+
+
+#: Stars by flux: the visual magnitude whose star has a total flux of 1 (linear image units × pixels,
+#: at rest and unlensed: as much light as one pixel of a 6500 K black body at rest).
+STAR_ZERO_POINT_MAG = 4.0
+
+
+def stars_by_flux(ps, size_px: float = 2.5) -> Points:
+    """Star catalogue with fluxes (bhraster.assets.stars.star_field(zero_point_mag=...)) → stars by flux
+    (radiance "blackbody", points.wgsl): flux = ps.brightness, times the magnification and the band
+    factor Y(g·T)/Y(T), spread over a normalised Gaussian PSF of σ = size_px / 4."""
+    pts = to_object("points", ps, size_px=size_px)
+    pts.radiance = "blackbody"
+    return pts
+
+
+def physical_disc(tm) -> Mesh:
+    """An accretion-disc TriMesh as an emissive mesh radiating a physical black body (B_ν(g·T))."""
+    m = to_mesh(tm, emissive=True)
+    m.material.radiance = "blackbody"
+    return m
 
 
 def to_mesh(tm, temperature="keep", emissive=None) -> Mesh:
@@ -42,8 +70,9 @@ def _camera(fig, width, height):
     return Camera(c["position"], c["look_at"], c["up"], c["fov_deg"], width, height)
 
 
-def _scene(objs, orders=(0, 1), lights=True, exposure=1.0):
-    s = Scene(orders=orders, subdivision_px=1.0, background=(0.0, 0.0, 0.0), exposure=exposure)
+def _scene(objs, orders=(0, 1), lights=True, exposure=1.0, **tone):
+    """A Scene of objs (+ the paper's light) with `exposure` and tone-map fields (Scene: tonemap, ...)."""
+    s = Scene(orders=orders, subdivision_px=1.0, background=(0.0, 0.0, 0.0), exposure=exposure, **tone)
     s.add(*objs)
     if lights:
         s.add(DirectionalLight(direction=SUN))
@@ -118,9 +147,30 @@ def shuttle(width=1280, height=720):
 def disc(width=1280, height=720):
     from ..assets.disc import accretion_disc
 
+    # colour-only black body (the ray tracer's comparisons read this scene): the disc at 10,000 K with
+    # unit luminance at rest, Doppler-boosted on one side; disc-classic and fig17 draw it physically
     m = to_mesh(accretion_disc(r_out=8.0), emissive=True)
-    # exposure: the disc is a 10,000 K black body at unit luminance, Doppler-boosted on one side
     return _scene([m], lights=False, exposure=0.3), _camera(_fig("fig17"), width, height)
+
+
+#: The physical disc's exposure (disc-classic, fig17): its peak (T = 10,000 K, luminance ≈ 4.3 × that
+#: of 6500 K at rest, about twice that on the approaching side) below the shoulder of the filmic curve.
+DISC_EXPOSURE = 0.06
+#: The classic view of an accretion disc: viewer at r = 30, 80° from the disc's axis, 60° field.
+CLASSIC_VIEW_R = 30.0
+CLASSIC_VIEW_INCLINATION_DEG = 80.0
+
+
+def disc_classic(width=1280, height=720):
+    """The accretion disc (r = 3..15, Novikov–Thorne, 10,000 K peak) from the classic view: the far side
+    lensed over the shadow, the approaching side (left) outshining the receding one."""
+    from ..assets.disc import accretion_disc
+
+    i = np.radians(CLASSIC_VIEW_INCLINATION_DEG)
+    cam = Camera((CLASSIC_VIEW_R * np.sin(i), 0.0, CLASSIC_VIEW_R * np.cos(i)), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0),
+                 60.0, width, height)
+    m = physical_disc(accretion_disc(r_out=15.0))
+    return _scene([m], lights=False, exposure=DISC_EXPOSURE, tonemap="aces"), cam
 
 
 def galaxy(width=1280, height=720):
@@ -145,11 +195,13 @@ def fig17(width=1280, height=720):
     from ..assets.stars import star_field
     from ..assets.train import space_train
 
-    objs = [stars_object(star_field()),
+    objs = [stars_by_flux(star_field(zero_point_mag=STAR_ZERO_POINT_MAG)),
             to_mesh(galaxy_billboard(), emissive=True),
-            to_mesh(accretion_disc(r_out=8.0), emissive=True),
+            physical_disc(accretion_disc(r_out=8.0)),
             to_mesh(space_train(center=FIG17_TRAIN_CENTER))]
-    return _scene(objs, exposure=0.5), _camera(_fig("fig17"), width, height)
+    # exposure: the physical disc (luminance 1.4..9 here) below the filmic curve's shoulder; the galaxy
+    # and the train keep their colour-only brightness (unit luminance at rest)
+    return _scene(objs, exposure=DISC_EXPOSURE, tonemap="aces"), _camera(_fig("fig17"), width, height)
 
 
 #: name → builder(width, height) → (Scene, Camera), in the order of the paper's Table 3.
@@ -165,6 +217,7 @@ PAPER_SCENES = {
     "train": train,
     "fig17": fig17,
     "triangle": triangle,
+    "disc-classic": disc_classic,
 }
 
 #: The paper's Table 3 (PC2: MacBook Pro 2014, GT 750M; 1280×720): primitives and fps.

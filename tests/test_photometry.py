@@ -1,0 +1,208 @@
+"""Physical photometry: the disc's luminance ratios against Planck's law and the exact solver; stars by
+flux (a PSF sprite whose pixel sum is the flux); the tone-map stage; the scene keys.
+
+The expectations are computed here, independently of the code under test: Planck's law integrated
+against the CIE 1931 ȳ table (not the black-body LUT), the exact solver (bhraster.physics) for the
+static redshift and the direction in which the light leaves the disc point, and the Doppler factor of
+the Keplerian gas from its own formula below.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bhraster.errors import InputError
+
+LUMA = np.array([0.2126, 0.7152, 0.0722])  # Rec. 709 luminance of linear sRGB
+
+
+def luminance_y(temperature) -> np.ndarray:
+    """Photopic luminance ∫ B_λ(T) ȳ(λ) dλ of black bodies at T (kelvin), arbitrary common unit."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        import colour
+
+    cmf = colour.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"]
+    lam_nm = np.asarray(cmf.wavelengths, float)
+    ybar = np.asarray(cmf.values, float)[:, 1]
+    h, c, k = 6.62607015e-34, 2.99792458e8, 1.380649e-23
+    lam = lam_nm[None, :] * 1e-9
+    t = np.atleast_1d(np.asarray(temperature, float))[:, None]
+    planck = 2 * h * c ** 2 / lam ** 5 / np.expm1(h * c / (lam * k * t))
+    return np.trapezoid(planck * ybar[None, :], lam_nm, axis=1)
+
+
+def keplerian_doppler(pos, n):
+    """Doppler factor 1/(γ(1 − β·n)) of gas on a circular geodesic at world point(s) pos (z = 0) moving
+    counter-clockwise about +z, static-frame speed β = 1/sqrt(2(r − 1)) (r_s = 1), emission direction n."""
+    r = np.linalg.norm(pos, axis=-1)
+    phi_hat = np.stack([-pos[..., 1], pos[..., 0], np.zeros_like(r)], -1) / r[..., None]
+    beta = (1.0 / np.sqrt(2.0 * (r - 1.0)))[..., None] * phi_hat
+    gamma = 1.0 / np.sqrt(1.0 - np.sum(beta ** 2, -1))
+    return 1.0 / (gamma * (1.0 - np.sum(beta * n, -1)))
+
+
+def exact_shift(pos, viewer, doppler=True):
+    """Frequency ratio g = f_static × Doppler of order-0 light from disc point(s) pos to the static viewer:
+    the exact solver's redshift and γ; the light leaves P at angle γ from P̂ in the plane O–P–V, turned
+    towards V."""
+    from bhraster.physics import solve_rays
+
+    v = np.asarray(viewer, float)
+    p = np.linalg.norm(pos, axis=-1)
+    ph, vh = pos / p[:, None], v / np.linalg.norm(v)
+    phi = np.arccos(np.clip(ph @ vh, -1, 1))
+    sol = solve_rays(p, phi, np.linalg.norm(v), 0)
+    e = vh[None, :] - (ph @ vh)[:, None] * ph
+    e /= np.linalg.norm(e, axis=1, keepdims=True)
+    n = np.cos(sol.gamma)[:, None] * ph + np.sin(sol.gamma)[:, None] * e
+    return sol.redshift * (keplerian_doppler(pos, n) if doppler else 1.0)
+
+
+def _disc_point(r, phi):
+    return np.stack([r * np.cos(phi), r * np.sin(phi), np.zeros_like(r)], -1)
+
+
+def locate_at_pixel_centres(renderer, camera, r, phi):
+    """For disc points (r, φ): the pixel (ix, iy) each falls in and the disc point (r', φ') seen exactly
+    at that pixel's centre (Newton iterations on the projection's pixel coordinates)."""
+    pix = renderer.project_points(_disc_point(r, phi), camera)["pixel"]
+    ij = np.floor(pix).astype(int)
+    target = ij + 0.5
+    r, phi = np.array(r, float), np.array(phi, float)
+    for _ in range(4):
+        h = 1e-3
+        p0 = renderer.project_points(_disc_point(r, phi), camera)["pixel"]
+        pr = renderer.project_points(_disc_point(r + h, phi), camera)["pixel"]
+        pf = renderer.project_points(_disc_point(r, phi + h), camera)["pixel"]
+        jac = np.stack([(pr - p0) / h, (pf - p0) / h], -1)  # (N, 2 pixel, 2 params)
+        step = np.linalg.solve(jac, (target - p0)[..., None])[..., 0]
+        r, phi = r + step[:, 0], phi + step[:, 1]
+    return ij, r, phi
+
+
+@pytest.fixture(scope="module")
+def classic(bh_renderer):
+    """The disc-classic scene (physical radiance) at 320×180 and the four probe points: inner peak and
+    outer edge, each on the approaching (φ = −90°) and receding (φ = +90°) side."""
+    from bhraster.assets.disc import R_PEAK, disc_temperature
+    from bhraster.paper.scenes import disc_classic
+
+    scene, cam = disc_classic(320, 180)
+    disc = scene.objects[0]
+    assert disc.material.radiance == "blackbody"
+    r0 = np.array([R_PEAK, R_PEAK, 14.0, 14.0])
+    phi0 = np.radians([-90.0, 90.0, -90.0, 90.0])
+    ij, r, phi = locate_at_pixel_centres(bh_renderer, cam, r0, phi0)
+    assert np.all(np.abs(r - r0) < 0.2) and np.all(np.abs(phi - phi0) < 0.15)  # (φ: foreshortened)
+    pos = _disc_point(r, phi)
+    temp = disc_temperature(r)
+
+    def measure(radiance):
+        disc.material.radiance = radiance
+        img = bh_renderer.render(scene, cam)
+        disc.material.radiance = "blackbody"
+        return (img @ LUMA)[ij[:, 1], ij[:, 0]] / scene.exposure
+
+    return {"physical": measure("blackbody"), "colour": measure("color"), "pos": pos, "temp": temp,
+            "viewer": cam.position}
+
+
+def _expected(c, doppler=True):
+    g = exact_shift(c["pos"], c["viewer"], doppler)
+    return luminance_y(g * c["temp"]) / luminance_y(6500.0)
+
+
+def test_disc_luminance_ratios_follow_planck_at_the_exact_shift(classic):
+    lum, want = classic["physical"], _expected(classic)
+    # absolute units: luminance relative to a 6500 K black body at rest
+    np.testing.assert_allclose(lum, want, rtol=0.02)
+    pairs = {"inner peak / outer edge (approaching)": (0, 2), "inner peak / outer edge (receding)": (1, 3),
+             "approaching / receding at the peak": (0, 1), "approaching / receding at the edge": (2, 3)}
+    for name, (a, b) in pairs.items():
+        got, exp = lum[a] / lum[b], want[a] / want[b]
+        assert abs(got / exp - 1) < 0.02, f"{name}: {got:.4f} vs {exp:.4f}"
+    assert lum[0] / lum[2] > 3.0 and lum[0] / lum[1] > 4.0  # the look: inner ring, approaching side
+
+
+def test_negative_controls_colour_mode_and_no_doppler_fail_the_ratio_check(classic):
+    want = _expected(classic)
+    col = classic["colour"]  # unit luminance at rest: the inner/outer contrast is lost
+    assert abs((col[0] / col[2]) / (want[0] / want[2]) - 1) > 0.10
+    lum, no_doppler = classic["physical"], _expected(classic, doppler=False)
+    assert abs((lum[0] / lum[1]) / (no_doppler[0] / no_doppler[1]) - 1) > 0.5
+
+
+@pytest.mark.parametrize("offset", [(0.0, 0.0), (0.5, 0.5), (0.23, 0.71)])
+def test_star_by_flux_pixel_sum_is_its_flux(flat_renderer, offset):
+    from bhraster.scene import Camera, Points, Scene
+
+    cam = Camera((30.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 60.0, 64, 48)
+    # a point at the camera-frame direction of pixel (20 + dx, 30 + dy)
+    t = np.tan(np.radians(30.0))
+    px, py = 20.0 + offset[0], 30.0 + offset[1]
+    x, y = (2 * px / 64 - 1) * t, (1 - 2 * py / 48) * t * 48 / 64
+    p = np.array([30.0 - 20.0, x * 20.0, y * 20.0])  # right = +y world, up = +z, forward = −x
+    flux = 0.37
+    for radiance, want in (("blackbody", flux), ("color", None)):
+        scene = Scene(orders=(0,)).add(Points(p[None], temperature=9000.0, size_px=2.5, brightness=flux,
+                                              radiance=radiance))
+        img = flat_renderer.render(scene, cam)
+        total = float((img @ LUMA).sum())
+        if want is not None:
+            assert abs(total / want - 1) < 0.01, total
+            lum = img @ LUMA  # the light's centroid is the point (pixel i covers [i, i + 1))
+            cy, cx = (np.sum(lum * (np.indices(lum.shape)[k] + 0.5)) / lum.sum() for k in (0, 1))
+            assert abs(cx - px) < 0.03 and abs(cy - py) < 0.03, (cx, cy)
+        else:  # the colour-only disc sprite: its pixel sum is its area, not the flux
+            assert abs(total / flux - 1) > 0.5
+
+
+def test_tonemap_stage():
+    from bhraster.render.renderer import encode_srgb
+    from bhraster.render.tonemap import AUTO_KEY, aces_fitted, auto_exposure_scale, bloom, tonemap
+    from bhraster.scene import Scene
+
+    rng = np.random.default_rng(3)
+    img = (rng.random((30, 40, 3)) * 3).astype(np.float32)
+    assert np.array_equal(encode_srgb(tonemap(img, Scene())), encode_srgb(img))  # ordinary scenes
+    x = np.linspace(0, 50, 500)
+    y = aces_fitted(x)
+    assert np.all(np.diff(y) >= 0) and y[0] == 0 and 0.95 < y[-1] <= 1.0
+    img[:5] = 0.0  # black pixels do not count
+    s = auto_exposure_scale(img)
+    lit = (img[5:] @ LUMA).ravel()
+    assert np.isclose(np.exp(np.mean(np.log(lit * s))), AUTO_KEY, rtol=1e-5)
+    spot = np.zeros((101, 101, 3), np.float32)
+    spot[50, 50] = 100.0
+    b = bloom(spot, 0.3)
+    assert np.isclose(b.sum(), spot.sum(), rtol=1e-3) and b[50, 52, 0] > 0 and b[50, 50, 0] < 80
+    out = tonemap(img * 10, Scene(tonemap="aces", auto_exposure=True, bloom=0.1))
+    assert out.min() >= 0 and out.max() <= 1
+
+
+def test_scene_keys(tmp_path):
+    from bhraster.scene.toml import load_scene
+
+    path = tmp_path / "s.toml"
+    path.write_text('[render]\ntonemap = "aces"\nauto_exposure = true\nbloom = 0.2\nexposure = 0.5\n'
+                    '[[mesh]]\nshape = "sphere"\ntranslate = [6.0, 0.0, 0.0]\nemissive = true\n'
+                    'radiance = "blackbody"\n'
+                    '[[points]]\npositions = [[5.0, 3.0, 1.0]]\nradiance = "blackbody"\n'
+                    '[[lines]]\npositions = [[5.0, -5.0, 0.0], [5.0, 5.0, 0.0]]\nsegments = [[0, 1]]\n'
+                    'radiance = "color"\n')
+    scene, _ = load_scene(path)
+    assert (scene.tonemap, scene.auto_exposure, scene.bloom) == ("aces", True, 0.2)
+    # (objects in section order: points, lines, mesh)
+    assert [getattr(o, "radiance", None) or o.material.radiance for o in scene.objects] == \
+        ["blackbody", "color", "blackbody"]
+    for bad, word in (('[render]\ntonemap = "filmic"\n', "tonemap"), ('[render]\nbloom = 2.0\n', "bloom"),
+                      ('[render]\nauto_exposure = 1\n', "auto_exposure"),
+                      ('[[points]]\npositions = [[5.0, 3.0, 1.0]]\nradiance = "planck"\n', "radiance")):
+        path.write_text(bad)
+        with pytest.raises(InputError, match=word):
+            load_scene(path)
+
