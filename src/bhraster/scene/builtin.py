@@ -64,9 +64,10 @@ BUILTIN = {"default": default_scene}
 
 def _register_paper_scenes():
     """The paper's scenes (bhraster.paper.scenes) are built-ins too: `bhraster render earth`."""
-    from ..paper.scenes import PAPER_SCENES
+    from ..paper.scenes import PAPER_SCENES, disc_sky
 
     BUILTIN.update(PAPER_SCENES)
+    BUILTIN["disc-sky"] = disc_sky  # (not in the gallery: needs the optional Hipparcos catalogue)
 
 
 _register_paper_scenes()
