@@ -1,7 +1,8 @@
 """`bhraster bench [scenes|solver|tables] [--json]`: benchmarks that print a table and JSON.
 
 `bench` alone runs the paper's Table 3 scenes (BRIEF contract); `bench solver` measures exact
-solves per second, `bench tables` the table build and load times.
+solves per second, `bench tables` the table build and load times, `bench photometry` the physical
+disc's luminance ratios against Planck's law.
 """
 
 import json
@@ -14,7 +15,7 @@ import time
 
 def add_parser(sub):
     p = sub.add_parser("bench", help="benchmarks (the paper's Table 3; solver; tables)")
-    p.add_argument("what", nargs="?", default="scenes", choices=("scenes", "solver", "tables"))
+    p.add_argument("what", nargs="?", default="scenes", choices=("scenes", "solver", "tables", "photometry"))
     p.add_argument("--json", action="store_true", help="print one JSON object on standard output")
     p.add_argument("--points", type=int, default=1_000_000, help="solver: rays per run")
     p.add_argument("--repeat", type=int, default=3, help="runs; medians are reported")
@@ -114,4 +115,8 @@ def bench_scenes(args):
 
 
 def run(args):
+    if args.what == "photometry":  # the physical disc against Planck's law (render/photometry_bench.py)
+        from ..render.photometry_bench import run as bench_photometry
+
+        return bench_photometry(args)
     return {"solver": bench_solver, "tables": bench_tables, "scenes": bench_scenes}[args.what](args)
