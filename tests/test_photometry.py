@@ -182,6 +182,8 @@ def test_tonemap_stage():
     assert np.isclose(b.sum(), spot.sum(), rtol=1e-3) and b[50, 52, 0] > 0 and b[50, 50, 0] < 80
     out = tonemap(img * 10, Scene(tonemap="aces", auto_exposure=True, bloom=0.1))
     assert out.min() >= 0 and out.max() <= 1
+    over = np.full((2, 2, 3), np.inf, np.float32)  # an overflowed half-float pixel is white, not black
+    assert np.all(tonemap(over, Scene(tonemap="aces")) > 0.99)
 
 
 def test_scene_keys(tmp_path):

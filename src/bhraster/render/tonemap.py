@@ -28,6 +28,8 @@ BLOOM_SIGMA_FRACTION = 0.01
 AUTO_KEY = 0.18
 #: Auto exposure: pixels at or below this linear luminance do not count as lit.
 AUTO_FLOOR = 1e-4
+#: Largest finite value of the rgba16float target: an overflowed (infinite) pixel counts as this.
+HALF_MAX = 65504.0
 #: Rec. 709 / sRGB luminance weights of linear RGB.
 LUMA = np.array([0.2126, 0.7152, 0.0722])
 
@@ -49,7 +51,7 @@ def auto_exposure_scale(linear: np.ndarray) -> float:
 
 def aces_fitted(x: np.ndarray) -> np.ndarray:
     """Fitted ACES filmic curve (Narkowicz 2015) of linear values x >= 0, clipped to [0, 1]."""
-    x = np.maximum(x, 0.0)
+    x = np.clip(x, 0.0, 1e4)  # (the curve is 1 to 6 digits there; larger values would overflow)
     return np.clip(x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0)
 
 
@@ -72,7 +74,7 @@ def tonemap(linear: np.ndarray, scene=None, tonemap: str | None = None, auto_exp
     curve = tonemap if tonemap is not None else getattr(scene, "tonemap", "clip")
     auto = auto_exposure if auto_exposure is not None else getattr(scene, "auto_exposure", False)
     strength = bloom_strength if bloom_strength is not None else getattr(scene, "bloom", 0.0)
-    img = np.nan_to_num(np.asarray(linear, np.float32), nan=0.0)
+    img = np.nan_to_num(np.asarray(linear, np.float32), nan=0.0, posinf=HALF_MAX, neginf=0.0)
     img = bloom(img, float(strength))
     if auto:
         img = img * np.float32(auto_exposure_scale(img))
