@@ -136,6 +136,26 @@ def test_negative_controls_colour_mode_and_no_doppler_fail_the_ratio_check(class
     assert abs((lum[0] / lum[1]) / (no_doppler[0] / no_doppler[1]) - 1) > 0.5
 
 
+@pytest.mark.parametrize("temperature", [4000.0, 10000.0])
+def test_physical_surfaces_and_lines_at_rest_have_the_planck_luminance(flat_renderer, temperature):
+    """In flat space (g = 1) an emissive physical sphere and a physical line at T have luminance
+    Y(T)/Y(6500 K) from Planck's law; in the colour-only mode both have 1 (the negative control)."""
+    from bhraster.scene import Camera, Lines, Material, Mesh, Scene
+
+    cam = Camera((30.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 30.0, 64, 48)
+    want = luminance_y(temperature)[0] / luminance_y(6500.0)[0]
+    for radiance, expect in (("blackbody", want), ("color", 1.0)):
+        sphere = Mesh.sphere((0.0, 0.0, 0.0), 3.0, 8, 16, Material(temperature, emissive=True, radiance=radiance))
+        line = Lines([[0.0, -5.0, -3.5], [0.0, 5.0, -3.5]], [[0, 1]], temperature=temperature, width_px=3.0,
+                     radiance=radiance)
+        lum = flat_renderer.render(Scene(orders=(0,)).add(sphere, line), cam) @ LUMA
+        centre = lum[22:26, 30:34]  # the sphere's middle
+        row = int(np.argmax(lum[:, 16]))  # the line's middle row (x = 12..52, below the sphere)
+        assert 36 <= row <= 40
+        for name, got in (("sphere", centre), ("line", lum[row, 14:20])):
+            assert np.allclose(got, expect, rtol=0.02), (radiance, name, got.min(), got.max(), expect)
+
+
 @pytest.mark.parametrize("offset", [(0.0, 0.0), (0.5, 0.5), (0.23, 0.71)])
 def test_star_by_flux_pixel_sum_is_its_flux(flat_renderer, offset):
     from bhraster.scene import Camera, Points, Scene
