@@ -13,6 +13,12 @@ size_px/2 (scaled by sqrt of the solver's magnification and clamped when it is o
 rasterizer's gain), coverage ramp 1 px wide, added on top like the rasterizer's blending.
 The shadow (captured rays) is black; escaped rays show the background; × exposure at the end.
 `geometry` (for compare.py) marks every pixel an object covers, whatever its colour.
+
+Coverage (`raytrace(..., coverage=True)`, the reference of compare.py): each pixel whose 3 × 3
+neighbourhood of centre rays is not all object or all background is traced again at COVERAGE_N ×
+COVERAGE_N stratified sub-samples (`subsample_offsets`), each classified by the same geometric rule as
+the pixel centres; its coverage is the share of its sub-samples that hit an object. Every other pixel
+keeps its centre ray's class as coverage 0 or 1 for all its sub-samples.
 """
 
 from __future__ import annotations
@@ -48,6 +54,42 @@ class TraceResult:
     mask: np.ndarray       # (H, W) bool: an object is seen (surface hit, or a visible sprite)
     geometry: np.ndarray   # (H, W) bool: an object covers the pixel centre, whatever its colour (compare.py)
     seconds: float
+    #: coverage=True only: (H, W) share of each pixel's sub-samples that an object covers, in [0, 1]
+    coverage: np.ndarray | None = None
+    #: coverage=True only: (n·H, n·W) bool, sub-sample (a, b) of pixel (row, col) at [n·row + b, n·col + a]
+    subsamples: np.ndarray | None = None
+    #: coverage=True only: (H, W) bool, the pixels traced at sub-samples (the others copy their centre)
+    refined: np.ndarray | None = None
+    coverage_seconds: float = 0.0
+    coverage_rays: int = 0
+
+
+#: sub-samples per pixel side of the coverage pass (COVERAGE_N² rays per refined pixel)
+COVERAGE_N = 4
+
+
+def viewer_directions(camera, px, py) -> np.ndarray:
+    """Unit world directions (N, 3), in the viewer's own (possibly moving) frame, of the sky points at
+    BRIEF pixel coordinates (px, py) (N,): the camera formula inverted, x = (2 px/W − 1)·tan(fov/2),
+    y = (1 − 2 py/H)·tan(fov/2)·H/W, z = 1 in the camera axes (right, up, forward)."""
+    right, up, fwd = camera.basis
+    t = camera.tan_half_fov
+    x = (2.0 * np.asarray(px, float) / camera.width - 1.0) * t
+    y = (1.0 - 2.0 * np.asarray(py, float) / camera.height) * t * camera.height / camera.width
+    d = x[:, None] * right + y[:, None] * up + fwd
+    return d / np.linalg.norm(d, axis=1, keepdims=True)
+
+
+def subsample_offsets(n: int = COVERAGE_N) -> np.ndarray:
+    """(n, n, 2) positions (x, y) in [0, 1)² inside a pixel (BRIEF pixel units) of sub-sample [b, a]:
+    one in each cell (a, b) of an n × n grid, shifted inside its cell so that the n² samples have n²
+    distinct x and n² distinct y (a deterministic correlated multi-jitter): x = (a + (b + ½)/n)/n,
+    y = (b + (a + ½)/n)/n. An edge parallel to a pixel side is then resolved to 1/n² px, not 1/n."""
+    a = np.arange(n)[None, :]
+    b = np.arange(n)[:, None]
+    x = (a + (b + 0.5) / n) / n
+    y = (b + (a + 0.5) / n) / n
+    return np.stack(np.broadcast_arrays(x, y), axis=-1)
 
 
 def _srgb_to_linear(img_u8):
@@ -213,18 +255,24 @@ class _Prepared:
         # the kernel needs at least one primitive of each array (numba typing of empty arrays is fine)
 
 
+def _params(scene, camera, prep, h, eta):
+    """The kernel's (params, omask): steps, sweep of the highest order, camera size, reach, radii."""
+    params = np.array([h, eta, (max(scene.orders) + 1) * math.pi, camera.width, camera.tan_half_fov,
+                       camera.height, prep.hwmax, *prep.seg_rrange, prep.tri_rmax, R_MIN, R_MAX], np.float64)
+    omask = np.array([k in scene.orders for k in range(4)], np.bool_)
+    return params, omask
+
+
 def raytrace(scene, camera, h: float = H_STEP, eta: float = ETA, progress: bool = True,
-             rows_per_chunk: int | None = None) -> TraceResult:
-    """Trace every pixel centre of `camera` through `scene`; returns a TraceResult."""
+             rows_per_chunk: int | None = None, coverage: bool = False, n: int = COVERAGE_N) -> TraceResult:
+    """Trace every pixel centre of `camera` through `scene`; returns a TraceResult. coverage=True: also
+    the n × n sub-sample coverage of the pixels next to a boundary of the centres' classification
+    (module docstring; TraceResult.coverage, .subsamples, .refined)."""
     t0 = time.perf_counter()
     prep = _Prepared(scene)
     W, H = camera.width, camera.height
-    right, up, fwd = camera.basis
     cam = _cam_array(camera)
-    sweep = (max(scene.orders) + 1) * math.pi
-    params = np.array([h, eta, sweep, W, camera.tan_half_fov, H, prep.hwmax,
-                       *prep.seg_rrange, prep.tri_rmax, R_MIN, R_MAX], np.float64)
-    omask = np.array([k in scene.orders for k in range(4)], np.bool_)
+    params, omask = _params(scene, camera, prep, h, eta)
     NP = K.N_POINT_SLOTS
     out_f = np.full((H, W, 9), np.nan)
     out_i = np.zeros((H, W, 4), np.int64)
@@ -243,22 +291,85 @@ def raytrace(scene, camera, h: float = H_STEP, eta: float = ETA, progress: bool 
         bar.update(r1 - r0)
     bar.close()
     res = _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view)
+    if coverage:
+        t1 = time.perf_counter()
+        _coverage(res, scene, camera, prep, cam, params, omask, n, progress)
+        res.coverage_seconds = time.perf_counter() - t1
     res.seconds = time.perf_counter() - t0
     return res
+
+
+#: rays per kernel call of the coverage pass (progress and memory)
+_CHUNK = 32768
+
+
+def _trace_geometry(scene, camera, prep, cam, params, omask, px, py) -> np.ndarray:
+    """(N,) bool: the geometric class (an object covers it, the centres' rule) of the sky points at BRIEF
+    pixel coordinates (px, py) (N,), one exact ray each."""
+    from .compare import static_directions
+
+    dm = viewer_directions(camera, px, py)
+    dirs = np.ascontiguousarray(static_directions(camera, dm))  # the frame the orbits start in
+    m = len(dirs)
+    NP = K.N_POINT_SLOTS
+    out_f = np.full((m, 9), np.nan)
+    out_i = np.zeros((m, 4), np.int64)
+    pts_idx = -np.ones((m, NP), np.int64)
+    pts_w = np.zeros((m, NP))
+    K.trace_dirs(dirs, cam, params, omask, prep.tri_p, prep.tri_n, prep.tri_single, prep.tb, prep.seg_a,
+                 prep.seg_b, prep.seg_hw, prep.seg_kind, prep.magnify, prep.sb, out_f, out_i, pts_idx, pts_w,
+                 np.zeros((m, NP, 3)))
+    geo = (out_i[:, 0] == K.TRIANGLE) | (out_i[:, 0] == K.LINE)
+    if (pts_idx >= 0).any():
+        # the viewer's Doppler factor D = 1/(γ (1 − β·d')) at each sample's own direction (viewer_doppler)
+        dop = 1.0 / (camera.gamma * (1.0 - dm @ camera.velocity)) if camera.moving else np.ones(m)
+        geo |= _sprite_geometry(scene, prep, pts_idx, pts_w, dop, float(np.linalg.norm(camera.position)))
+    return geo
+
+
+def _coverage(res, scene, camera, prep, cam, params, omask, n, progress) -> None:
+    """Fill res.coverage, .subsamples, .refined, .coverage_rays: pixels whose 3 × 3 neighbourhood of centre
+    classes is mixed are traced at the n × n sub-samples of subsample_offsets(n); the others copy their
+    centre's class."""
+    from scipy import ndimage
+    from tqdm import tqdm
+
+    g = res.geometry
+    H, W = g.shape
+    refined = ndimage.maximum_filter(g, size=3, mode="nearest") != ndimage.minimum_filter(g, size=3, mode="nearest")
+    sub = np.repeat(np.repeat(g, n, axis=0), n, axis=1)
+    if n == 1:  # the centre rays are the sub-samples
+        refined[:] = False
+    rows, cols = np.nonzero(refined)
+    off = subsample_offsets(n).reshape(-1, 2)  # [b·n + a] -> (x, y)
+    px = (cols[:, None] + off[None, :, 0]).ravel()
+    py = (rows[:, None] + off[None, :, 1]).ravel()
+    geo = np.empty(len(px), bool)
+    bar = tqdm(total=len(px), desc="coverage", unit="ray", unit_scale=True, file=sys.stderr,
+               disable=not progress, leave=False)
+    for i0 in range(0, len(px), _CHUNK):
+        i1 = min(len(px), i0 + _CHUNK)
+        geo[i0:i1] = _trace_geometry(scene, camera, prep, cam, params, omask, px[i0:i1], py[i0:i1])
+        bar.update(i1 - i0)
+    bar.close()
+    geo = geo.reshape(-1, n, n)  # [pixel, b, a]
+    blocks = sub.reshape(H, n, W, n).transpose(0, 2, 1, 3)  # a view: [row, col, b, a]
+    blocks[rows, cols] = geo
+    res.subsamples = sub
+    res.coverage = blocks.mean(axis=(2, 3))
+    res.refined = refined
+    res.coverage_rays = int(len(px))
 
 
 def trace_directions(scene, camera, directions, h: float = H_STEP, eta: float = ETA) -> dict:
     """Trace unit world directions (N, 3) from the camera's viewer through the scene: returns kind (N,),
     hit position (N, 3), view (N, 3), order (N,), object_id (N,) and azimuth swept phi (N,)."""
     prep = _Prepared(scene)
-    right, up, fwd = camera.basis
     cam = _cam_array(camera)
     dirs = np.asarray(directions, np.float64).reshape(-1, 3)
     dirs = np.ascontiguousarray(dirs / np.linalg.norm(dirs, axis=1, keepdims=True))
     n = len(dirs)
-    params = np.array([h, eta, (max(scene.orders) + 1) * math.pi, camera.width, camera.tan_half_fov,
-                       camera.height, prep.hwmax, *prep.seg_rrange, prep.tri_rmax, R_MIN, R_MAX], np.float64)
-    omask = np.array([k in scene.orders for k in range(4)], np.bool_)
+    params, omask = _params(scene, camera, prep, h, eta)
     NP = K.N_POINT_SLOTS
     out_f = np.full((n, 9), np.nan)
     out_i = np.zeros((n, 4), np.int64)
@@ -373,20 +484,31 @@ def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> Trace
     img = (img + add) * scene.exposure
     geometry = (kind == K.TRIANGLE) | (kind == K.LINE)
     if have.any():
-        # sprites drawn white at T_MASK, as compare.geometry_scene draws them for the rasterizer
-        from .compare import T_MASK, TOL
-
-        p = np.linalg.norm(_sprite_positions(scene, prep, pts_idx[have]), axis=1)
-        f = np.sqrt((1.0 - 1.0 / p) / (1.0 - 1.0 / v))  # static redshift (the mask scene has no velocities)
-        f = f * np.broadcast_to(dop[..., None], have.shape)[have]  # and the viewer's Doppler factor
-        white = np.zeros(have.shape + (3,))
-        white[have] = blackbody(np.full(len(f), T_MASK), f) * pts_w[have][:, None]
-        geometry |= white.sum(axis=2).max(axis=2) > TOL
+        geometry |= _sprite_geometry(scene, prep, pts_idx, pts_w, dop, v)
     order = np.where((kind == K.TRIANGLE) | (kind == K.LINE), out_i[..., 2], -1)
     posn = np.where(((kind == K.TRIANGLE) | (kind == K.LINE))[..., None], pos, np.nan)
     mask = (kind == K.TRIANGLE) | (kind == K.LINE) | (np.max(add * scene.exposure, axis=2) > 1e-3)
     return TraceResult(image=img.astype(np.float32), kind=kind, order=order, position=posn, view=view,
                        object_id=obj_id, points=add, mask=mask, geometry=geometry, seconds=0.0)
+
+
+def _sprite_geometry(scene, prep, pts_idx, pts_w, dop, v) -> np.ndarray:
+    """(...) bool: rays whose point sprites, drawn white at T_MASK as compare.geometry_scene draws them for
+    the rasterizer, add more than TOL. pts_idx, pts_w (..., N_POINT_SLOTS): the kernel's sprite indices
+    (−1: none) and coverage weights per ray; dop (...): the viewer's Doppler factor per ray; v = |V|.
+    The static redshift f = sqrt((1 − 1/p)/(1 − 1/v)) at each sprite (the mask scene has no velocities)."""
+    from .compare import T_MASK, TOL
+
+    have = pts_idx >= 0
+    out = np.zeros(pts_idx.shape[:-1], bool)
+    if not have.any():
+        return out
+    p = np.linalg.norm(_sprite_positions(scene, prep, pts_idx[have]), axis=1)
+    f = np.sqrt((1.0 - 1.0 / p) / (1.0 - 1.0 / v))
+    f = f * np.broadcast_to(np.asarray(dop, float)[..., None], have.shape)[have]
+    white = np.zeros(have.shape + (3,))
+    white[have] = blackbody(np.full(len(f), T_MASK), f) * pts_w[have][:, None]
+    return white.sum(axis=-2).max(axis=-1) > TOL
 
 
 def _sprite_positions(scene, prep, idx):
