@@ -1,19 +1,43 @@
 """Image comparison of the rasterizer against the reference ray tracer.
 
-Classification (object / no object) is geometric, the same rule for both renderers: a pixel is an
-object pixel when some object covers its centre, whatever its colour. For the tracer that is its own
-hit record (a triangle or line hit, or point sprites whose white coverage × gain exceeds TOL); for the
+Classification (object / no object) is geometric, the same rule for both renderers: a sample is an
+object sample when some object covers it, whatever its colour. For the tracer that is its own hit
+record (a triangle or line hit, or point sprites whose white coverage × gain exceeds TOL); for the
 rasterizer it is a second frame of the same scene with every object drawn white (`geometry_scene`:
 meshes emissive white, lines and sprites as black bodies at T_MASK without Doppler velocities, no
-lights, black background), thresholded at TOL. A colour rule ("pixel != background") would count
-objects too cold or too dark to see as background in one renderer and as objects in the other (the
-disc's inner edge, where T -> 0; lattice lines next to the horizon, redshifted below the colour table),
-which measures the colour model, not where the objects are. When no geometry frame is given, both
-images are classified by that colour rule (`colour_mask`), identically.
+lights, black background), thresholded at TOL, one sample per pixel centre. A colour rule ("pixel !=
+background") would count objects too cold or too dark to see as background in one renderer and as
+objects in the other (the disc's inner edge, where T -> 0; lattice lines next to the horizon,
+redshifted below the colour table), which measures the colour model, not where the objects are. When
+no geometry frame is given, both images are classified by that colour rule (`colour_mask`) at the
+pixel centres, identically.
 
-Edges: the boundary pixels of each classification (object pixels with a 4-neighbour that is not, and
-vice versa); the edge distance is, for every edge pixel of one image, the Euclidean distance (px) to the
-nearest edge pixel of the other (scipy.ndimage.distance_transform_edt), pooled over both directions.
+The reference (docs/ground-truth.md): the tracer's coverage c of each pixel, the share of its 4 × 4
+stratified exact rays that hit an object (tracer.raytrace(coverage=True); pixels away from any
+boundary of the centre rays keep their centre's class). Its class is object when c > 1/2 (c = 1/2:
+the centre ray decides). A pixel with AMBIGUOUS_LO <= c <= AMBIGUOUS_HI is *ambiguous*: the boundary
+passes within about 1/4 px of its centre, or a feature narrower than the pixel crosses it, so that a
+sub-pixel difference may flip its centre sample either way.
+
+Figures (`mask_metrics`):
+- class_diff: share of all pixels whose rasterizer class differs from the reference class
+  (class_diff_unambiguous: the same over the unambiguous pixels only).
+- edge distances: the boundary pixels of each classification (pixels with a 4-neighbour of the other
+  class); for every boundary pixel of one image, the Euclidean distance (px) to the nearest boundary
+  pixel of the other (scipy.ndimage.distance_transform_edt), pooled over both directions, leaving
+  out the boundaries through a pixel that is ambiguous in the reference (a boundary pixel counts when
+  it has a 4-neighbour of the other class and neither of the two is ambiguous; so a one-pixel flip of
+  an ambiguous pixel leaves out its neighbours too): edge_p99_px, edge_max_px, edge_mean_px
+  (edge_max_all_px: the maximum with every boundary pixel). ambiguous_share: ambiguous pixels / all
+  pixels; ambiguous_edge_share: the boundary pixels left out / all boundary pixels, both images.
+- edge_offset_mean_px, the signed mean edge offset: for every crossing of the rasterizer's boundary
+  (a pair of 4-neighbour pixels of different rasterizer class; its midpoint is where the boundary is
+  estimated to cross, unbiased over the sub-pixel phases of a boundary), the signed distance (px) of
+  the midpoint to the reference's boundary, positive when the midpoint lies outside the reference's
+  object (the rasterizer's object larger), negative inside it; mean over the crossings within
+  OFFSET_REACH_PX of the reference boundary (edge_offset_far_share: the share beyond). The
+  reference's signed distance is sub-pixel: the Euclidean distance transform of its 4 × 4 sub-sample
+  grid (`reference_sdf`), interpolated bilinearly at the midpoint.
 """
 
 from __future__ import annotations
@@ -27,6 +51,11 @@ from scipy import ndimage
 from ..colour import LUT_T_MAX
 
 TOL = 1e-3
+#: reference coverage in [AMBIGUOUS_LO, AMBIGUOUS_HI]: an ambiguous pixel (module docstring)
+AMBIGUOUS_LO, AMBIGUOUS_HI = 0.25, 0.75
+#: rasterizer boundary crossings farther than this (px) from the reference boundary are left out of
+#: the signed mean offset (isolated objects that only one renderer sees, counted in class_diff)
+OFFSET_REACH_PX = 2.0
 #: rest temperature (K) of lines and sprites in the geometry frame: visible down to f = LUT_T_MIN/T_MASK
 T_MASK = LUT_T_MAX
 
@@ -92,55 +121,154 @@ def colour_mask(image, scene, camera) -> np.ndarray:
     return diff & ~(black & shadow_cone(camera))
 
 
-def edges(mask: np.ndarray) -> np.ndarray:
+def edges(mask: np.ndarray, exclude=None) -> np.ndarray:
+    """(H, W) bool: pixels of the (H, W) bool mask with a 4-neighbour of the other class; with the (H, W)
+    bool `exclude`, only through pairs of which neither pixel is excluded."""
     m = mask.astype(bool)
+    ok = np.ones(m.shape, bool) if exclude is None else ~np.asarray(exclude, bool)
     e = np.zeros_like(m)
-    e[:, 1:] |= m[:, 1:] != m[:, :-1]
-    e[:, :-1] |= m[:, 1:] != m[:, :-1]
-    e[1:, :] |= m[1:, :] != m[:-1, :]
-    e[:-1, :] |= m[1:, :] != m[:-1, :]
+    h = (m[:, 1:] != m[:, :-1]) & ok[:, 1:] & ok[:, :-1]
+    v = (m[1:, :] != m[:-1, :]) & ok[1:, :] & ok[:-1, :]
+    e[:, 1:] |= h
+    e[:, :-1] |= h
+    e[1:, :] |= v
+    e[:-1, :] |= v
     return e
 
 
-def edge_distances(mask_a, mask_b) -> np.ndarray:
+def edge_distances(mask_a, mask_b, exclude=None) -> np.ndarray:
+    """Distances (px) from every boundary pixel of mask_a to the nearest boundary pixel of mask_b and
+    from every boundary pixel of mask_b to the nearest of mask_a, pooled. With the (H, W) bool
+    `exclude`: only the boundary pixels with a 4-neighbour of the other class where neither of the two
+    is excluded have distances (a pixel next to a flipped excluded pixel is left out with it); the
+    nearest pixels are sought among all boundary pixels."""
     ea, eb = edges(mask_a), edges(mask_b)
-    if not ea.any() and not eb.any():
+    ka, kb = edges(mask_a, exclude), edges(mask_b, exclude)
+    if not ka.any() and not kb.any():
         return np.zeros(0)
     if not ea.any() or not eb.any():
         return np.array([np.inf])
-    da = ndimage.distance_transform_edt(~eb)[ea]
-    db = ndimage.distance_transform_edt(~ea)[eb]
+    da = ndimage.distance_transform_edt(~eb)[ka]
+    db = ndimage.distance_transform_edt(~ea)[kb]
     return np.concatenate([da, db])
 
 
-def metrics(raster_image, trace, scene, camera, raster_geometry=None) -> dict:
-    """Figures comparing a raster image (H, W, 3 linear) with a TraceResult of the same scene/camera.
-    raster_geometry: the rasterizer's frame of geometry_scene(scene) (classification by geometry); None:
-    both images are classified by colour_mask."""
-    from ..render.renderer import encode_srgb
+def reference_class(coverage, centre) -> np.ndarray:
+    """(H, W) bool: the reference class of each pixel from its sub-sample coverage (H, W) in [0, 1],
+    object when > 1/2, the centre ray's class (H, W) bool when exactly 1/2."""
+    c = np.asarray(coverage, float)
+    return (c > 0.5) | ((c == 0.5) & np.asarray(centre, bool))
 
-    if raster_geometry is not None:
-        mr, mt = geometry_mask(raster_geometry), trace.geometry
-    else:
-        mr, mt = colour_mask(raster_image, scene, camera), colour_mask(trace.image, scene, camera)
-    d = edge_distances(mr, mt)
-    a = encode_srgb(raster_image).astype(float)
-    b = encode_srgb(trace.image).astype(float)
-    both = mr & mt
+
+def ambiguous(coverage) -> np.ndarray:
+    """(H, W) bool: pixels whose reference coverage lies in [AMBIGUOUS_LO, AMBIGUOUS_HI]."""
+    c = np.asarray(coverage, float)
+    return (c >= AMBIGUOUS_LO) & (c <= AMBIGUOUS_HI)
+
+
+def reference_sdf(subsamples, n: int) -> np.ndarray:
+    """(n·H, n·W) signed distance (px) of each reference sub-sample to the reference's boundary,
+    positive inside the object: the Euclidean distance to the nearest sub-sample of the other class
+    less half the sub-sample spacing (the boundary lies between the two), on the n × n sub-sample grid
+    of every pixel (sub-sample [i, j] taken at the centre of its grid cell, ((j + ½)/n, (i + ½)/n) px).
+    ±inf everywhere when the image has one class only."""
+    inside = np.asarray(subsamples, bool)
+    if inside.all() or not inside.any():
+        return np.full(inside.shape, np.inf if inside.all() else -np.inf)
+    d_in = ndimage.distance_transform_edt(inside)     # inside samples: distance to the nearest outside one
+    d_out = ndimage.distance_transform_edt(~inside)   # outside samples: to the nearest inside one
+    return np.where(inside, d_in - 0.5, 0.5 - d_out) / n
+
+
+def crossings(mask) -> tuple[np.ndarray, np.ndarray]:
+    """Midpoints (x, y) (BRIEF pixel coordinates) of all pairs of 4-neighbour pixels of different class
+    in the (H, W) bool mask: where its boundary is estimated to cross between the two pixel centres."""
+    m = np.asarray(mask, bool)
+    r, c = np.nonzero(m[:, 1:] != m[:, :-1])   # pixels (r, c) and (r, c + 1)
+    xs, ys = [c + 1.0], [r + 0.5]
+    r, c = np.nonzero(m[1:, :] != m[:-1, :])   # pixels (r, c) and (r + 1, c)
+    xs.append(c + 0.5)
+    ys.append(r + 1.0)
+    return np.concatenate(xs), np.concatenate(ys)
+
+
+def signed_offsets(raster_mask, subsamples, n: int) -> np.ndarray:
+    """Per crossing of the rasterizer's boundary (`crossings` of the (H, W) bool raster_mask), the signed
+    distance (px) of its midpoint to the reference's boundary, positive outside the reference object
+    (the rasterizer's object larger there): −reference_sdf interpolated bilinearly at the midpoint."""
+    x, y = crossings(raster_mask)
+    sdf = reference_sdf(subsamples, n)
+    if not np.isfinite(sdf).all():
+        return np.full(len(x), np.inf)
+    # sub-sample [i, j] sits at ((j + ½)/n, (i + ½)/n) px: array coordinates of a point (x, y) are n·y − ½, n·x − ½
+    at = ndimage.map_coordinates(sdf, [n * y - 0.5, n * x - 0.5], order=1, mode="nearest")
+    return -at
+
+
+def mask_metrics(raster_mask, coverage, centre, subsamples, n: int) -> dict:
+    """Classification, edge and signed-offset figures (module docstring) of a rasterizer's (H, W) bool
+    classification against the reference: coverage (H, W) in [0, 1], centre (H, W) bool (the centre rays'
+    classes), subsamples (n·H, n·W) bool."""
+    mr = np.asarray(raster_mask, bool)
+    mt = reference_class(coverage, centre)
+    amb = ambiguous(coverage)
+    d = edge_distances(mr, mt, exclude=amb)
+    d_all = edge_distances(mr, mt)
+    edge_px = int((edges(mr) | edges(mt)).sum())
+    left_out = int((edges(mr) & ~edges(mr, amb)).sum() + (edges(mt) & ~edges(mt, amb)).sum())
+    off = signed_offsets(mr, subsamples, n)
+    near = off[np.abs(off) <= OFFSET_REACH_PX]
+    pooled = int(edges(mr).sum() + edges(mt).sum())
     return {
         "pixels": int(mr.size),
         "object_fraction_raster": float(mr.mean()),
         "object_fraction_trace": float(mt.mean()),
         "class_diff": float((mr != mt).mean()),
-        "edge_p99_px": float(np.percentile(d, 99)) if len(d) else 0.0,
+        "class_diff_unambiguous": float(((mr != mt) & ~amb).mean()),
+        "ambiguous_share": float(amb.mean()),
+        "ambiguous_edge_share": left_out / pooled if pooled else 0.0,
+        "edge_p99_px": float(np.percentile(d, 99, method="higher")) if len(d) else 0.0,  # a sample's value
         "edge_max_px": float(d.max()) if len(d) else 0.0,
         "edge_mean_px": float(d.mean()) if len(d) else 0.0,
         "edge_pixels": int(len(d)),
         "edge_pixels_over_2px": int((d > 2.0).sum()),  # how many make up a maximum above the target
+        "edge_max_all_px": float(d_all.max()) if len(d_all) else 0.0,  # the ambiguous pixels included
+        "boundary_pixels": edge_px,
+        "edge_offset_mean_px": float(near.mean()) if len(near) else 0.0,
+        "edge_offset_crossings": int(len(near)),
+        "edge_offset_far_share": float(1.0 - len(near) / len(off)) if len(off) else 0.0,
+    }
+
+
+def metrics(raster_image, trace, scene, camera, raster_geometry=None) -> dict:
+    """Figures comparing a raster image (H, W, 3 linear) with a TraceResult of the same scene/camera.
+    raster_geometry: the rasterizer's frame of geometry_scene(scene) (classification by geometry, against
+    the trace's sub-sample coverage when it has one, else its centre rays); None: both images are
+    classified by colour_mask at the pixel centres."""
+    from ..render.renderer import encode_srgb
+
+    if raster_geometry is not None:
+        mr, centre = geometry_mask(raster_geometry), trace.geometry
+        if trace.coverage is not None:
+            cov, sub = trace.coverage, trace.subsamples
+            n = sub.shape[0] // centre.shape[0]
+        else:
+            cov, sub, n = centre.astype(float), centre, 1
+    else:
+        mr, centre = colour_mask(raster_image, scene, camera), colour_mask(trace.image, scene, camera)
+        cov, sub, n = centre.astype(float), centre, 1
+    m = mask_metrics(mr, cov, centre, sub, n)
+    mt = reference_class(cov, centre)
+    a = encode_srgb(raster_image).astype(float)
+    b = encode_srgb(trace.image).astype(float)
+    both = mr & mt
+    m.update({
         "colour_diff_mean": float(np.abs(a - b).mean()),          # sRGB 8-bit units, all pixels
         "colour_diff_mean_objects": float(np.abs(a - b)[both].mean()) if both.any() else 0.0,
         "colour_diff_median_objects": float(np.median(np.abs(a - b)[both].mean(axis=1))) if both.any() else 0.0,
-    }
+        "subsamples_per_pixel": int(n * n),
+    })
+    return m
 
 
 def compare(scene, camera, renderer=None, progress: bool = False, **trace_kw) -> dict:
@@ -155,9 +283,12 @@ def compare(scene, camera, renderer=None, progress: bool = False, **trace_kw) ->
     img = r.render(scene, camera)
     t_raster = time.perf_counter() - t0
     geo = r.render(geometry_scene(scene), camera)
+    trace_kw.setdefault("coverage", True)
     tr = raytrace(scene, camera, progress=progress, **trace_kw)
     m = metrics(img, tr, scene, camera, raster_geometry=geo)
-    m.update(width=camera.width, height=camera.height, raster_seconds=t_raster, trace_seconds=tr.seconds)
+    m.update(width=camera.width, height=camera.height, raster_seconds=t_raster, trace_seconds=tr.seconds,
+             coverage_seconds=tr.coverage_seconds, coverage_rays=tr.coverage_rays,
+             refined_share=float(tr.refined.mean()) if tr.refined is not None else 0.0)
     return {"metrics": m, "raster": img, "raster_geometry": geo, "trace": tr}
 
 
@@ -169,7 +300,8 @@ def side_by_side(raster_image, trace, raster_geometry, path, quality: int = 88) 
     """Write `path` (.jpg/.jpeg/.png): rasterizer | ray tracer | difference, each W×H, with a caption strip.
     Difference panel: |colour difference| (sRGB, × DIFF_GAIN, grey) where both renderers see an object;
     red where only the rasterizer covers the pixel, green where only the ray tracer does (geometric
-    classification, see the module docstring). Written to a temporary file, then renamed."""
+    classification, against the reference class when the trace has its coverage; see the module
+    docstring). Written to a temporary file, then renamed."""
     import os
 
     from PIL import Image, ImageDraw
@@ -180,7 +312,7 @@ def side_by_side(raster_image, trace, raster_geometry, path, quality: int = 88) 
     a = encode_srgb(raster_image)
     b = encode_srgb(trace.image)
     mr = geometry_mask(raster_geometry)
-    mt = trace.geometry
+    mt = trace.geometry if trace.coverage is None else reference_class(trace.coverage, trace.geometry)
     d = np.clip(np.abs(a.astype(float) - b.astype(float)).max(axis=2) * DIFF_GAIN, 0, 255).astype(np.uint8)
     diff = np.repeat(d[..., None], 3, axis=2)
     diff[mr & ~mt] = (255, 40, 40)
