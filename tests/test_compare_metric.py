@@ -144,3 +144,26 @@ def test_coverage_of_a_sphere_from_the_tracer():
     assert np.array_equal(res.coverage[~res.refined], res.geometry[~res.refined].astype(float))
     frac = res.coverage[res.refined]
     assert ((frac > 0) & (frac < 1)).sum() > 0.5 * perimeter
+
+
+def test_bench_compare_json(bh_renderer, monkeypatch, capsys):
+    """`bhraster bench compare --json`: one JSON object with every figure of the metric per scene."""
+    import json
+
+    import bhraster.render
+    from bhraster.cli.main import main
+
+    monkeypatch.setattr(bhraster.render, "Renderer", lambda: bh_renderer)
+    assert main(["bench", "compare", "--scenes", "earth", "--width", "64", "--height", "36", "--json"]) == 0
+    out = [ln for ln in capsys.readouterr().out.splitlines() if ln.strip()]
+    assert len(out) == 1
+    res = json.loads(out[0])
+    assert res["width"] == 64 and res["samples_per_side"] == COVERAGE_N and len(res["scenes"]) == 1
+    m = res["scenes"][0]
+    for key in ("class_diff", "edge_p99_px", "edge_max_px", "ambiguous_share", "edge_offset_mean_px",
+                "colour_diff_mean_objects", "raster_seconds", "trace_seconds", "coverage_seconds", "meets_targets"):
+        assert key in m, key
+    assert m["scene"] == "earth" and m["coverage_rays"] > 0 and m["class_diff"] < 0.01
+    assert main(["bench", "compare", "--scenes", "earth", "--samples", "9"]) == 2
+    assert main(["compare", "earth", "--samples", "0"]) == 2
+    assert capsys.readouterr().err.count("bhraster: error:") == 2

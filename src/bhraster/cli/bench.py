@@ -1,7 +1,8 @@
-"""`bhraster bench [scenes|solver|tables] [--json]`: benchmarks that print a table and JSON.
+"""`bhraster bench [scenes|solver|tables|compare] [--json]`: benchmarks that print a table and JSON.
 
 `bench` alone runs the paper's Table 3 scenes (BRIEF contract); `bench solver` measures exact
-solves per second, `bench tables` the table build and load times.
+solves per second, `bench tables` the table build and load times, `bench compare` the rasterizer
+against the reference ray tracer on the ground-truth scenes (bhraster.raytrace.bench).
 """
 
 import json
@@ -14,15 +15,17 @@ import time
 
 def add_parser(sub):
     p = sub.add_parser("bench", help="benchmarks (the paper's Table 3; solver; tables)")
-    p.add_argument("what", nargs="?", default="scenes", choices=("scenes", "solver", "tables"))
+    p.add_argument("what", nargs="?", default="scenes", choices=("scenes", "solver", "tables", "compare"))
     p.add_argument("--json", action="store_true", help="print one JSON object on standard output")
     p.add_argument("--points", type=int, default=1_000_000, help="solver: rays per run")
     p.add_argument("--repeat", type=int, default=3, help="runs; medians are reported")
     p.add_argument("--size", default="default", help="tables: size preset")
-    p.add_argument("--width", type=int, default=1280)
-    p.add_argument("--height", type=int, default=720)
+    p.add_argument("--width", type=int, default=None, help="default 1280 (compare: 640)")
+    p.add_argument("--height", type=int, default=None, help="default 720 (compare: 360)")
     p.add_argument("--frames", type=int, default=12, help="scenes: frames per scene (after warm-up)")
-    p.add_argument("--scenes", default=None, help="scenes: comma-separated subset")
+    p.add_argument("--scenes", default=None, help="scenes, compare: comma-separated subset")
+    p.add_argument("--samples", type=int, default=None,
+                   help="compare: the reference's sub-samples per pixel side (1-8, default 4)")
     p.add_argument("--raytrace", action="store_true",
                    help="scenes: also time the reference ray tracer on each frame (slow)")
     p.set_defaults(func=run)
@@ -113,5 +116,15 @@ def bench_scenes(args):
     return run_table3(args)
 
 
+def bench_compare(args):
+    from ..raytrace.bench import run_bench_compare
+
+    return run_bench_compare(args)
+
+
 def run(args):
-    return {"solver": bench_solver, "tables": bench_tables, "scenes": bench_scenes}[args.what](args)
+    small = args.what == "compare"  # the ray tracer's comparisons run at 640×360
+    args.width = args.width or (640 if small else 1280)
+    args.height = args.height or (360 if small else 720)
+    return {"solver": bench_solver, "tables": bench_tables, "scenes": bench_scenes,
+            "compare": bench_compare}[args.what](args)
