@@ -146,7 +146,7 @@ def test_coverage_of_a_sphere_from_the_tracer():
     assert ((frac > 0) & (frac < 1)).sum() > 0.5 * perimeter
 
 
-def test_bench_compare_json(bh_renderer, monkeypatch, capsys):
+def test_bench_compare_json(bh_renderer, monkeypatch, capsys, tmp_path):
     """`bhraster bench compare --json`: one JSON object with every figure of the metric per scene."""
     import json
 
@@ -154,7 +154,8 @@ def test_bench_compare_json(bh_renderer, monkeypatch, capsys):
     from bhraster.cli.main import main
 
     monkeypatch.setattr(bhraster.render, "Renderer", lambda: bh_renderer)
-    assert main(["bench", "compare", "--scenes", "earth", "--width", "64", "--height", "36", "--json"]) == 0
+    assert main(["bench", "compare", "--scenes", "earth", "--width", "64", "--height", "36", "--json",
+                 "--reference-cache", str(tmp_path)]) == 0
     out = [ln for ln in capsys.readouterr().out.splitlines() if ln.strip()]
     assert len(out) == 1
     res = json.loads(out[0])
@@ -164,6 +165,31 @@ def test_bench_compare_json(bh_renderer, monkeypatch, capsys):
                 "colour_diff_mean_objects", "raster_seconds", "trace_seconds", "coverage_seconds", "meets_targets"):
         assert key in m, key
     assert m["scene"] == "earth" and m["coverage_rays"] > 0 and m["class_diff"] < 0.01
+    assert not m["reference_reused"] and any(tmp_path.iterdir())
     assert main(["bench", "compare", "--scenes", "earth", "--samples", "9"]) == 2
     assert main(["compare", "earth", "--samples", "0"]) == 2
     assert capsys.readouterr().err.count("bhraster: error:") == 2
+
+
+def test_reference_store_reuses_and_resumes(tmp_path):
+    """The reference cache: a second trace reads everything back (same arrays, reused); with a coverage
+    chunk removed (a run cut short) it traces only that chunk again and gives the same coverage; another
+    sub-sample count is another key."""
+    from bhraster.raytrace import raytrace
+    from bhraster.raytrace.cache import ReferenceStore
+    from bhraster.raytrace.tracer import CHUNK, ETA, H_STEP
+    from bhraster.scene.builtin import BUILTIN
+
+    scene, cam = BUILTIN["earth"](64, 36)
+    store = ReferenceStore(tmp_path, scene, cam, N, H_STEP, ETA, CHUNK)
+    first = raytrace(scene, cam, progress=False, coverage=True, store=store)
+    again = raytrace(scene, cam, progress=False, coverage=True, store=store)
+    assert not first.reused and again.reused and first.coverage_rays > 0
+    for name in ("image", "geometry", "kind", "coverage", "subsamples"):
+        assert np.array_equal(getattr(first, name), getattr(again, name)), name
+    chunks = sorted(store.path.glob("cov-*.npz"))
+    assert len(chunks) == 1 and (store.path / "centre.npz").is_file()
+    chunks[0].unlink()
+    resumed = raytrace(scene, cam, progress=False, coverage=True, store=store)
+    assert np.array_equal(resumed.coverage, first.coverage) and chunks[0].is_file()
+    assert ReferenceStore(tmp_path, scene, cam, 2, H_STEP, ETA, CHUNK).path != store.path

@@ -26,6 +26,8 @@ def add_parser(sub):
     p.add_argument("--scenes", default=None, help="scenes, compare: comma-separated subset")
     p.add_argument("--samples", type=int, default=None,
                    help="compare: the reference's sub-samples per pixel side (1-8, default 4)")
+    p.add_argument("--reference-cache", dest="reference_cache", default=None, metavar="DIR",
+                   help="compare: where ray traces are kept and reused (default: <cache>/references; off: none)")
     p.add_argument("--raytrace", action="store_true",
                    help="scenes: also time the reference ray tracer on each frame (slow)")
     p.set_defaults(func=run)

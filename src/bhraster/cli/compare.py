@@ -31,6 +31,8 @@ def add_parser(sub):
                    help="the rasterizer's subdivision threshold Δ in pixels (overrides the scene)")
     p.add_argument("--samples", type=int, default=None, metavar="N",
                    help="the reference's sub-samples per pixel side next to boundaries (1-8, default 4)")
+    p.add_argument("--reference-cache", metavar="DIR", dest="reference_cache",
+                   help="keep the ray trace in DIR and reuse it when the scene, camera and tracer are the same")
     p.add_argument("--save", metavar="PREFIX", help="also write PREFIX_raster.png and PREFIX_trace.png")
     p.add_argument("--side-by-side", metavar="OUT", dest="side_by_side",
                    help="also write rasterizer | ray tracer | difference to OUT (.jpg, .jpeg or .png)")
@@ -82,7 +84,7 @@ def run(args) -> int:
         scene = replace(scene, subdivision_px=args.subdivision)
     try:
         kw = {} if args.samples is None else {"n": args.samples}
-        out = compare(scene, camera, progress=not args.json, **kw)
+        out = compare(scene, camera, progress=not args.json, reference_cache=args.reference_cache, **kw)
     except (NoAdapterError, wgpu.GPUError) as e:
         first = str(e).strip().splitlines()
         print(f"bhraster: error: GPU: {first[0] if first else type(e).__name__}", file=sys.stderr)

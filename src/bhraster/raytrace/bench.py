@@ -1,13 +1,14 @@
-"""`bhraster bench compare [--scenes A,B,…] [--width W --height H] [--samples N] [--json]`: the
-rasterizer against the reference ray tracer on the ground-truth scenes, one table row per scene
-(docs/ground-truth.md).
+"""`bhraster bench compare [--scenes A,B,…] [--width W --height H] [--samples N]
+[--reference-cache DIR|off] [--json]`: the rasterizer against the reference ray tracer on the
+ground-truth scenes, one table row per scene (docs/ground-truth.md).
 
 Each scene is drawn with image orders 0 and 1 by both renderers (bhraster.raytrace.compare.compare:
 the ray tracer with its 4 × 4 sub-sample coverage) and reported with the figures of
 bhraster.raytrace.compare.mask_metrics: pixels classified differently, unambiguous edge p99 and max,
 the ambiguous share, the signed mean edge offset (positive: the rasterizer's objects larger), the
 colour difference on object pixels, and the times (one rasterizer frame after a warm-up; the ray
-trace and its coverage pass, once). The scenes: the built-in teapot, lattice, earth and disc, and the
+trace and its coverage pass, once: kept in the reference cache, bhraster.raytrace.cache, and
+reused while the scene, camera and tracer stay the same, with the times they took then). The scenes: the built-in teapot, lattice, earth and disc, and the
 bright shell (examples/bright-shell.toml: a viewer at r = 30 inside an emissive sphere of radius 400).
 """
 
@@ -60,6 +61,10 @@ def run_bench_compare(args) -> int:
     n = COVERAGE_N if args.samples is None else args.samples
     if not 1 <= n <= 8:
         raise InputError(f"bench compare: --samples must be in 1..8, got {n}")
+    from .cache import default_folder
+
+    cache = args.reference_cache
+    cache = None if cache == "off" else (cache or default_folder())
     names = [s.strip() for s in (args.scenes or ",".join(DEFAULT_SCENES)).split(",") if s.strip()]
     if not names:
         raise InputError("bench compare: --scenes names no scene")
@@ -69,7 +74,7 @@ def run_bench_compare(args) -> int:
     for name, scene, camera in loaded:
         if not args.json:
             print(f"bench compare: {name}…", file=sys.stderr, flush=True)
-        m = compare(scene, camera, renderer=renderer, progress=False, n=n)["metrics"]
+        m = compare(scene, camera, renderer=renderer, progress=False, n=n, reference_cache=cache)["metrics"]
         m = dict(m, scene=name, subdivision_px=scene.subdivision_px, meets_targets=meets_targets(m))
         rows.append(m)
     res = {"width": args.width, "height": args.height, "orders": [0, 1], "samples_per_side": n, "targets": TARGETS,

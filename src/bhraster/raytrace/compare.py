@@ -271,8 +271,10 @@ def metrics(raster_image, trace, scene, camera, raster_geometry=None) -> dict:
     return m
 
 
-def compare(scene, camera, renderer=None, progress: bool = False, **trace_kw) -> dict:
-    """Render with the rasterizer and the ray tracer; returns metrics + run times + both images."""
+def compare(scene, camera, renderer=None, progress: bool = False, reference_cache=None, **trace_kw) -> dict:
+    """Render with the rasterizer and the ray tracer (with its coverage pass unless coverage=False in
+    trace_kw, which go to tracer.raytrace); returns metrics + run times + both images. reference_cache:
+    a folder in which the trace is kept and reused (cache.ReferenceStore)."""
     from ..render import Renderer
     from .tracer import check_static, raytrace
 
@@ -284,11 +286,18 @@ def compare(scene, camera, renderer=None, progress: bool = False, **trace_kw) ->
     t_raster = time.perf_counter() - t0
     geo = r.render(geometry_scene(scene), camera)
     trace_kw.setdefault("coverage", True)
+    if reference_cache is not None:
+        from .cache import ReferenceStore
+        from .tracer import CHUNK, COVERAGE_N, ETA, H_STEP
+
+        trace_kw["store"] = ReferenceStore(reference_cache, scene, camera, trace_kw.get("n", COVERAGE_N),
+                                           trace_kw.get("h", H_STEP), trace_kw.get("eta", ETA), CHUNK)
     tr = raytrace(scene, camera, progress=progress, **trace_kw)
     m = metrics(img, tr, scene, camera, raster_geometry=geo)
     m.update(width=camera.width, height=camera.height, raster_seconds=t_raster, trace_seconds=tr.seconds,
              coverage_seconds=tr.coverage_seconds, coverage_rays=tr.coverage_rays,
-             refined_share=float(tr.refined.mean()) if tr.refined is not None else 0.0)
+             refined_share=float(tr.refined.mean()) if tr.refined is not None else 0.0,
+             reference_reused=bool(tr.reused))
     return {"metrics": m, "raster": img, "raster_geometry": geo, "trace": tr}
 
 

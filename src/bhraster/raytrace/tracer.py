@@ -62,6 +62,8 @@ class TraceResult:
     refined: np.ndarray | None = None
     coverage_seconds: float = 0.0
     coverage_rays: int = 0
+    #: whether a part of this result was read from a cache.ReferenceStore (seconds: its compute time then)
+    reused: bool = False
 
 
 #: sub-samples per pixel side of the coverage pass (COVERAGE_N² rays per refined pixel)
@@ -264,43 +266,52 @@ def _params(scene, camera, prep, h, eta):
 
 
 def raytrace(scene, camera, h: float = H_STEP, eta: float = ETA, progress: bool = True,
-             rows_per_chunk: int | None = None, coverage: bool = False, n: int = COVERAGE_N) -> TraceResult:
+             rows_per_chunk: int | None = None, coverage: bool = False, n: int = COVERAGE_N,
+             store=None) -> TraceResult:
     """Trace every pixel centre of `camera` through `scene`; returns a TraceResult. coverage=True: also
     the n × n sub-sample coverage of the pixels next to a boundary of the centres' classification
-    (module docstring; TraceResult.coverage, .subsamples, .refined)."""
-    t0 = time.perf_counter()
+    (module docstring; TraceResult.coverage, .subsamples, .refined). store: a cache.ReferenceStore of
+    this scene, camera, n, h and eta; the centre pass and each chunk of the coverage pass are read from
+    it when there and written to it when traced. TraceResult.seconds: the compute time of the centre
+    pass plus the coverage pass (of a stored part, the time it took when traced)."""
     prep = _Prepared(scene)
-    W, H = camera.width, camera.height
     cam = _cam_array(camera)
     params, omask = _params(scene, camera, prep, h, eta)
-    NP = K.N_POINT_SLOTS
-    out_f = np.full((H, W, 9), np.nan)
-    out_i = np.zeros((H, W, 4), np.int64)
-    pts_idx = -np.ones((H, W, NP), np.int64)
-    pts_w = np.zeros((H, W, NP))
-    pts_view = np.zeros((H, W, NP, 3))
-    step = rows_per_chunk or max(2, min(16, H // 20 or 1))
-    from tqdm import tqdm
+    res = store.load_centre() if store is not None else None
+    if res is not None:
+        res.reused = True
+    else:
+        t0 = time.perf_counter()
+        W, H = camera.width, camera.height
+        NP = K.N_POINT_SLOTS
+        out_f = np.full((H, W, 9), np.nan)
+        out_i = np.zeros((H, W, 4), np.int64)
+        pts_idx = -np.ones((H, W, NP), np.int64)
+        pts_w = np.zeros((H, W, NP))
+        pts_view = np.zeros((H, W, NP, 3))
+        step = rows_per_chunk or max(2, min(16, H // 20 or 1))
+        from tqdm import tqdm
 
-    bar = tqdm(total=H, desc="raytrace", unit="row", file=sys.stderr, disable=not progress, leave=False)
-    for r0 in range(0, H, step):
-        r1 = min(H, r0 + step)
-        K.trace_rows(r0, r1, cam, params, omask, prep.tri_p, prep.tri_n, prep.tri_single, prep.tb,
-                     prep.seg_a, prep.seg_b, prep.seg_hw, prep.seg_kind, prep.magnify, prep.sb,
-                     out_f, out_i, pts_idx, pts_w, pts_view)
-        bar.update(r1 - r0)
-    bar.close()
-    res = _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view)
+        bar = tqdm(total=H, desc="raytrace", unit="row", file=sys.stderr, disable=not progress, leave=False)
+        for r0 in range(0, H, step):
+            r1 = min(H, r0 + step)
+            K.trace_rows(r0, r1, cam, params, omask, prep.tri_p, prep.tri_n, prep.tri_single, prep.tb,
+                         prep.seg_a, prep.seg_b, prep.seg_hw, prep.seg_kind, prep.magnify, prep.sb,
+                         out_f, out_i, pts_idx, pts_w, pts_view)
+            bar.update(r1 - r0)
+        bar.close()
+        res = _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view)
+        res.seconds = time.perf_counter() - t0
+        if store is not None:
+            store.save_centre(res)
     if coverage:
-        t1 = time.perf_counter()
-        _coverage(res, scene, camera, prep, cam, params, omask, n, progress)
-        res.coverage_seconds = time.perf_counter() - t1
-    res.seconds = time.perf_counter() - t0
+        _coverage(res, scene, camera, prep, cam, params, omask, n, progress, store)
+        res.seconds += res.coverage_seconds
     return res
 
 
-#: rays per kernel call of the coverage pass (progress and memory)
-_CHUNK = 32768
+#: rays per kernel call of the coverage pass (progress, memory, and the chunks of a ReferenceStore)
+CHUNK = 32768
 
 
 def _trace_geometry(scene, camera, prep, cam, params, omask, px, py) -> np.ndarray:
@@ -327,10 +338,10 @@ def _trace_geometry(scene, camera, prep, cam, params, omask, px, py) -> np.ndarr
     return geo
 
 
-def _coverage(res, scene, camera, prep, cam, params, omask, n, progress) -> None:
-    """Fill res.coverage, .subsamples, .refined, .coverage_rays: pixels whose 3 × 3 neighbourhood of centre
-    classes is mixed are traced at the n × n sub-samples of subsample_offsets(n); the others copy their
-    centre's class."""
+def _coverage(res, scene, camera, prep, cam, params, omask, n, progress, store=None) -> None:
+    """Fill res.coverage, .subsamples, .refined, .coverage_rays, .coverage_seconds: pixels whose 3 × 3
+    neighbourhood of centre classes is mixed are traced at the n × n sub-samples of subsample_offsets(n);
+    the others copy their centre's class. store: chunks of CHUNK rays read from / written to it."""
     from scipy import ndimage
     from tqdm import tqdm
 
@@ -347,9 +358,20 @@ def _coverage(res, scene, camera, prep, cam, params, omask, n, progress) -> None
     geo = np.empty(len(px), bool)
     bar = tqdm(total=len(px), desc="coverage", unit="ray", unit_scale=True, file=sys.stderr,
                disable=not progress, leave=False)
-    for i0 in range(0, len(px), _CHUNK):
-        i1 = min(len(px), i0 + _CHUNK)
-        geo[i0:i1] = _trace_geometry(scene, camera, prep, cam, params, omask, px[i0:i1], py[i0:i1])
+    seconds = 0.0
+    for i0 in range(0, len(px), CHUNK):
+        i1 = min(len(px), i0 + CHUNK)
+        got = store.load_chunk(i0, i1) if store is not None else None
+        if got is None:
+            t0 = time.perf_counter()
+            g = _trace_geometry(scene, camera, prep, cam, params, omask, px[i0:i1], py[i0:i1])
+            got = (g, time.perf_counter() - t0)
+            if store is not None:
+                store.save_chunk(i0, i1, *got)
+        else:
+            res.reused = True
+        geo[i0:i1] = got[0]
+        seconds += got[1]
         bar.update(i1 - i0)
     bar.close()
     geo = geo.reshape(-1, n, n)  # [pixel, b, a]
@@ -359,6 +381,7 @@ def _coverage(res, scene, camera, prep, cam, params, omask, n, progress) -> None
     res.coverage = blocks.mean(axis=(2, 3))
     res.refined = refined
     res.coverage_rays = int(len(px))
+    res.coverage_seconds = seconds
 
 
 def trace_directions(scene, camera, directions, h: float = H_STEP, eta: float = ETA) -> dict:
