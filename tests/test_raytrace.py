@@ -1,21 +1,17 @@
 """The reference ray tracer (bhraster.raytrace): exact rays against the exact solver, the shadow, and
 image comparisons with the GPU rasterizer (two independent renderers of the same scenes).
 
-The issue's targets are for 640×360: pixels classified differently ≤ 1 %, edge distance p99 ≤ 1 px and
-max ≤ 2 px. Tests run at 320×180 (CI time) with the small "test" tables; edge distances are in pixels
-and keep their targets, while the fraction of pixels that lie on edges doubles when the resolution
-halves, so the classification target becomes 2 %. Measured (320×180, test tables, lavapipe):
-  scene                     class diff   edge p99   edge max   colour diff on objects (sRGB 0-255)
-  lattice, Δ = 0.25 px        0.94 %      1.0 px     2.0 px     0.45
-  lattice, Δ = 1 (scene's)    1.95 %      1.0 px     2.0 px     0.77
-  earth (textured sphere)     0.045 %     1.0 px     1.0 px     0.75
-  teapot                      0.33 %      1.0 px     2.0 px     4.0
-  disc (emissive, Doppler)    0.18 %      1.0 px     1.4 px     0.24
-Point sprites (160×90) are checked separately (test_point_sprites).
-The lattice's lines are 1 px wide, so every sub-pixel error flips pixels; its difference is the
-rasterizer's subdivision tolerance (chords within Δ px of the exact curve, the paper's criterion) and
-falls with Δ (test_lattice_difference_is_the_subdivision_tolerance). Classification is geometric in both
-renderers (bhraster.raytrace.compare), so objects too cold to see still count as objects.
+The accuracy targets are for 640×360 (docs/ground-truth.md): pixels classified differently ≤ 1 %,
+unambiguous edge distance p99 ≤ 1 px and max ≤ 2 px. Tests run at 320×180 (CI time) with the small
+"test" tables; edge distances are in pixels and keep their targets, while the fraction of pixels that
+lie on edges doubles when the resolution halves, so the classification target becomes 2 %. `compare`
+classifies the reference from the tracer's 4 × 4 sub-sample coverage (bhraster.raytrace.compare; the
+metric itself is tested on synthetic masks in test_compare_metric.py); `metrics` of a trace without
+coverage classifies by the centre rays. Point sprites (160×90) are checked separately
+(test_point_sprites). The lattice's lines are 1 px wide, so every sub-pixel error flips pixels; its
+difference is the rasterizer's subdivision tolerance (chords within Δ px of the exact curve, the
+paper's criterion) and falls with Δ (test_lattice_difference_is_the_subdivision_tolerance).
+Classification is geometric in both renderers, so objects too cold to see still count as objects.
 """
 
 from __future__ import annotations

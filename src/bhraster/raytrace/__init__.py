@@ -6,9 +6,11 @@ its light gets the viewer's Doppler factor; objects on world lines other than st
 the disc's are refused with InputError) (the orbit equation u'' = −u + (3/2)u² integrated with RK4 in the azimuth, not the renderer's
 tables), intersects the straight chords between orbit points with the scene (triangles through a small
 numba BVH, lines and point sprites by their exact on-screen images, below) and shades the first hit
-with the rasterizer's material and colour model (kernel.py, tracer.py). `compare(scene, camera)`
-renders both and measures how far apart they are (compare.py; CLI: `bhraster raytrace`, `bhraster
-compare`).
+with the rasterizer's material and colour model (kernel.py, tracer.py). `raytrace(..., coverage=True)`
+adds each boundary pixel's coverage by 4 × 4 stratified exact rays, the reference of `compare(scene,
+camera)`, which renders both and measures how far apart they are (compare.py, docs/ground-truth.md;
+traces kept on disk by cache.py; CLI: `bhraster raytrace`, `bhraster compare`, `bhraster bench
+compare`, bench.py).
 
 Lines and point sprites have screen sizes (width_px, size_px): the chord's local ray-bundle map (Jacobi
 field + camera Jacobian) only selects candidates near the chord; whether a pixel is covered is decided
