@@ -311,9 +311,10 @@ def test_einstein_ring_fans_match_the_ray_tracer_with_fewer_primitives(gpu_devic
     scene = Scene(orders=(0, 1), objects=[Mesh(sphere.positions, sphere.faces, Material(temperature=6500.0))])
     fans = Renderer(flat=False, tables=test_tables, device=gpu_device)
     iso = Renderer(flat=False, tables=test_tables, device=gpu_device, einstein_fans=False)
-    m_fan = compare(scene, cam, renderer=fans)["metrics"]
+    out = compare(scene, cam, renderer=fans)
+    m_fan = out["metrics"]
     s_fan = fans.last_stats
-    m_iso = compare(scene, cam, renderer=iso)["metrics"]
+    m_iso = compare(scene, cam, renderer=iso, trace=out["trace"])["metrics"]  # the same reference
     s_iso = iso.last_stats
     assert s_iso.levels == iso.level_cap + 1  # isotropic: to the cap at the pierce points
     assert s_fan.levels < fans.level_cap + 1 and s_fan.primitives_out < 0.7 * s_iso.primitives_out, (s_fan, s_iso)

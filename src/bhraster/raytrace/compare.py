@@ -271,10 +271,12 @@ def metrics(raster_image, trace, scene, camera, raster_geometry=None) -> dict:
     return m
 
 
-def compare(scene, camera, renderer=None, progress: bool = False, reference_cache=None, **trace_kw) -> dict:
+def compare(scene, camera, renderer=None, progress: bool = False, reference_cache=None, trace=None,
+            **trace_kw) -> dict:
     """Render with the rasterizer and the ray tracer (with its coverage pass unless coverage=False in
     trace_kw, which go to tracer.raytrace); returns metrics + run times + both images. reference_cache:
-    a folder in which the trace is kept and reused (cache.ReferenceStore)."""
+    a folder in which the trace is kept and reused (cache.ReferenceStore); trace: a TraceResult of this
+    scene and camera to use instead of tracing."""
     from ..render import Renderer
     from .tracer import check_static, raytrace
 
@@ -286,13 +288,13 @@ def compare(scene, camera, renderer=None, progress: bool = False, reference_cach
     t_raster = time.perf_counter() - t0
     geo = r.render(geometry_scene(scene), camera)
     trace_kw.setdefault("coverage", True)
-    if reference_cache is not None:
+    if trace is None and reference_cache is not None:
         from .cache import ReferenceStore
         from .tracer import CHUNK, COVERAGE_N, ETA, H_STEP
 
         trace_kw["store"] = ReferenceStore(reference_cache, scene, camera, trace_kw.get("n", COVERAGE_N),
                                            trace_kw.get("h", H_STEP), trace_kw.get("eta", ETA), CHUNK)
-    tr = raytrace(scene, camera, progress=progress, **trace_kw)
+    tr = trace if trace is not None else raytrace(scene, camera, progress=progress, **trace_kw)
     m = metrics(img, tr, scene, camera, raster_geometry=geo)
     m.update(width=camera.width, height=camera.height, raster_seconds=t_raster, trace_seconds=tr.seconds,
              coverage_seconds=tr.coverage_seconds, coverage_rays=tr.coverage_rays,
