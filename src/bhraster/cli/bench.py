@@ -14,7 +14,7 @@ import time
 
 
 def add_parser(sub):
-    p = sub.add_parser("bench", help="benchmarks (the paper's Table 3; solver; tables)")
+    p = sub.add_parser("bench", help="benchmarks (the paper's Table 3; solver; tables; compare)")
     p.add_argument("what", nargs="?", default="scenes", choices=("scenes", "solver", "tables", "compare"))
     p.add_argument("--json", action="store_true", help="print one JSON object on standard output")
     p.add_argument("--points", type=int, default=1_000_000, help="solver: rays per run")
