@@ -68,13 +68,17 @@ def test_signed_offset_of_a_shifted_disc_is_zero_and_the_edges_see_it():
 
 def test_signed_offset_of_thin_lines():
     """A tilted band 1.02 px wide (a lattice line): the same band gives ~0; one 0.6 px wider (0.3 on each
-    side) gives +0.3; crossings of a band that the reference does not have at all are farther than the
+    side) gives +0.3; one narrower than a pixel reads short of its offset; crossings of a band that the reference does not have at all are farther than the
     reach and left out."""
     nx, ny = np.cos(0.3), np.sin(0.3)
     band = lambda w, c=0.0: (lambda x, y: np.abs((x - 160) * nx + (y - 90) * ny - c) < w / 2)
     cov, cen, sub = _reference(band(1.02))
     assert abs(mask_metrics(_raster(band(1.02)), cov, cen, sub, N)["edge_offset_mean_px"]) <= 0.03
     assert abs(mask_metrics(_raster(band(1.62)), cov, cen, sub, N)["edge_offset_mean_px"] - 0.3) <= 0.05
+    # drawn narrower than a pixel (0.62 px: runs of 0 or 1 pixel), the band reads 1 px wide where drawn:
+    # −0.07 instead of −0.2 (the limitation in docs/ground-truth.md), the rows it misses in class_diff
+    m = mask_metrics(_raster(band(0.62)), cov, cen, sub, N)
+    assert -0.12 <= m["edge_offset_mean_px"] <= -0.03 and m["class_diff"] > 0.001, m
     two = lambda x, y: band(1.02)(x, y) | band(1.02, c=40.0)(x, y)
     m = mask_metrics(_raster(two), cov, cen, sub, N)
     assert abs(m["edge_offset_mean_px"]) <= 0.03 and 0.4 < m["edge_offset_far_share"] < 0.6
