@@ -19,7 +19,8 @@ YY, XX = np.mgrid[0:H, 0:W]
 
 
 def _reference(inside):
-    """(coverage, centre, subsamples) of the shape inside(x, y) -> bool (BRIEF pixel coordinates)."""
+    """(coverage, centre, subsamples) of the shape inside(x, y) -> bool (image pixel coordinates, pixel i
+    covers [i, i + 1))."""
     off = subsample_offsets(N)  # [b, a] -> (x, y)
     s = inside(XX[:, :, None, None] + off[..., 0], YY[:, :, None, None] + off[..., 1])  # [row, col, b, a]
     return s.mean(axis=(2, 3)), inside(XX + 0.5, YY + 0.5), s.transpose(0, 2, 1, 3).reshape(H * N, W * N)
@@ -68,8 +69,8 @@ def test_signed_offset_of_a_shifted_disc_is_zero_and_the_edges_see_it():
 
 def test_signed_offset_of_thin_lines():
     """A tilted band 1.02 px wide (a lattice line): the same band gives ~0; one 0.6 px wider (0.3 on each
-    side) gives +0.3; one narrower than a pixel reads short of its offset; crossings of a band that the reference does not have at all are farther than the
-    reach and left out."""
+    side) gives +0.3; one narrower than a pixel reads short of its offset; crossings of a band that the
+    reference does not have at all are farther than the reach and left out."""
     nx, ny = np.cos(0.3), np.sin(0.3)
     band = lambda w, c=0.0: (lambda x, y: np.abs((x - 160) * nx + (y - 90) * ny - c) < w / 2)
     cov, cen, sub = _reference(band(1.02))

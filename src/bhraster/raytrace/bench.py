@@ -8,8 +8,9 @@ bhraster.raytrace.compare.mask_metrics: pixels classified differently, unambiguo
 the ambiguous share, the signed mean edge offset (positive: the rasterizer's objects larger), the
 colour difference on object pixels, and the times (one rasterizer frame after a warm-up; the ray
 trace and its coverage pass, once: kept in the reference cache, bhraster.raytrace.cache, and
-reused while the scene, camera and tracer stay the same, with the times they took then). The scenes: the built-in teapot, lattice, earth and disc, and the
-bright shell (examples/bright-shell.toml: a viewer at r = 30 inside an emissive sphere of radius 400).
+reused while the scene, camera and tracer stay the same, with the times they took then). The
+scenes: the built-in teapot, lattice, earth and disc, and the bright shell
+(examples/bright-shell.toml: a viewer at r = 30 inside an emissive sphere of radius 400).
 """
 
 from __future__ import annotations

@@ -181,8 +181,9 @@ def reference_sdf(subsamples, n: int) -> np.ndarray:
 
 
 def crossings(mask) -> tuple[np.ndarray, np.ndarray]:
-    """Midpoints (x, y) (BRIEF pixel coordinates) of all pairs of 4-neighbour pixels of different class
-    in the (H, W) bool mask: where its boundary is estimated to cross between the two pixel centres."""
+    """Midpoints (x, y) of all pairs of 4-neighbour pixels of different class in the (H, W) bool mask,
+    in image pixel coordinates (pixel (col, row) covers [col, col + 1) × [row, row + 1), origin
+    top-left): where its boundary is estimated to cross between the two pixel centres."""
     m = np.asarray(mask, bool)
     r, c = np.nonzero(m[:, 1:] != m[:, :-1])   # pixels (r, c) and (r, c + 1)
     xs, ys = [c + 1.0], [r + 0.5]
@@ -200,7 +201,7 @@ def signed_offsets(raster_mask, subsamples, n: int) -> np.ndarray:
     sdf = reference_sdf(subsamples, n)
     if not np.isfinite(sdf).all():
         return np.full(len(x), np.inf)
-    # sub-sample [i, j] sits at ((j + ½)/n, (i + ½)/n) px: array coordinates of a point (x, y) are n·y − ½, n·x − ½
+    # sub-sample [i, j] sits at ((j + ½)/n, (i + ½)/n) px: a point (x, y) is at array index (n·y − ½, n·x − ½)
     at = ndimage.map_coordinates(sdf, [n * y - 0.5, n * x - 0.5], order=1, mode="nearest")
     return -at
 

@@ -72,8 +72,9 @@ COVERAGE_N = 4
 
 def viewer_directions(camera, px, py) -> np.ndarray:
     """Unit world directions (N, 3), in the viewer's own (possibly moving) frame, of the sky points at
-    BRIEF pixel coordinates (px, py) (N,): the camera formula inverted, x = (2 px/W − 1)·tan(fov/2),
-    y = (1 − 2 py/H)·tan(fov/2)·H/W, z = 1 in the camera axes (right, up, forward)."""
+    image pixel coordinates (px, py) (N,) (pixel i covers [i, i + 1)): the camera formula inverted,
+    x = (2 px/W − 1)·tan(fov/2), y = (1 − 2 py/H)·tan(fov/2)·H/W, z = 1 in the camera axes (right, up,
+    forward)."""
     right, up, fwd = camera.basis
     t = camera.tan_half_fov
     x = (2.0 * np.asarray(px, float) / camera.width - 1.0) * t
@@ -83,7 +84,7 @@ def viewer_directions(camera, px, py) -> np.ndarray:
 
 
 def subsample_offsets(n: int = COVERAGE_N) -> np.ndarray:
-    """(n, n, 2) positions (x, y) in [0, 1)² inside a pixel (BRIEF pixel units) of sub-sample [b, a]:
+    """(n, n, 2) positions (x, y) in [0, 1)² inside a pixel (pixel units) of sub-sample [b, a]:
     one in each cell (a, b) of an n × n grid, shifted inside its cell so that the n² samples have n²
     distinct x and n² distinct y (a deterministic correlated multi-jitter): x = (a + (b + ½)/n)/n,
     y = (b + (a + ½)/n)/n. An edge parallel to a pixel side is then resolved to 1/n² px, not 1/n."""
@@ -315,7 +316,7 @@ CHUNK = 32768
 
 
 def _trace_geometry(scene, camera, prep, cam, params, omask, px, py) -> np.ndarray:
-    """(N,) bool: the geometric class (an object covers it, the centres' rule) of the sky points at BRIEF
+    """(N,) bool: the geometric class (an object covers it, the centres' rule) of the sky points at image
     pixel coordinates (px, py) (N,), one exact ray each."""
     from .compare import static_directions
 
