@@ -68,11 +68,15 @@ class VideoWriter:
         folder = self.path.resolve().parent
         fd, self._tmp = tempfile.mkstemp(prefix=f".{self.path.stem}-", suffix=self.path.suffix, dir=folder)
         os.close(fd)
-        self._gen = imageio_ffmpeg.write_frames(
-            self._tmp, (self.width, self.height), fps=self.fps, codec="libx264", pix_fmt_in="rgb24",
-            pix_fmt_out="yuv420p", quality=self.quality, macro_block_size=2, ffmpeg_log_level="error",
-            output_params=["-movflags", "+faststart"] if self.path.suffix.lower() in (".mp4", ".mov") else None)
-        self._gen.send(None)  # starts ffmpeg
+        try:
+            self._gen = imageio_ffmpeg.write_frames(
+                self._tmp, (self.width, self.height), fps=self.fps, codec="libx264", pix_fmt_in="rgb24",
+                pix_fmt_out="yuv420p", quality=self.quality, macro_block_size=2, ffmpeg_log_level="error",
+                output_params=["-movflags", "+faststart"] if self.path.suffix.lower() in (".mp4", ".mov") else None)
+            self._gen.send(None)  # starts ffmpeg
+        except BaseException:  # an error or a signal while ffmpeg starts: __exit__ will not run
+            self.__exit__(*sys.exc_info())
+            raise
         return self
 
     def write(self, frame: np.ndarray) -> None:
