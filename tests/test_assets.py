@@ -323,3 +323,154 @@ def test_save_obj(tmp_path):
     t = teapot.teapot_mesh()
     m2 = trimesh.load(save_obj(t, tmp_path / "t.obj"), force="mesh", process=False)
     assert len(m2.faces) == 3136
+
+
+# -- mesh files and bad vertices in scene files (bhraster.scene.toml, bhraster.scene.hygiene) ----------
+
+SCENE_HEAD = "[camera]\nposition = [30.0, 0.0, 0.0]\nwidth = 64\nheight = 36\n[render]\norders = [0]\n"
+
+
+def _load_recording(tmp_path, body):
+    """(scene, list of warning messages) of a scene file SCENE_HEAD + body; fails on any warning that
+    is not an InputWarning (no library warning may leak)."""
+    import warnings
+
+    from bhraster.errors import InputWarning
+    from bhraster.scene.toml import load_scene
+
+    p = tmp_path / "s.toml"
+    p.write_text(SCENE_HEAD + body)
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        scene, _ = load_scene(p)
+    others = [f"{w.category.__name__}: {w.message}" for w in rec if not issubclass(w.category, InputWarning)]
+    assert others == []
+    return scene, [str(w.message) for w in rec]
+
+
+def test_nonfinite_points_and_lines_are_dropped_with_their_primitives(tmp_path):
+    scene, msgs = _load_recording(tmp_path, """
+[[points]]
+positions = [[5.0, 3.0, 1.0], [nan, 10.0, 2.0], [-40.0, 1.0, 0.0]]
+temperature = [3000.0, 4000.0, 5000.0]
+[[lines]]
+positions = [[5.0, -5.0, 0.0], [inf, 0.0, 0.0], [5.0, 5.0, 0.0], [6.0, 5.0, 0.0]]
+segments = [[0, 1], [1, 2], [2, 3], [0, 3]]
+temperature = [3000.0, 4000.0, 5000.0, 6000.0]
+""")
+    pts, lines = scene.objects
+    assert np.array_equal(pts.positions, [[5.0, 3.0, 1.0], [-40.0, 1.0, 0.0]])
+    assert np.array_equal(pts.temperature, [3000.0, 5000.0])  # per-point values follow their points
+    # renumbered: the kept segments join the same coordinates as in the file
+    assert [lines.positions[s].tolist() for s in lines.segments] == [
+        [[5.0, 5.0, 0.0], [6.0, 5.0, 0.0]], [[5.0, -5.0, 0.0], [6.0, 5.0, 0.0]]]
+    assert np.array_equal(lines.temperature, [3000.0, 5000.0, 6000.0])
+    assert len(msgs) == 2 and all("\n" not in m for m in msgs)
+    assert "[[points]] #1: 1 of 3 points is not finite" in msgs[0]
+    assert "[[lines]] #1: 1 of 4 vertices is not finite" in msgs[1] and "2 of 4 segments" in msgs[1]
+
+
+def test_mesh_with_nan_and_huge_vertices(tmp_path):
+    """A vertex at 1e30 is kept (outside the valid radii: drawn up to r = 500), one at NaN or 1e39
+    (beyond float32) dropped with its triangles; trimesh's overflow warnings stay silent."""
+    (tmp_path / "m.obj").write_text("v 5 0 0\nv 6 0 0\nv 5 1 0\nv 1e30 1 1\nv nan 0 0\nv 1e39 0 0\n"
+                                    "f 1 2 3\nf 2 3 4\nf 1 2 5\nf 1 3 6\n")
+    scene, msgs = _load_recording(tmp_path, '[[mesh]]\nfile = "m.obj"\n')
+    (mesh,) = scene.objects
+    tris = sorted(sorted(map(tuple, mesh.positions[f].tolist())) for f in mesh.faces)
+    assert tris == [sorted([(5.0, 0.0, 0.0), (6.0, 0.0, 0.0), (5.0, 1.0, 0.0)]),
+                    sorted([(6.0, 0.0, 0.0), (5.0, 1.0, 0.0), (1e30, 1.0, 1.0)])]
+    assert len(msgs) == 1
+    assert "(m.obj): 2 of 6 vertices are not finite" in msgs[0] and "2 of 4 triangles" in msgs[0]
+    assert "1 of 4 vertices is outside 1.01 <= r <= 500" in msgs[0]
+
+
+def test_scale_beyond_float32_drops_and_all_dropped_leaves_the_object_out(tmp_path):
+    (tmp_path / "t.obj").write_text("v 5 0 0\nv 6 0 0\nv 5 1 0\nf 1 2 3\n")
+    scene, msgs = _load_recording(tmp_path, '[[mesh]]\nfile = "t.obj"\nscale = 1e38\n'
+                                            '[[points]]\npositions = [[nan, 0.0, 0.0]]\n')
+    assert scene.objects == []
+    assert len(msgs) == 2 and all("nothing is left to draw" in m for m in msgs)
+
+
+def test_clean_scene_reports_nothing(tmp_path):
+    (tmp_path / "t.obj").write_text("v 5 0 0\nv 6 0 0\nv 5 1 0\nf 1 2 3\n")
+    scene, msgs = _load_recording(tmp_path, '[[mesh]]\nfile = "t.obj"\n[[points]]\npositions = [[5.0, 0, 0]]\n')
+    assert len(scene.objects) == 2 and msgs == []
+
+
+def test_python_objects_stay_strict_about_nan():
+    """Negative control of the scene-file hygiene: the objects themselves refuse NaN, so without the
+    loader's dropping the scene files above would fail to load."""
+    from bhraster.errors import InputError
+    from bhraster.scene.objects import Points
+
+    with pytest.raises(InputError, match="not finite"):
+        Points([[np.nan, 0.0, 0.0]])
+
+
+def _draco_glb(tmp_path):
+    """An icosphere (radius 1, centre (5, 0, 0)) as a Draco-compressed GLB: trimesh's exporter driving
+    DracoPy's encoder; checked to hold no uncompressed positions."""
+    import json
+    import struct
+
+    import trimesh
+
+    ico = trimesh.creation.icosphere(subdivisions=2)
+    ico.apply_translation([5.0, 0.0, 0.0])
+    data = ico.export(file_type="glb", extension_draco=True)
+    (n,) = struct.unpack_from("<I", data, 12)
+    doc = json.loads(data[20:20 + n])
+    assert doc["extensionsRequired"] == ["KHR_draco_mesh_compression"]
+    prim = doc["meshes"][0]["primitives"][0]
+    assert "bufferView" not in doc["accessors"][prim["attributes"]["POSITION"]]
+    path = tmp_path / "ico.glb"
+    path.write_bytes(data)
+    return path, ico
+
+
+def test_draco_gltf_loads(tmp_path):
+    path, ico = _draco_glb(tmp_path)
+    scene, msgs = _load_recording(tmp_path, '[[mesh]]\nfile = "ico.glb"\n')
+    (mesh,) = scene.objects
+    assert msgs == [] and len(mesh.faces) == len(ico.faces)
+    # every decoded vertex is one of the sphere's, to Draco's 14-bit quantization of the 2-unit extent
+    d = np.linalg.norm(mesh.positions[:, None, :] - ico.vertices[None, :, :], axis=2).min(axis=1)
+    assert d.max() < 2.0 * 2.0 ** -14 and len(mesh.positions) == len(ico.vertices)
+
+
+def test_draco_gltf_without_dracopy_is_a_one_line_error(tmp_path, monkeypatch):
+    """Negative control: with DracoPy unimportable the same file gives a one-line error naming it."""
+    import sys
+
+    from bhraster.errors import InputError
+    from bhraster.scene.toml import load_scene
+
+    path, _ = _draco_glb(tmp_path)
+    monkeypatch.setitem(sys.modules, "DracoPy", None)
+    monkeypatch.setattr("importlib.util.find_spec", lambda name, *a: None if name == "DracoPy" else object())
+    p = tmp_path / "s.toml"
+    p.write_text(SCENE_HEAD + '[[mesh]]\nfile = "ico.glb"\n')
+    with pytest.raises(InputError, match="DracoPy") as e:
+        load_scene(p)
+    assert "\n" not in str(e.value)
+
+
+def test_cli_prints_one_line_per_bad_object_and_renders(tmp_path):
+    """`bhraster render` of a mesh with a vertex at 1e30 and a NaN: a picture, exit 0, and on standard
+    error only the one-line reports (no RuntimeWarning from trimesh or numpy)."""
+    import os
+    import subprocess
+    import sys
+
+    (tmp_path / "m.obj").write_text("v 5 0 0\nv 6 0 0\nv 5 1 0\nv 1e30 1 1\nv nan 0 0\nf 1 2 3\nf 2 3 4\nf 1 2 5\n")
+    (tmp_path / "s.toml").write_text(SCENE_HEAD + '[[mesh]]\nfile = "m.obj"\n')
+    src = str(Path(__file__).resolve().parents[1] / "src")
+    p = subprocess.run([sys.executable, "-W", "always", "-m", "bhraster.cli.main", "render", str(tmp_path / "s.toml"),
+                        "-o", str(tmp_path / "o.png"), "--flat"], capture_output=True, text=True, timeout=300,
+                       env=dict(os.environ, PYTHONPATH=src, XDG_RUNTIME_DIR="/tmp"))
+    lines = p.stderr.strip().splitlines()
+    assert p.returncode == 0, p.stderr
+    assert len(lines) == 1 and lines[0].startswith("bhraster: warning: ") and "m.obj" in lines[0], p.stderr
+    assert (tmp_path / "o.png").stat().st_size > 0

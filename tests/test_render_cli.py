@@ -61,7 +61,7 @@ def test_viewer_inside_minimum_radius_exits_2_and_writes_nothing(tmp_path):
 @pytest.mark.parametrize("body, needle", [
     ("[camera]\nposition = [30.0, 0.0, 0.0]\nzoom = 2\n", "zoom"),
     ("[[mesh]]\nfile = \"missing.obj\"\n", "missing.obj"),
-    ("[[points]]\npositions = [[1.0, nan, 3.0]]\n", "not finite"),
+    ("[[points]]\npositions = [[1.0, \"x\", 3.0]]\n", "array of numbers"),
     ("[camera\n", "TOML"),
 ])
 def test_bad_scene_files_give_one_line_errors(tmp_path, body, needle):

@@ -86,8 +86,7 @@ def test_brief_core_scene_is_accepted(tmp_path):
     (lambda s: s.replace("fov_deg  = 60.0", "fov_deg = 60.0\nfocal = 3"), "focal"),
     (lambda s: s.replace('file = "model.obj"', 'file = "nope.obj"'), "nope.obj"),
     (lambda s: s.replace('texture = "earth.png"', 'texture = "nope.png"'), "nope.png"),
-    (lambda s: s.replace("[5.0, 3.0, 1.0]", "[5.0, inf, 1.0]"), "not finite"),
-    (lambda s: s.replace("[5.0, 3.0, 1.0]", "[5.0, nan, 1.0]"), "not finite"),
+    (lambda s: s.replace("[5.0, 3.0, 1.0]", "[5.0, \"x\", 1.0]"), "array of numbers"),
     (lambda s: s.replace("segments  = [[0, 1]]", "segments  = [[0, 7]]"), "segments"),
     (lambda s: s.replace("position = [30.0, 0.0, 0.0]", "position = [600.0, 0.0, 0.0]"), "500"),
     (lambda s: s.replace("position = [30.0, 0.0, 0.0]", "position = [0.5, 0.0, 0.0]"), "1.01"),
@@ -106,11 +105,16 @@ def test_bad_scenes_raise_one_line_input_errors(tmp_path, edit, needle):
 
 
 def test_mesh_file_with_nan_vertex(tmp_path):
+    """A NaN vertex is dropped with its triangle (here the only one: the mesh is left out), reported in
+    one line naming the file (details in tests/test_assets.py)."""
+    from bhraster.errors import InputWarning
+
     (tmp_path / "bad.obj").write_text("v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n")
     p = tmp_path / "s.toml"
     p.write_text('[camera]\nposition = [30.0, 0.0, 0.0]\n[[mesh]]\nfile = "bad.obj"\n')
-    with pytest.raises(InputError, match="bad.obj|finite"):
-        load_scene(p)
+    with pytest.warns(InputWarning, match="bad.obj.*1 of 3 vertices is not finite") as w:
+        scene, _ = load_scene(p)
+    assert scene.objects == [] and len(w) == 1 and "\n" not in str(w[0].message)
 
 
 def test_camera_validation_and_basis():

@@ -24,6 +24,7 @@ import numpy as np
 
 from ..errors import InputError
 from .camera import Camera
+from .hygiene import Cleaned, drop_unusable, outside_domain, report
 from .objects import DirectionalLight, Lines, Material, Mesh, Points, Scene
 
 _KEYS = {
@@ -83,12 +84,49 @@ def scene_from_dict(doc: dict, base: Path, name: str = "scene") -> tuple[Scene, 
             where = f"{name} [[{section}]] #{i + 1}"
             _check_keys(section, t, where)
             try:
-                scene.add(_build(section, t, base, where))
+                obj, cleaned = _build(section, t, base, where)
             except InputError as e:
                 raise InputError(f"{where}: {e}") from None
             except (TypeError, ValueError) as e:
                 raise InputError(f"{where}: bad value ({_first_line(e)})") from None
+            if section != "lights":
+                label = f"{where} ({t['file']})" if "file" in t else where
+                _report(label, section, obj, cleaned)
+            if obj is not None:
+                scene.add(obj)
     return scene, camera
+
+
+def _report(where: str, section: str, obj, cleaned: Cleaned | None) -> None:
+    """Warn (InputWarning, one line) about the object's dropped and out-of-domain vertices."""
+    import warnings
+
+    from ..errors import InputWarning
+
+    outside = int(outside_domain(obj.positions).sum()) if obj is not None else 0
+    if cleaned is None:
+        cleaned = drop_unusable(np.zeros((0, 3)))
+    text = report(where, cleaned, outside, section, moving=obj is not None and obj.motion is not None)
+    if text:
+        warnings.warn(text, InputWarning, stacklevel=3)
+
+
+def _vertex_rows(value):
+    """value as an (N, 3) float array, or None when it is not one (the object's own check names it)."""
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    return a if a.ndim == 2 and a.shape[1] == 3 else None
+
+
+def _keep_per_vertex(t: dict, keys, keep: np.ndarray) -> dict:
+    """t with the per-vertex lists under `keys` (those with one entry per vertex) cut to `keep`."""
+    t = dict(t)
+    for k in keys:
+        if k in t and np.ndim(t[k]) == 1 and len(t[k]) == len(keep):
+            t[k] = [x for x, ok in zip(t[k], keep) if ok]
+    return t
 
 
 def _first_line(e: Exception) -> str:
@@ -107,6 +145,8 @@ def _make(cls, kwargs: dict, where: str):
 
 
 def _build(section: str, t: dict, base: Path, where: str):
+    """(object or None, Cleaned or None) of one [[points]], [[lines]], [[mesh]] or [[lights]] table;
+    vertices that are not finite are dropped with their primitives (bhraster.scene.hygiene)."""
     if "motion" in t:  # a world line: {kind = "orbit" | "fall" | "linear", ...} (scene/motion.py)
         from .motion import worldline_from_dict
 
@@ -115,25 +155,45 @@ def _build(section: str, t: dict, base: Path, where: str):
         for k in ("positions",):
             if k not in t:
                 raise InputError(f"missing key {k}")
-        return Points(**t)
+        pos = _vertex_rows(t["positions"])
+        if pos is None:
+            return Points(**t), None
+        c = drop_unusable(pos)
+        if c.n_dropped:
+            t = _keep_per_vertex(dict(t, positions=pos[c.keep_vertex]), ("temperature", "brightness"),
+                                 c.keep_vertex)
+        return (Points(**t) if c.n_dropped < c.n_vertices else None), c
     if section == "lines":
         for k in ("positions", "segments"):
             if k not in t:
                 raise InputError(f"missing key {k}")
-        return Lines(**t)
+        pos = _vertex_rows(t["positions"])
+        try:
+            seg = np.asarray(t["segments"])
+        except (TypeError, ValueError):
+            seg = None
+        if pos is None or seg is None or seg.ndim != 2 or seg.dtype.kind not in "iu":
+            return Lines(**t), None
+        c = drop_unusable(pos, seg)
+        if c.n_dropped:
+            t = _keep_per_vertex(dict(t, positions=pos[c.keep_vertex], segments=c.primitives), ("temperature",),
+                                 c.keep_vertex)
+        obj = Lines(**t)
+        return (obj if obj.n_primitives or not c.n_dropped else None), c
     if section == "lights":
-        return DirectionalLight(**t)
+        return DirectionalLight(**t), None
     return _mesh(t, base)
 
 
-def _mesh(t: dict, base: Path) -> Mesh:
+def _mesh(t: dict, base: Path) -> tuple[Mesh | None, Cleaned]:
+    """The [[mesh]] table t as a Mesh (None if nothing is left to draw) and its bad-vertex counts."""
     mat_kw = {k: t[k] for k in ("color", "ambient", "diffuse", "specular", "shininess", "emissive",
                                 "double_sided") if k in t}
     texture = _image(base / t["texture"]) if "texture" in t else None
     if "file" in t and "shape" in t:
         raise InputError("give either file or shape, not both")
     if "file" in t:
-        pos, faces, normals, uvs, own_texture = _load_mesh_file(base / t["file"])
+        pos, faces, normals, uvs, own_texture, in_file = _load_mesh_file(base / t["file"])
         if texture is None:
             texture = own_texture
     elif t.get("shape") == "sphere":
@@ -142,6 +202,7 @@ def _mesh(t: dict, base: Path) -> Mesh:
             raise InputError(f"subdivisions must be in 4..512, got {n}")
         s = Mesh.sphere(radius=1.0, n_lat=n, n_lon=2 * n)
         pos, faces, normals, uvs = s.positions, s.faces, s.normals, s.uvs
+        in_file = None
     elif "shape" in t:
         raise InputError(f"unknown shape {t['shape']!r} (known: sphere)")
     else:
@@ -154,14 +215,25 @@ def _mesh(t: dict, base: Path) -> Mesh:
         raise InputError("scale must be a non-zero number or 3 numbers")
     if translate.shape != (3,) or not np.all(np.isfinite(translate)):
         raise InputError("translate must be 3 finite numbers")
-    pos = np.asarray(pos, float) * scale + translate
+    with np.errstate(over="ignore", invalid="ignore"):
+        pos = np.asarray(pos, float) * scale + translate
+    c = drop_unusable(pos, faces)  # a large scale can carry vertices beyond float32
+    if c.n_dropped:
+        pos, faces = pos[c.keep_vertex], c.primitives
+        normals = None if normals is None else np.asarray(normals)[c.keep_vertex]
+        uvs = None if uvs is None else np.asarray(uvs)[c.keep_vertex]
+    if in_file is not None:  # count against the file's own vertices and triangles
+        c = Cleaned(c.keep_vertex, c.keep_prim, c.primitives, in_file.n_vertices, in_file.n_dropped + c.n_dropped,
+                    in_file.n_prims, in_file.n_prims_dropped + c.n_prims_dropped)
     if normals is not None:
         normals = np.asarray(normals, float) / scale
         ln = np.linalg.norm(normals, axis=1, keepdims=True)
         normals = np.where(ln > 0, normals / np.where(ln > 0, ln, 1), 0.0)
     temperature = t.get("temperature", None if texture is not None else 6500.0)
     material = Material(temperature=temperature, texture=texture, **mat_kw)
-    return Mesh(pos, faces, material, normals=normals, uvs=uvs, motion=t.get("motion"))
+    if len(faces) == 0:  # every triangle used a dropped vertex
+        return None, c
+    return Mesh(pos, faces, material, normals=normals, uvs=uvs, motion=t.get("motion")), c
 
 
 def _image(path: Path) -> np.ndarray:
@@ -177,10 +249,14 @@ def _image(path: Path) -> np.ndarray:
 
 
 def _load_mesh_file(path: Path):
-    """(positions, faces, normals, uvs or None, texture image or None) of a mesh file via trimesh."""
+    """(positions, faces, normals, uvs or None, texture image or None, Cleaned) of a mesh file via
+    trimesh (Draco-compressed glTF through DracoPy). Vertices that are not finite are dropped with their
+    triangles (bhraster.scene.hygiene; the Cleaned counts them); duplicate vertices are merged as trimesh
+    does. Library warnings and log records are kept off the terminal: every problem is one InputError."""
     if not path.is_file():
         raise InputError(f"mesh file not found: {path}")
     import logging
+    import warnings
 
     import trimesh
 
@@ -188,19 +264,33 @@ def _load_mesh_file(path: Path):
     level = log.level
     log.setLevel(logging.CRITICAL)  # trimesh warns on stderr; the CLI promises one-line errors
     try:
-        m = trimesh.load(str(path), force="mesh")
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore")
+            m = trimesh.load(str(path), force="mesh", process=False)
+            if not isinstance(m, trimesh.Trimesh) or len(m.faces) == 0:
+                raise InputError(f"mesh file {path} has no triangles")
+            cleaned = drop_unusable(np.asarray(m.vertices, float), np.asarray(m.faces, np.int64))
+            if cleaned.n_dropped:
+                m.update_faces(cleaned.keep_prim)
+                m.remove_unreferenced_vertices()
+            if len(m.faces) and np.abs(np.asarray(m.vertices)).max() <= _MERGE_LIMIT:
+                m.merge_vertices()
+            normals = np.asarray(m.vertex_normals, float) if len(m.faces) else np.zeros((0, 3))
+    except InputError:
+        raise
+    except ModuleNotFoundError as e:
+        raise InputError(f"cannot read mesh {path}: it needs the Python package {e.name}") from None
     except Exception as e:
-        raise InputError(f"cannot read mesh {path}: {str(e).splitlines()[0] if str(e) else type(e).__name__}") from None
+        raise InputError(f"cannot read mesh {path}: {_first_line(e)}") from None
     finally:
         log.setLevel(level)
-    if not isinstance(m, trimesh.Trimesh) or len(m.faces) == 0:
-        raise InputError(f"mesh file {path} has no triangles")
     pos = np.asarray(m.vertices, float)
-    if not np.all(np.isfinite(pos)):
-        raise InputError(f"mesh file {path} has non-finite (NaN or inf) vertices")
-    if np.ptp(pos, axis=0).max() == 0.0:
-        raise InputError(f"mesh file {path} has all its vertices at one point (a Draco-compressed glTF "
-                         f"needs the DracoPy package)")
+    if len(pos) and np.ptp(pos, axis=0).max() == 0.0:
+        import importlib.util
+
+        if importlib.util.find_spec("DracoPy") is None and b"KHR_draco_mesh_compression" in path.read_bytes():
+            raise InputError(f"cannot read mesh {path}: a Draco-compressed glTF needs the Python package DracoPy")
+        raise InputError(f"mesh file {path} has all its vertices at one point")
     uvs, tex = None, None
     vis = getattr(m, "visual", None)
     if vis is not None and getattr(vis, "kind", None) == "texture" and getattr(vis, "uv", None) is not None:
@@ -211,5 +301,11 @@ def _load_mesh_file(path: Path):
             img = getattr(vis.material, "baseColorTexture", None) or getattr(vis.material, "image", None)
             if img is not None:
                 tex = np.asarray(img.convert("RGBA"))
-    normals = np.asarray(m.vertex_normals, float)
-    return pos, np.asarray(m.faces, np.int64), normals, uvs, tex
+    if not np.all(np.isfinite(normals)):
+        normals = None
+    return pos, np.asarray(m.faces, np.int64), normals, uvs, tex, cleaned
+
+
+# trimesh merges vertices on a grid of 1e-8 held in int64: beyond |x| = 1e10 it would overflow and join
+# distinct vertices, so such (far outside the valid radii) meshes keep their vertices as written
+_MERGE_LIMIT = 1e10
