@@ -14,7 +14,7 @@ import time
 
 def add_parser(sub):
     p = sub.add_parser("bench", help="benchmarks (the paper's Table 3; solver; tables)")
-    p.add_argument("what", nargs="?", default="scenes", choices=("scenes", "solver", "tables"))
+    p.add_argument("what", nargs="?", default="scenes", choices=("scenes", "solver", "tables", "fuzz"))
     p.add_argument("--json", action="store_true", help="print one JSON object on standard output")
     p.add_argument("--points", type=int, default=1_000_000, help="solver: rays per run")
     p.add_argument("--repeat", type=int, default=3, help="runs; medians are reported")
@@ -25,6 +25,8 @@ def add_parser(sub):
     p.add_argument("--scenes", default=None, help="scenes: comma-separated subset")
     p.add_argument("--raytrace", action="store_true",
                    help="scenes: also time the reference ray tracer on each frame (slow)")
+    p.add_argument("--cases", type=int, default=10_000, help="fuzz: inputs per loader")
+    p.add_argument("--loaders", default=None, help="fuzz: comma-separated subset of scene,mesh,csv,web,render")
     p.set_defaults(func=run)
     return p
 
@@ -114,4 +116,7 @@ def bench_scenes(args):
 
 
 def run(args):
-    return {"solver": bench_solver, "tables": bench_tables, "scenes": bench_scenes}[args.what](args)
+    from .fuzz import bench_fuzz
+
+    return {"solver": bench_solver, "tables": bench_tables, "scenes": bench_scenes,
+            "fuzz": bench_fuzz}[args.what](args)

@@ -40,6 +40,13 @@ def parse_rows(text):
     """(raw rows, p, phi_rad, v, order) from CSV text; InputError naming row and problem."""
     reader = csv.reader(io.StringIO(text))
     try:
+        return _parse_rows(reader)
+    except csv.Error as e:
+        raise InputError(f"row {reader.line_num}: malformed CSV ({e})") from None
+
+
+def _parse_rows(reader):
+    try:
         header = next(reader)
     except StopIteration:
         raise InputError("row 1: empty input, expected the header p,phi_deg,v,order") from None
@@ -116,8 +123,21 @@ def compute(p, phi, v, order, method, table_size="default"):
     return out
 
 
+def read_stdin() -> str:
+    """Standard input as text; InputError naming the row of the first byte that is not UTF-8."""
+    stream = getattr(sys.stdin, "buffer", None)
+    if stream is None:
+        return sys.stdin.read()
+    data = stream.read()
+    try:
+        return data.decode("utf-8").replace("\r\n", "\n").replace("\r", "\n")  # universal newlines
+    except UnicodeDecodeError as e:
+        row = data[:e.start].count(b"\n") + 1
+        raise InputError(f"row {row}: not UTF-8 text (byte {e.start})") from None
+
+
 def run(args):
-    text = sys.stdin.read()
+    text = read_stdin()
     raw, p, phi, v, order = parse_rows(text)
     out = compute(p, phi, v, order, args.method, args.table_size)
     buf = io.StringIO()

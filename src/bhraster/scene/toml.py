@@ -87,7 +87,7 @@ def scene_from_dict(doc: dict, base: Path, name: str = "scene") -> tuple[Scene, 
                 obj, cleaned = _build(section, t, base, where)
             except InputError as e:
                 raise InputError(f"{where}: {e}") from None
-            except (TypeError, ValueError) as e:
+            except (TypeError, ValueError, ArithmeticError) as e:
                 raise InputError(f"{where}: bad value ({_first_line(e)})") from None
             if section != "lights":
                 label = f"{where} ({t['file']})" if "file" in t else where
@@ -140,7 +140,7 @@ def _make(cls, kwargs: dict, where: str):
         return cls(**kwargs)
     except InputError as e:
         raise InputError(f"{where}: {e}") from None
-    except (TypeError, ValueError) as e:
+    except (TypeError, ValueError, ArithmeticError) as e:
         raise InputError(f"{where}: bad value ({_first_line(e)})") from None
 
 
@@ -226,7 +226,8 @@ def _mesh(t: dict, base: Path) -> tuple[Mesh | None, Cleaned]:
         c = Cleaned(c.keep_vertex, c.keep_prim, c.primitives, in_file.n_vertices, in_file.n_dropped + c.n_dropped,
                     in_file.n_prims, in_file.n_prims_dropped + c.n_prims_dropped)
     if normals is not None:
-        normals = np.asarray(normals, float) / scale
+        # normals transform with 1/scale; scaled by min|scale| first, which keeps them finite
+        normals = np.asarray(normals, float) * (np.min(np.abs(scale)) / scale)
         ln = np.linalg.norm(normals, axis=1, keepdims=True)
         normals = np.where(ln > 0, normals / np.where(ln > 0, ln, 1), 0.0)
     temperature = t.get("temperature", None if texture is not None else 6500.0)

@@ -1,0 +1,127 @@
+"""Property-based (hypothesis) fuzzing of the loaders: TOML scene files, mesh files (OBJ, PLY, STL,
+glTF, GLB, Draco GLB), `bhraster solve`'s CSV, and the web page's scene and table loaders under node.
+Every input loads (finite positions, primitives indexing existing vertices) or is refused with one
+line; never a traceback, a raw library warning, or a file left behind. A few hundred cases here;
+`bhraster bench fuzz` runs 10,000 per loader. The contract checks live in bhraster.cli.fuzz."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+hypothesis = pytest.importorskip("hypothesis")
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+from bhraster.cli import fuzz  # noqa: E402
+
+SETTINGS = dict(deadline=None, database=None, derandomize=True,
+                suppress_health_check=list(hypothesis.HealthCheck))
+OPS = st.lists(st.tuples(st.sampled_from(fuzz.OPS), st.integers(0, 1 << 20),
+                         st.sampled_from(fuzz.TOKENS) | st.binary(max_size=8)), min_size=1, max_size=4)
+
+_WORK = {}
+
+
+def _work() -> fuzz.Workdir:
+    """One folder with the scene files' m.obj and t.png for the whole module (hypothesis calls the
+    test body many times; function-scoped fixtures would not be reset between them)."""
+    if "w" not in _WORK:
+        _WORK["w"] = fuzz.Workdir()
+    return _WORK["w"]
+
+
+def teardown_module():
+    if "w" in _WORK:
+        _WORK.pop("w").close()
+
+
+SEEDS = fuzz.mesh_seeds()
+
+
+def test_seeds_load():
+    """Positive control: every unmutated seed loads (so mutations start from valid files)."""
+    assert fuzz.check_scene(fuzz.SCENE_SEED, _work()).kind == "ok"
+    assert fuzz.check_scene(fuzz.SCENE_SEED_EXTRA, _work()).kind == "ok"
+    for kind, data in SEEDS.items():
+        out = fuzz.check_mesh(data, kind, _work())
+        assert out.kind == "ok" and len(out.scene.objects[0].faces) == 80, kind
+    assert fuzz.check_csv(fuzz.CSV_SEED).kind == "ok"
+
+
+@settings(max_examples=90, **SETTINGS)
+@given(seed=st.sampled_from([fuzz.SCENE_SEED, fuzz.SCENE_SEED_EXTRA]), ops=OPS)
+def test_mutated_scene_files(seed, ops):
+    fuzz.check_scene(fuzz.apply_ops(seed, ops, splice_with=fuzz.SCENE_SEED_EXTRA), _work())
+
+
+@settings(max_examples=40, **SETTINGS)
+@given(st.integers(0, 2**32 - 1))
+def test_random_scene_documents(n):
+    fuzz.check_scene(fuzz.random_scene(np.random.default_rng(n)), _work())
+
+
+@settings(max_examples=120, **SETTINGS)
+@given(kind=st.sampled_from(sorted(SEEDS)), other=st.sampled_from(sorted(SEEDS)), ops=OPS)
+def test_mutated_mesh_files(kind, other, ops):
+    fuzz.check_mesh(fuzz.apply_ops(SEEDS[kind], ops, splice_with=SEEDS[other]), kind, _work())
+
+
+@settings(max_examples=60, **SETTINGS)
+@given(ops=OPS)
+def test_mutated_solve_csv(ops):
+    fuzz.check_csv(fuzz.apply_ops(fuzz.CSV_SEED, ops))
+
+
+@pytest.mark.parametrize("data", [
+    b"[camera]\nwidth = inf\n",                                       # int(inf): OverflowError
+    fuzz.SCENE_SEED.replace(b"scale = 1.0", b"scale = 1e-300"),       # normals / scale overflowed
+    fuzz.SCENE_SEED.replace(b"[5.0, 3.0, 1.0]", b"[5.0, nan, 1.0]"),  # dropped with a warning
+])
+def test_scene_regressions(data):
+    fuzz.check_scene(data, _work())
+
+
+@pytest.mark.parametrize("data, row", [
+    (b"\r,phi_deg,v,order\n5,90,30,0\n", None),    # a lone CR is a line break (universal newlines)
+    (b"p,phi_deg,v,order\n5,90,30,0\n\xff\n", 3),  # not UTF-8: the row is named
+    (b'p,phi_deg,v,order\n"5\n', 2),               # unterminated quote
+])
+def test_solve_csv_regressions(data, row):
+    out = fuzz.check_csv(data)
+    assert out.kind == "error" and (row is None or out.message.startswith(f"bhraster: error: row {row}:"))
+
+
+def test_checker_catches_a_traceback_and_a_leaked_warning(monkeypatch):
+    """Negative controls: the contract checks fail on a non-InputError exception and on a library
+    warning that reaches the terminal."""
+    import warnings
+
+    import bhraster.scene.toml as toml
+
+    real = toml.load_scene
+    monkeypatch.setattr(toml, "load_scene", lambda p: (_ for _ in ()).throw(ValueError("boom")))
+    with pytest.raises(fuzz.FuzzFailure, match="boom"):
+        fuzz.check_scene(fuzz.SCENE_SEED, _work())
+
+    def noisy(p):
+        warnings.warn("overflow encountered in multiply", RuntimeWarning)
+        return real(p)
+
+    monkeypatch.setattr(toml, "load_scene", noisy)
+    with pytest.raises(fuzz.FuzzFailure, match="RuntimeWarning"):
+        fuzz.check_scene(fuzz.SCENE_SEED, _work())
+
+
+def test_bench_loop_counts_cases():
+    """The bench's seeded loop (small here) tallies every case and finds no failure."""
+    t = fuzz.run_loader("mesh", 24, seed=3, work=_work())
+    assert t.cases == 24 and t.ok + t.errors == 24 and t.failures == []
+    assert sum(v for k, v in t.kinds.items() if k.startswith("cases_")) == 24
+
+
+@pytest.mark.gpu
+def test_fuzzed_scenes_end_with_a_picture_or_one_line(gpu_device):
+    """`bhraster render` (in process, --flat, 64×36) of fuzzed scene files: a PNG and exit 0, or exit 2
+    with one line and nothing in the output folder."""
+    t = fuzz.render_sample(12, seed=1)
+    assert t.failures == [] and t.cases == 12 and t.ok >= 1
