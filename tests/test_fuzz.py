@@ -125,3 +125,64 @@ def test_fuzzed_scenes_end_with_a_picture_or_one_line(gpu_device):
     with one line and nothing in the output folder."""
     t = fuzz.render_sample(12, seed=1)
     assert t.failures == [] and t.cases == 12 and t.ok >= 1
+
+
+# -- the web page's loaders under node (bhraster.cli.fuzz_web) -------------------------------------------
+
+def _web_or_skip():
+    from bhraster.cli import fuzz_web
+
+    why = fuzz_web.available()
+    if why:
+        pytest.skip(why)
+    return fuzz_web
+
+
+@pytest.fixture(scope="module")
+def web_env(test_tables, tmp_path_factory):
+    fuzz_web = _web_or_skip()
+    seeds = fuzz_web.web_seeds(tmp_path_factory.mktemp("web-seeds"))
+    web = fuzz_web.WebLoaders()
+    yield fuzz_web, seeds, web
+    web.close()
+
+
+def test_web_loaders_load_the_export_and_refuse_corrupt_payloads(web_env):
+    """The page's own loadScene / Tables.load (bundled with esbuild, run by node) load an unmutated
+    export, and a payload file changed behind its checksum is refused with the page's one-line Error."""
+    fuzz_web, seeds, web = web_env
+    rng = np.random.default_rng(7)
+    cases = [{"loader": k, "files": seeds[k]} for k in ("scene", "tables")]
+    for _ in range(40):
+        loader = ("scene", "tables")[int(rng.integers(2))]
+        files = dict(seeds[loader])
+        names = sorted(n for n in files if not n.endswith(".json"))
+        name = names[int(rng.integers(len(names)))]
+        files[name] = files[name] + b"\x00" if rng.random() < 0.3 else \
+            fuzz.apply_ops(files[name], [("flip", int(rng.integers(1 << 20)), b"")])
+        cases.append({"loader": loader, "files": files})
+    answers = web.run(cases)
+    assert [a["outcome"] for a in answers[:2]] == ["ok", "ok"]
+    for a in answers[2:]:
+        assert a["outcome"] == "error" and "checksum mismatch" in a["message"] and "\n" not in a["message"], a
+    # negative control: the same change with its checksum updated loads, so the refusals above are
+    # the checksum's doing
+    import hashlib
+    import json
+
+    files = dict(seeds["scene"])
+    files["blackbody.bin"] = files["blackbody.bin"][:-4] + b"\x00\x00\x80\x3f"
+    doc = json.loads(files["scene.json"])
+    doc["files"]["blackbody.bin"]["sha256"] = hashlib.sha256(files["blackbody.bin"]).hexdigest()
+    files["scene.json"] = json.dumps(doc).encode()
+    assert web.run([{"loader": "scene", "files": files}])[0]["outcome"] == "ok"
+
+
+@pytest.mark.xfail(strict=True, reason="the page's loaders do not validate scene.json / manifest.json: invalid "
+                   "JSON surfaces as a raw SyntaxError, odd accessor sizes as RangeError, and a well-formed glb "
+                   "with out-of-range indices is accepted (found by this fuzzing; web/src does not check them)")
+def test_web_loaders_index_and_glb_mutations(web_env):
+    fuzz_web, seeds, web = web_env
+    rng = np.random.default_rng(11)
+    answers = web.run([fuzz_web.web_case(seeds, rng) for _ in range(60)])
+    assert [a for a in answers if a["outcome"] not in ("ok", "error")] == []
