@@ -81,6 +81,12 @@ def test_scene_regressions(data):
     fuzz.check_scene(data, _work())
 
 
+def test_huge_light_direction_keeps_its_direction():
+    """|direction| ~ 1e200: its norm overflows float64, which turned the light into a zero vector."""
+    out = fuzz.check_scene(b"[[lights]]\ndirection = [1e200, 0.0, -1e200]\n", _work())
+    assert np.allclose(out.scene.lights[0].direction, [2 ** -0.5, 0.0, -(2 ** -0.5)])
+
+
 @pytest.mark.parametrize("data, row", [
     (b"\r,phi_deg,v,order\n5,90,30,0\n", None),    # a lone CR is a line break (universal newlines)
     (b"p,phi_deg,v,order\n5,90,30,0\n\xff\n", 3),  # not UTF-8: the row is named
@@ -184,5 +190,5 @@ def test_web_loaders_load_the_export_and_refuse_corrupt_payloads(web_env):
 def test_web_loaders_index_and_glb_mutations(web_env):
     fuzz_web, seeds, web = web_env
     rng = np.random.default_rng(11)
-    answers = web.run([fuzz_web.web_case(seeds, rng) for _ in range(60)])
+    answers = web.run([fuzz_web.web_case(seeds, rng) for _ in range(60)], seeds)
     assert [a for a in answers if a["outcome"] not in ("ok", "error")] == []

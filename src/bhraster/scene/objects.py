@@ -258,8 +258,9 @@ class DirectionalLight:
 
     def __post_init__(self):
         d = _finite_array(self.direction, (), "light direction")
-        if d.shape != (3,) or np.linalg.norm(d) == 0.0:
+        if d.shape != (3,) or not np.any(d != 0.0):
             raise InputError("light direction must be 3 numbers, not all zero")
+        d = d / np.max(np.abs(d))  # first to the order of 1: the norm of |x| ~ 1e200 would overflow
         self.direction = d / np.linalg.norm(d)
         c = _finite_array(self.color, (), "light color")
         if c.shape != (3,):

@@ -67,6 +67,15 @@ def load_scene(path) -> tuple[Scene, Camera]:
 
 
 def scene_from_dict(doc: dict, base: Path, name: str = "scene") -> tuple[Scene, Camera]:
+    """(Scene, Camera) of a parsed scene document; base: the folder that file paths are relative to;
+    name: how messages name the document. Every value is checked after it is computed (finite, in
+    range), so numpy's floating-point warnings on absurd input (|x| ~ 1e200 squared in a norm) are
+    kept quiet while it is built."""
+    with np.errstate(all="ignore"):
+        return _scene_from_dict(doc, base, name)
+
+
+def _scene_from_dict(doc: dict, base: Path, name: str) -> tuple[Scene, Camera]:
     bad = sorted(set(doc) - _TABLES - _ARRAYS)
     if bad:
         raise InputError(f"{name}: unknown section{'s' if len(bad) > 1 else ''} {', '.join(bad)}")
