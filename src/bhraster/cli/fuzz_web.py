@@ -42,6 +42,7 @@ globalThis.GPUBufferUsage = { MAP_READ: 1, MAP_WRITE: 2, COPY_SRC: 4, COPY_DST: 
                               UNIFORM: 64, STORAGE: 128, INDIRECT: 256, QUERY_RESOLVE: 512 };
 globalThis.GPUTextureUsage = { COPY_SRC: 1, COPY_DST: 2, TEXTURE_BINDING: 4, STORAGE_BINDING: 8, RENDER_ATTACHMENT: 16 };
 let files = {};
+const seeds = {};
 globalThis.fetch = async (url) => {
   const name = String(url).replace(/^mem\//, "");
   if (!(name in files)) return new Response(null, { status: 404 });
@@ -85,7 +86,9 @@ process.on("unhandledRejection", (e) => { process.stderr.write(`unhandled reject
 const rl = readline.createInterface({ input: process.stdin, crlfDelay: Infinity });
 for await (const line of rl) {
   const c = JSON.parse(line);
-  files = Object.fromEntries(Object.entries(c.files).map(([k, v]) => [k, Buffer.from(v, "base64")]));
+  const given = Object.fromEntries(Object.entries(c.files).map(([k, v]) => [k, Buffer.from(v, "base64")]));
+  if (c.seed) { seeds[c.seed] = given; continue; }  // the unmutated files of a loader, sent once
+  files = { ...(seeds[c.loader] || {}), ...given };
   const textures = [];
   let out;
   try {
@@ -148,11 +151,16 @@ class WebLoaders:
             raise InputError(f"cannot bundle the web page's loaders with esbuild: {p.stderr.strip().splitlines()[:1]}")
         self.bundle = bundle
 
-    def run(self, cases: list[dict], timeout: float = 600) -> list[dict]:
-        """cases: {"loader": "scene" | "tables", "files": {name: bytes}}; answers in the same order."""
-        lines = "".join(json.dumps({"id": i, "loader": c["loader"],
-                                    "files": {k: base64.b64encode(v).decode() for k, v in c["files"].items()}}) + "\n"
-                        for i, c in enumerate(cases))
+    def run(self, cases: list[dict], seeds: dict | None = None, timeout: float = 600) -> list[dict]:
+        """cases: {"loader": "scene" | "tables", "files": {name: bytes}}, the files given adding to (or
+        replacing) those of seeds[loader] when seeds ({loader: {name: bytes}}) is given, which travel
+        once; answers in the same order."""
+        def enc(files):
+            return {k: base64.b64encode(v).decode() for k, v in files.items()}
+
+        head = "".join(json.dumps({"seed": k, "files": enc(v)}) + "\n" for k, v in (seeds or {}).items())
+        lines = head + "".join(json.dumps({"id": i, "loader": c["loader"], "files": enc(c["files"])}) + "\n"
+                               for i, c in enumerate(cases))
         p = subprocess.run(["node", str(self.bundle)], input=lines, capture_output=True, text=True, timeout=timeout,
                            env=dict(os.environ, NODE_OPTIONS="--max-old-space-size=2048"))
         answers = [json.loads(x) for x in p.stdout.splitlines() if x.startswith("{")]
@@ -198,12 +206,14 @@ def _index_file(loader: str) -> str:
 def web_case(seeds: dict, rng: np.random.Generator) -> dict:
     """One fuzzed set of page files: the JSON index mutated (3 in 5), or a payload file mutated either
     plainly (the checksum must catch it) or with its sha256 in the index updated (a well-formed but
-    wrong file: the parsers themselves must cope)."""
+    wrong file: the parsers themselves must cope). Only the changed files are returned: the others
+    are the seeds' (WebLoaders.run(cases, seeds))."""
     from .fuzz import apply_ops, random_ops
 
     loader = "scene" if rng.random() < 0.5 else "tables"
     files = dict(seeds[loader])
     index = _index_file(loader)
+    changed = {index}
     r = rng.random()
     if r < 0.6:
         files[index] = apply_ops(files[index], random_ops(rng))
@@ -211,6 +221,7 @@ def web_case(seeds: dict, rng: np.random.Generator) -> dict:
         names = sorted(n for n in files if n != index)
         name = names[int(rng.integers(len(names)))]
         files[name] = apply_ops(files[name], random_ops(rng))
+        changed.add(name)
         if r < 0.85:  # keep the checksums consistent
             doc = json.loads(files[index])
             digest = hashlib.sha256(files[name]).hexdigest()
@@ -221,7 +232,7 @@ def web_case(seeds: dict, rng: np.random.Generator) -> dict:
                     if o[a]["file"] == name:
                         o[a]["sha256"] = digest
             files[index] = json.dumps(doc).encode()
-    return {"loader": loader, "files": files}
+    return {"loader": loader, "files": {k: files[k] for k in changed}}
 
 
 def run_web(cases: int, rng: np.random.Generator, tally, progress=None, batch: int = 500) -> None:
@@ -237,7 +248,7 @@ def run_web(cases: int, rng: np.random.Generator, tally, progress=None, batch: i
         done = 0
         while done < cases:
             chunk = [web_case(seeds, rng) for _ in range(min(batch, cases - done))]
-            for c, a in zip(chunk, web.run(chunk)):
+            for c, a in zip(chunk, web.run(chunk, seeds)):
                 kind = f"{c['loader']}_{a['outcome']}"
                 tally.kinds[kind] = tally.kinds.get(kind, 0) + 1
                 if a["outcome"] in ("ok", "error"):
