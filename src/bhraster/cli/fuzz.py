@@ -408,7 +408,8 @@ def check_csv(data: bytes) -> Outcome:
     import csv as _csv
 
     rows = list(_csv.reader(io.StringIO(out.getvalue())))
-    n_in = sum(1 for r in _csv.reader(io.StringIO(data.decode("utf-8"))) if r and any(c.strip() for c in r)) - 1
+    text = data.decode("utf-8").replace("\r\n", "\n").replace("\r", "\n")
+    n_in = sum(1 for r in _csv.reader(io.StringIO(text)) if r and any(c.strip() for c in r)) - 1
     if not rows or rows[0] != OUT_HEADER or len(rows) - 1 != n_in or any(len(r) != len(OUT_HEADER) for r in rows):
         raise FuzzFailure(f"csv: exit 0 but output has {len(rows) - 1} rows for {n_in}\ninput: {_show(data)}")
     return Outcome("ok")
@@ -438,7 +439,7 @@ class Tally:
     def as_dict(self) -> dict:
         return {"loader": self.loader, "cases": self.cases, "ok": self.ok, "errors": self.errors,
                 "failures": len(self.failures), "seconds": round(self.seconds, 2),
-                "first_failures": [f[:600] for f in self.failures[:3]], **self.kinds}
+                "first_failures": [f[:3000] for f in self.failures[:3]], **self.kinds}
 
 
 def scene_case(rng: np.random.Generator) -> bytes:
@@ -542,11 +543,22 @@ def bench_fuzz(args) -> int:
     exit status 1 if any case broke the contract."""
     from tqdm import tqdm
 
-    cases = int(getattr(args, "cases", None) or 10_000)
+    cases = int(getattr(args, "cases", 10_000))
+    if cases < 1:
+        raise InputError(f"--cases must be at least 1, got {cases}")
     loaders = [s.strip() for s in args.loaders.split(",")] if getattr(args, "loaders", None) else list(LOADERS)
     unknown = [x for x in loaders if x not in LOADERS + ("render",)]
     if unknown:
         raise InputError(f"unknown fuzz loaders {', '.join(unknown)} (known: {', '.join(LOADERS)}, render)")
+    skipped = {}
+    if not getattr(args, "loaders", None):  # all of them: the page's only where node can run it
+        from .fuzz_web import available
+
+        why = available()
+        if why:
+            skipped["web"] = why
+            loaders.remove("web")
+            print(f"bhraster: web loaders skipped: {why}", file=sys.stderr)
     tallies = []
     for loader in loaders:
         with tqdm(total=cases, desc=f"fuzz {loader}", unit="case", file=sys.stderr, disable=args.json) as bar:
@@ -556,7 +568,7 @@ def bench_fuzz(args) -> int:
                 t = run_loader(loader, cases, progress=bar.update)
         tallies.append(t)
     res = {"cases_per_loader": cases, "loaders": [t.as_dict() for t in tallies],
-           "failures": sum(len(t.failures) for t in tallies)}
+           "failures": sum(len(t.failures) for t in tallies), "skipped": skipped}
     if not args.json:
         print(f"{'loader':>8} {'cases':>7} {'ok':>7} {'errors':>7} {'failures':>8} {'seconds':>8}")
         for t in tallies:
