@@ -249,7 +249,7 @@ def run_web(cases: int, rng: np.random.Generator, tally, progress=None, batch: i
         while done < cases:
             chunk = [web_case(seeds, rng) for _ in range(min(batch, cases - done))]
             for c, a in zip(chunk, web.run(chunk, seeds)):
-                kind = f"{c['loader']}_{a['outcome']}"
+                kind = f"{c['loader']}_{a['outcome']}" + (f"_{a.get('name')}" if a["outcome"] == "raw" else "")
                 tally.kinds[kind] = tally.kinds.get(kind, 0) + 1
                 if a["outcome"] in ("ok", "error"):
                     from .fuzz import Outcome
