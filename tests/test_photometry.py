@@ -246,3 +246,67 @@ def test_hipparcos_sky_optional(monkeypatch):
     assert ps.brightness[sirius][0] == pytest.approx(10 ** (0.4 * 1.0876), rel=0.01)
     assert 9000 < ps.temperature[sirius][0] < 11000
     assert np.allclose(np.linalg.norm(ps.positions, axis=1), 200.0, rtol=1e-5)
+
+
+#: Stars by flux near the hole (in front, behind it: primary and secondary images, close to it) and far
+#: behind it, at temperatures from 3000 to 20,000 K.
+STARS = np.array([(5.0, -8.0, 1.0), (-14.0, 1.5, 1.0), (3.0, 3.0, 0.5), (-6.0, 0.3, 0.2), (-40.0, 12.0, 5.0),
+                  (-40.0, -3.0, -4.0)])
+STAR_T = np.array([4000.0, 6000.0, 9000.0, 12000.0, 20000.0, 3000.0])
+
+
+def test_ray_tracer_draws_stars_by_flux_like_the_rasterizer(bh_renderer):
+    """The ray tracer's stars by flux (exact images and magnifications from the solver, the same PSF)
+    against the rasterizer's (tables): every image's light within 4 %, the whole image's within 1 %,
+    the per-pixel difference under 6 % of the light. Negative control: the tracer's colour-only disc
+    sprites differ from the rasterizer's flux image by far more."""
+    from scipy import ndimage
+
+    from bhraster.raytrace import raytrace
+    from bhraster.scene import Camera, Points, Scene
+
+    cam = Camera((30.0, 0.0, 2.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 60.0, 160, 90)
+    def scene(radiance):
+        return Scene(orders=(0, 1)).add(Points(STARS, temperature=STAR_T, size_px=2.5, brightness=0.5,
+                                               radiance=radiance))
+
+    images = {r: raytrace(scene(r), cam, progress=False).image @ LUMA for r in ("blackbody", "color")}
+    raster = bh_renderer.render(scene("blackbody"), cam) @ LUMA
+    trace = images["blackbody"]
+    assert abs(trace.sum() / raster.sum() - 1) < 0.01, (trace.sum(), raster.sum())
+    assert np.abs(trace - raster).sum() < 0.06 * raster.sum()
+    spots, n = ndimage.label(ndimage.binary_dilation(raster + trace > 1e-4))
+    assert n >= 8  # the six primary images and the secondary ones near the ring
+    for i in range(1, n + 1):
+        a, b = raster[spots == i].sum(), trace[spots == i].sum()
+        assert abs(b / a - 1) < 0.04, (i, a, b)
+    assert np.abs(images["color"] - raster).sum() > 0.5 * raster.sum()
+
+
+def test_ray_tracer_draws_physical_surfaces_and_lines(bh_renderer):
+    """A physical emissive sphere and line seen through the hole: the ray tracer's luminance per pixel
+    is the rasterizer's (median within 1 %), and the colour-only tracer image is not (negative
+    control: a 10,000 K body is 4.3 × brighter physically)."""
+    from bhraster.raytrace import raytrace
+    from bhraster.scene import Camera, Lines, Material, Mesh, Scene
+
+    cam = Camera((30.0, 0.0, 2.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 60.0, 96, 54)
+
+    def scene(radiance):
+        sphere = Mesh.sphere((-14.0, 1.5, 1.0), 2.0, n_lat=16, n_lon=32,
+                             material=Material(temperature=10000.0, emissive=True, radiance=radiance))
+        line = Lines([[5.0, -8.0, -3.0], [5.0, 8.0, -3.0]], [[0, 1]], temperature=8000.0, width_px=3.0,
+                     radiance=radiance)
+        return Scene(orders=(0, 1)).add(sphere, line)
+
+    raster = bh_renderer.render(scene("blackbody"), cam) @ LUMA
+    res = raytrace(scene("blackbody"), cam, progress=False)
+    colour = raytrace(scene("color"), cam, progress=False).image @ LUMA
+    trace = res.image @ LUMA
+    both = (raster > 0.05) & (trace > 0.05)
+    for kind in (2, 3):  # triangles, lines
+        sel = both & (res.kind == kind)
+        assert sel.sum() > 20
+        assert abs(np.median(trace[sel] / raster[sel]) - 1) < 0.01, kind
+        assert np.median(colour[sel] / raster[sel]) < 0.5, kind
+

@@ -2,6 +2,8 @@
 
 Shading follows render/shaders/{mesh,lines,points,blackbody}.wgsl: base colour = material colour ×
 vertex colour × texture(uv, bilinear in linear light, u repeats, v clamps) × black body at T' = f·T
+in the object's radiance mode (blackbody(): colour only, or the physical B_ν(T'); stars by flux in
+stars.py)
 (T interpolated, f = sqrt((1 − 1/p)/(1 − 1/v)) at the exact hit point times the Doppler factor of the
 interpolated velocity, or of the exact velocity of a stationary flow such as the disc's Rotation, times
 a moving viewer's Doppler factor D = 1/(γ (1 − β·d')) at the pixel's direction d'); emissive: base;
@@ -30,6 +32,7 @@ from ..errors import InputError
 from ..scene.objects import DirectionalLight, Lines, Mesh, Points
 from . import kernel as K
 from .bvh import BVH
+from .stars import flux_star_image
 
 #: default azimuth step (radians) and the shortening for fast radial stretches: Δφ = min(H, ETA·u/|u'|)
 H_STEP = 0.04
@@ -71,11 +74,12 @@ def _bilinear(tex, uv):
             + (tex[j1, i0] * (1 - fx) + tex[j1, i1] * fx) * fy)
 
 
-def blackbody(t_rest, f):
-    """The shader's blackbody(t_rest, f) through bhraster.colour.blackbody_rgb (black when too cold)."""
+def blackbody(t_rest, f, radiance: str = "color"):
+    """The shader's blackbody_mode(t_rest, f, mode) through bhraster.colour.blackbody_rgb (black when too
+    cold): radiance "color" rgb(T')·Y(T')/Y(T), "blackbody" the physical rgb(T')·Y(T') (T' = f·T)."""
     t_rest = np.asarray(t_rest, float)
     seen = np.asarray(f, float) * t_rest
-    out = blackbody_rgb(np.maximum(seen, 1.0), np.maximum(t_rest, 1.0))
+    out = blackbody_rgb(np.maximum(seen, 1.0), np.maximum(t_rest, 1.0), radiance=radiance)
     out[(t_rest <= 0.0) | (seen < LUT_T_MIN)] = 0.0
     return out
 
@@ -319,7 +323,7 @@ def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> Trace
             if m.temperature is not None or o.temperatures is not None:
                 t = o.temperatures if o.temperatures is not None else np.full(len(o.positions), m.temperature)
                 vel = _velocity(o, pos[sel], lambda: lerp(o.velocities))
-                base = base * blackbody(lerp(t[:, None])[:, 0], _shift(p, v, vel, vw) * dop[sel])
+                base = base * blackbody(lerp(t[:, None])[:, 0], _shift(p, v, vel, vw) * dop[sel], m.radiance)
             if m.emissive:
                 rgb = base
             else:
@@ -346,7 +350,7 @@ def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> Trace
             vel = _velocity(o, pos[sel], lambda: (1 - t)[:, None] * o.velocities[sg[:, 0]]
                             + t[:, None] * o.velocities[sg[:, 1]])
             p = np.linalg.norm(pos[sel], axis=1)
-            img[sel] = np.asarray(o.color) * blackbody(T, _shift(p, v, vel, view[sel]) * dop[sel])
+            img[sel] = np.asarray(o.color) * blackbody(T, _shift(p, v, vel, view[sel]) * dop[sel], o.radiance)
     # point sprites, added on top
     add = np.zeros((H, W, 3))
     have = pts_idx >= 0
@@ -360,6 +364,8 @@ def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> Trace
         pdop = np.broadcast_to(dop[..., None], have.shape)[have]
         for j in np.unique(objs):
             o = scene.objects[j]
+            if o.radiance == "blackbody":  # stars by flux: flux_star_image
+                continue
             s = objs == j
             li = locs[s]
             P = o.positions[li]
@@ -370,6 +376,7 @@ def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> Trace
         contrib = np.zeros(have.shape + (3,))
         contrib[have] = rgb
         add = contrib.sum(axis=2)
+    add = add + flux_star_image(scene, camera, out_f, kind, dop, blackbody, _shift, _velocity)
     img = (img + add) * scene.exposure
     geometry = (kind == K.TRIANGLE) | (kind == K.LINE)
     if have.any():
