@@ -6,11 +6,10 @@ geometry comes from bhraster.assets.  Names: stars (Fig. 8), teapot-lines (Fig. 
 (parts of Fig. 17) and fig17 (all of Fig. 17 with the star field); disc-classic, the accretion disc
 from the classic view (r = 30, 80° from the disc's axis).
 
-In disc-classic and fig17 the accretion disc radiates as a physical black body (radiance "blackbody":
-the observed intensity is B_ν(g·T), g the gravitational and Doppler frequency ratio;
+In disc, disc-classic and fig17 the accretion disc radiates as a physical black body (radiance
+"blackbody": the observed intensity is B_ν(g·T), g the gravitational and Doppler frequency ratio;
 docs/photometry.md), drawn through the filmic tone curve, and in fig17 the stars are drawn by flux.
-Every other object, and the disc scene (which the ray tracer's comparisons use), keeps the
-colour-only black body (unit luminance at rest).
+Every other object keeps the colour-only black body (unit luminance at rest).
 """
 
 from __future__ import annotations
@@ -146,15 +145,15 @@ def shuttle(width=1280, height=720):
 
 
 def disc(width=1280, height=720):
+    """The accretion disc (r = 3..8) of Fig. 17 alone, radiating a physical black body (B_ν(g·T)): the
+    ray tracer draws it the same way, so the comparisons read this scene."""
     from ..assets.disc import accretion_disc
 
-    # colour-only black body (the ray tracer's comparisons read this scene): the disc at 10,000 K with
-    # unit luminance at rest, Doppler-boosted on one side; disc-classic and fig17 draw it physically
-    m = to_mesh(accretion_disc(r_out=8.0), emissive=True)
-    return _scene([m], lights=False, exposure=0.3), _camera(_fig("fig17"), width, height)
+    m = physical_disc(accretion_disc(r_out=8.0))
+    return _scene([m], lights=False, exposure=DISC_EXPOSURE, tonemap="aces"), _camera(_fig("fig17"), width, height)
 
 
-#: The physical disc's exposure (disc-classic, fig17): its peak (T = 10,000 K, luminance ≈ 4.3 × that
+#: The physical disc's exposure (disc, disc-classic, fig17): its peak (T = 10,000 K, luminance ≈ 4.3 × that
 #: of 6500 K at rest, about twice that on the approaching side) below the shoulder of the filmic curve.
 DISC_EXPOSURE = 0.06
 #: The classic view of an accretion disc: viewer at r = 30, 80° from the disc's axis, 60° field.
