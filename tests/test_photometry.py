@@ -310,3 +310,50 @@ def test_ray_tracer_draws_physical_surfaces_and_lines(bh_renderer):
         assert abs(np.median(trace[sel] / raster[sel]) - 1) < 0.01, kind
         assert np.median(colour[sel] / raster[sel]) < 0.5, kind
 
+
+def test_video_and_live_view_tone_map_like_render(bh_renderer, gpu_device, test_tables, monkeypatch, tmp_path):
+    """A physical scene's video frames and live-view (window, notebook) bitmaps are the tone-mapped
+    sRGB of its linear image, as `bhraster render` writes it; the bare sRGB encoding (no tone-map
+    stage) differs (the negative control)."""
+    from bhraster.render.renderer import encode_srgb
+    from bhraster.render.tonemap import tonemap
+    from bhraster.scene import Camera, Material, Mesh, Scene
+    from bhraster.video import orbit, render_video
+    from bhraster.video import writer as video_writer
+    from bhraster.viewer.live import LiveView
+
+    cam = Camera((30.0, 0.0, 2.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 40.0, 64, 48)
+    scene = Scene(orders=(0, 1), tonemap="aces", exposure=0.5, bloom=0.1).add(Mesh.sphere(
+        (-14.0, 1.5, 1.0), 3.0, 16, 32, Material(temperature=10000.0, emissive=True, radiance="blackbody")))
+
+    frames = []
+
+    class Capture:  # VideoWriter's interface: the frames it is given
+        def __init__(self, path, width, height, fps):
+            self.frames = 0
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return False
+
+        def write(self, frame):
+            frames.append(frame)
+            self.frames += 1
+
+    monkeypatch.setattr(video_writer, "VideoWriter", Capture)
+    path = orbit(cam, 0.5)
+    render_video(scene, path, tmp_path / "v.mp4", fps=4, renderer=bh_renderer, progress=False)
+    linear = bh_renderer.render(scene, path(path.frame_times(4)[0]))
+    assert np.array_equal(frames[0], encode_srgb(tonemap(linear, scene)))
+    assert np.abs(frames[0].astype(int) - encode_srgb(linear)).max() > 40
+
+    view = LiveView(scene, cam, tables_size="test", device=gpu_device)
+    bitmap = view.frame(64, 48, overlay=False)[..., :3]
+    assert np.array_equal(bitmap, encode_srgb(tonemap(view.last_image, scene)))
+    assert np.abs(bitmap.astype(int) - encode_srgb(view.last_image)).max() > 40
+    view.screenshot(tmp_path / "s.png")
+    from PIL import Image
+
+    assert np.array_equal(np.asarray(Image.open(tmp_path / "s.png")), bitmap)

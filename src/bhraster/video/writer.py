@@ -4,8 +4,9 @@
     scene, camera = BUILTIN["default"](640, 360)
     render_video(scene, orbit(camera, seconds=8), "orbit.mp4", fps=24)
 
-One Renderer draws every frame (its pipelines and GPU buffers are reused); each frame is encoded to
-sRGB (`encode_srgb`) and piped to the ffmpeg that the imageio-ffmpeg wheel carries. The file is
+One Renderer draws every frame (its pipelines and GPU buffers are reused); each frame goes through the
+scene's tone-map stage (bhraster.render.tonemap, as `bhraster render`), is encoded to sRGB
+(`encode_srgb`) and piped to the ffmpeg that the imageio-ffmpeg wheel carries. The file is
 written under a temporary name in the output folder and renamed when complete, so a reader never
 sees half a video.
 """
@@ -22,6 +23,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..render.renderer import encode_srgb
+from ..render.tonemap import tonemap
 from ..scene.camera import Camera
 from .paths import CameraPath
 
@@ -131,13 +133,13 @@ def render_video(scene, path: CameraPath, output, fps: float = 24.0, renderer=No
     renderer = renderer or Renderer()
     from tqdm import tqdm
 
-    first_frame = encode_srgb(renderer.render(scene, cameras[0]))  # before the bar: may build the ray tables
+    first_frame = encode_srgb(tonemap(renderer.render(scene, cameras[0]), scene))  # before the bar: may build the ray tables
     with VideoWriter(out, w, h, fps) as writer:
         writer.write(first_frame)
         with tqdm(total=len(cameras), initial=1, desc=f"video {path.name}", unit="frame", file=sys.stderr,
                   disable=not progress) as bar:
             for cam in cameras[1:]:
-                writer.write(encode_srgb(renderer.render(scene, cam)))
+                writer.write(encode_srgb(tonemap(renderer.render(scene, cam), scene)))
                 bar.update(1)
     return {"frames": writer.frames, "width": w, "height": h, "fps": fps, "seconds": path.duration,
             "path": str(out)}

@@ -87,10 +87,12 @@ class LiveView:
         return image
 
     def frame(self, width: int, height: int, overlay: bool = True) -> np.ndarray:
-        """Render and compose one bitmap: (h, w, 4) uint8 sRGB with the overlay drawn in."""
+        """Render and compose one bitmap: (h, w, 4) uint8 sRGB with the overlay drawn in (the linear
+        image through the scene's tone-map stage, bhraster.render.tonemap, as `bhraster render`)."""
         from ..render import encode_srgb
+        from ..render.tonemap import tonemap
 
-        rgb = encode_srgb(self.render(width, height))
+        rgb = encode_srgb(tonemap(self.render(width, height), self.controller.base_scene))
         rgba = np.empty(rgb.shape[:2] + (4,), np.uint8)
         rgba[..., :3] = rgb
         rgba[..., 3] = 255
@@ -117,12 +119,13 @@ class LiveView:
         return top, [self.controller.status(), self.fps_text()]
 
     def screenshot(self, path) -> None:
-        """Write the last rendered frame (no overlay) to `path` as an sRGB PNG (atomic)."""
+        """Write the last rendered frame (no overlay) to `path` as an sRGB PNG (atomic), through the
+        scene's tone-map stage."""
         from ..render import write_png
 
         if self.last_image is None:
             raise RuntimeError("no frame rendered yet")
-        write_png(self.last_image, path)
+        write_png(self.last_image, path, self.controller.base_scene)
 
 
 def draw_overlay(rgba: np.ndarray, lines: tuple[list, list[str]]) -> np.ndarray:
