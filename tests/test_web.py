@@ -198,10 +198,12 @@ def _screenshot(url, tmp_path, name, *extra):
 
 
 def _python_image(renderer, scene, camera):
-    """The Python renderer's picture of the same scene, (H, W, 3) int sRGB."""
+    """The Python renderer's picture of the same scene as `bhraster render` writes it (the scene's
+    tone-map stage, then sRGB), (H, W, 3) int sRGB."""
     from bhraster.render.renderer import encode_srgb
+    from bhraster.render.tonemap import tonemap
 
-    return encode_srgb(renderer.render(scene, camera)).astype(int)
+    return encode_srgb(tonemap(renderer.render(scene, camera), scene)).astype(int)
 
 
 def _drawn(img):
@@ -308,6 +310,38 @@ def test_page_stationary_flow_matches_python_renderer(site, bh_renderer, tmp_pat
     assert float((obj_page == obj_ref).mean()) >= 0.99
     n_ref = bh_renderer.last_stats.primitives_out
     assert abs(info["stats"]["primitivesOut"] - n_ref) <= 0.01 * n_ref, (info["stats"], n_ref)
+
+
+@needs_browser
+@pytest.mark.slow
+def test_page_draws_physical_scenes_as_python_renderer(site, bh_renderer, tmp_path):
+    """The physical disc (radiance "blackbody", exposure 0.06, the "aces" curve): scene.json carries the
+    radiance modes, their shader codes and the tone-map settings, and the page's canvas is the Python
+    renderer's tone-mapped picture within 3 sRGB levels on average where the disc is drawn. Negative
+    controls: the same disc drawn colour-only, or physical but clipped instead of "aces", differs by
+    more than 10 levels."""
+    from dataclasses import replace
+
+    from bhraster.colour import RADIANCE_CODES
+    from bhraster.render.renderer import encode_srgb
+    from bhraster.scene.builtin import BUILTIN
+
+    scene, camera = BUILTIN[FLOW](W, H)
+    disc = scene.objects[0]
+    assert disc.material.radiance == "blackbody" and scene.tonemap == "aces"
+    doc = json.loads(urllib.request.urlopen(f"{site[0]}data/scenes/{FLOW}/scene.json", timeout=30).read())
+    assert doc["radiance_codes"] == RADIANCE_CODES and doc["objects"][0]["material"]["radiance"] == "blackbody"
+    assert (doc["render"]["tonemap"], doc["render"]["exposure"]) == ("aces", scene.exposure)
+    info, page = _screenshot(f"{site[0]}?scene={FLOW}&width={W}&height={H}", tmp_path, "physical")
+    ref = _python_image(bh_renderer, scene, camera)
+    lit = _drawn(ref) & _drawn(page)
+    assert lit.mean() > 0.05
+    diff = float(np.abs(page - ref)[lit].mean())
+    assert diff < 3.0, diff
+    colour_only = replace(scene, objects=[replace(disc, material=replace(disc.material, radiance="color"))])
+    clipped = encode_srgb(bh_renderer.render(scene, camera)).astype(int)
+    for other in (_python_image(bh_renderer, colour_only, camera), clipped):
+        assert np.abs(page - other)[lit].mean() > 10.0
 
 
 @needs_browser

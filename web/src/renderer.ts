@@ -17,6 +17,15 @@ import presentWgsl from "./present.wgsl?raw";
 
 const COLOR_FORMAT: GPUTextureFormat = "rgba16float";
 const DEPTH_FORMAT: GPUTextureFormat = "depth32float";
+/** Tone curves of the present pass (present.wgsl, its uniform's y), by the scene's `tonemap`. */
+const TONE_CURVES: Record<string, number> = { clip: 0, aces: 1 };
+
+/** present.wgsl's code of the scene's tone curve (scenes without the field: "clip"). */
+function toneCurve(name: string | undefined): number {
+  const code = TONE_CURVES[name ?? "clip"];
+  if (code === undefined) throw new Error(`scene.json: unknown tone curve ${JSON.stringify(name)} (clip or aces)`);
+  return code;
+}
 
 
 export interface FrameStats {
@@ -41,7 +50,7 @@ class ObjectGPU {
       this.group1 = r.materialGroup(this.material, obj.texture);
     } else {
       const size = obj.kind === "point" ? desc.size_px! : desc.width_px!;
-      const style = new Float32Array([...desc.color!, 1, size, 0, 0, 0]);
+      const style = new Float32Array([...desc.color!, obj.radiance, size, 0, 0, 0]);
       this.style = d.createBuffer({ size: 32, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
       d.queue.writeBuffer(this.style, 0, style);
       this.group1 = r.styleGroup(this.style);
@@ -61,7 +70,7 @@ class ObjectGPU {
     const a = new Float32Array(layout.size / 4);
     const at = (f: string) => { const o = layout.fields!.get(f); if (o === undefined) throw new Error(`mesh.wgsl: Material has no ${f}`); return o / 4; };
     a.set([...m.color, m.texture ? 1 : 0], at("color"));
-    a.set([m.blackbody ? 1 : 0, m.emissive ? 1 : 0, m.shininess, m.double_sided ? 0 : 1], at("bb"));
+    a.set([m.blackbody ? this.obj.radiance : 0, m.emissive ? 1 : 0, m.shininess, m.double_sided ? 0 : 1], at("bb"));
     a.set([m.ambient, m.diffuse, m.specular, Math.min(lights.length, 4)], at("phong"));
     lights.slice(0, 4).forEach((l, i) => {
       a.set(l.direction.map((x) => -x), at("lights") + 8 * i);
@@ -382,7 +391,7 @@ export class Renderer {
       }
     }
     const tg = this.targetsFor(camera.width, camera.height);
-    d.queue.writeBuffer(this.exposureBuf, 0, new Float32Array([r.exposure, 0, 0, 0]));
+    d.queue.writeBuffer(this.exposureBuf, 0, new Float32Array([r.exposure, toneCurve(r.tonemap), 0, 0]));
     const e2 = d.createCommandEncoder();
     const bg = r.background;
     const rp = e2.beginRenderPass({

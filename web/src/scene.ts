@@ -5,16 +5,19 @@ import type { CameraDesc, Vec3 } from "./frame";
 import { fetchChecked } from "./tables";
 
 export interface MaterialDesc {
-  color: Vec3; texture: string | null; blackbody: boolean; emissive: boolean;
+  color: Vec3; texture: string | null; blackbody: boolean; radiance?: string; emissive: boolean;
   ambient: number; diffuse: number; specular: number; shininess: number; double_sided: boolean;
 }
 export interface ObjectDesc {
   kind: "mesh" | "lines" | "points"; pieces: number[]; vertices: number; primitives: number; worldline?: number;
   material?: MaterialDesc; color?: Vec3; size_px?: number; width_px?: number;
+  radiance?: string; // lines and points: "color" or "blackbody" (meshes: material.radiance)
 }
 export interface SceneDoc {
   format: string; version: number; name: string; camera: CameraDesc;
-  render: { orders: number[]; subdivision_px: number; background: Vec3; magnification: boolean; exposure: number };
+  render: { orders: number[]; subdivision_px: number; background: Vec3; magnification: boolean; exposure: number;
+            tonemap?: string; auto_exposure?: boolean; bloom?: number };
+  radiance_codes?: Record<string, number>; // radiance mode -> the value the shaders read (colour.RADIANCE_CODES)
   lights: { direction: Vec3; color: Vec3; intensity: number }[];
   objects: ObjectDesc[]; glb: string;
   worldlines?: number[][]; // moving objects: 8 float32 per world line (scene/motion.py pack())
@@ -26,7 +29,8 @@ export interface SceneDoc {
 
 /** One chunk of an object: packed WVerts and (for lines / triangles) its primitives as vec4<u32>. */
 export interface Piece { wverts: Float32Array<ArrayBuffer>; nVerts: number; prims: Uint32Array<ArrayBuffer> | null; nPrims: number; }
-export interface SceneObject { desc: ObjectDesc; kind: "tri" | "line" | "point"; pieces: Piece[]; texture: ImageBitmap | null; }
+/** radiance: the code the shaders read for the object's radiance mode (Material.bb.x, style.color.w). */
+export interface SceneObject { desc: ObjectDesc; kind: "tri" | "line" | "point"; pieces: Piece[]; texture: ImageBitmap | null; radiance: number; }
 export interface LoadedScene { doc: SceneDoc; objects: SceneObject[]; lut: Float32Array<ArrayBuffer>; }
 
 interface Gltf {
@@ -94,6 +98,15 @@ function piece(g: { json: Gltf; bin: Uint8Array }, meshIndex: number, kind: stri
   return { wverts: w, nVerts: n, prims, nPrims };
 }
 
+/** The shaders' code of an object's radiance mode (scene.json radiance_codes; scenes without the field:
+ * colour only, 1). An unknown mode is an error naming it. */
+function radianceCode(doc: SceneDoc, desc: ObjectDesc): number {
+  const mode = (desc.kind === "mesh" ? desc.material?.radiance : desc.radiance) ?? "color";
+  const codes = doc.radiance_codes ?? { color: 1 };
+  if (!(mode in codes)) throw new Error(`scene.json: unknown radiance mode ${JSON.stringify(mode)} of a ${desc.kind} object`);
+  return codes[mode];
+}
+
 export async function loadScene(baseUrl: string, progress?: (m: string) => void): Promise<LoadedScene> {
   const base = baseUrl.endsWith("/") ? baseUrl : baseUrl + "/";
   const res = await fetch(base + "scene.json");
@@ -118,7 +131,7 @@ export async function loadScene(baseUrl: string, progress?: (m: string) => void)
       }
       texture = textures.get(uri)!;
     }
-    objects.push({ desc, kind, pieces: desc.pieces.map((m) => piece(g, m, kind)), texture });
+    objects.push({ desc, kind, pieces: desc.pieces.map((m) => piece(g, m, kind)), texture, radiance: radianceCode(doc, desc) });
   }
   return { doc, objects, lut: new Float32Array(lutBuf) };
 }

@@ -14,8 +14,9 @@ Scenes (`export_scene`): scene.glb (glTF 2.0; one glTF mesh per renderer chunk o
 lines or points with POSITION, NORMAL, TEXCOORD_0, COLOR_0 and the application attributes _TEMPERATURE
 (kelvin, rest frame), _VELOCITY (3-velocity / c in the static frame, the disc's Doppler), _BRIGHTNESS),
 textures/*.png (sRGB), blackbody.bin (the colour model's float32 (T_MIN..T_MAX, 4) table) and
-scene.json (camera, orders, thresholds, background, lights, materials, sprite/line styles). The vertex
-attributes are exactly the WVert columns the Python renderer uploads (render/renderer.py _wverts).
+scene.json (camera, orders, thresholds, background, exposure and tone-map settings, lights, materials,
+sprite/line styles with each object's radiance mode and `radiance_codes`, the values the shaders read
+for the modes: bhraster.colour.RADIANCE_CODES). The vertex attributes are exactly the WVert columns the Python renderer uploads (render/renderer.py _wverts).
 """
 
 from __future__ import annotations
@@ -179,7 +180,7 @@ def _attributes(wv: np.ndarray, kind: str) -> dict:
 
 def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
     """(scene.json content, the glTF writer, {relative path: bytes} of textures) of a Scene + Camera."""
-    from ..colour import LUT_T_MAX, LUT_T_MIN
+    from ..colour import LUT_T_MAX, LUT_T_MIN, RADIANCE_CODES
     from ..render.projection import pack_world_lines, world_lines
     from ..render.renderer import _chunks, _vertex_normals, _wverts
     from ..scene.objects import DirectionalLight, Lines, Mesh, Points
@@ -198,12 +199,12 @@ def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
             kind, mode = "point", 0
             wv, prims = _wverts(obj.positions, obj.temperature, colors=obj.brightness[:, None],
                                 velocities=obj.velocities), None
-            desc = {"kind": "points", "color": list(obj.color), "size_px": obj.size_px}
+            desc = {"kind": "points", "color": list(obj.color), "size_px": obj.size_px, "radiance": obj.radiance}
             material = None
         elif isinstance(obj, Lines):
             kind, mode = "line", 1
             wv, prims = _wverts(obj.positions, obj.temperature, velocities=obj.velocities), obj.segments
-            desc = {"kind": "lines", "color": list(obj.color), "width_px": obj.width_px}
+            desc = {"kind": "lines", "color": list(obj.color), "width_px": obj.width_px, "radiance": obj.radiance}
             material = None
         elif isinstance(obj, Mesh):
             kind, mode = "tri", 4
@@ -221,7 +222,7 @@ def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
                     textures[key] = (uri, g.add_image_uri(uri))
                 tex_uri, tex_index = textures[key]
             mat = {"color": list(m.color), "texture": tex_uri,
-                   "blackbody": m.temperature is not None or obj.temperatures is not None,
+                   "blackbody": m.temperature is not None or obj.temperatures is not None, "radiance": m.radiance,
                    "emissive": m.emissive, "ambient": m.ambient, "diffuse": m.diffuse, "specular": m.specular,
                    "shininess": m.shininess, "double_sided": m.double_sided}
             material = g.add_material(m.color, tex_index, m.double_sided, {"bhraster": mat})
@@ -252,7 +253,9 @@ def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
         "keyframes": keys.tolist(),
         "render": {"orders": list(scene.orders), "subdivision_px": scene.subdivision_px,
                    "background": list(scene.background), "magnification": scene.magnification,
-                   "exposure": scene.exposure},
+                   "exposure": scene.exposure, "tonemap": scene.tonemap, "auto_exposure": scene.auto_exposure,
+                   "bloom": scene.bloom},
+        "radiance_codes": dict(RADIANCE_CODES),
         "lights": [{"direction": [float(x) for x in li.direction], "color": [float(x) for x in li.color],
                     "intensity": li.intensity} for li in lights],
         "objects": objects,
