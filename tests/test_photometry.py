@@ -357,3 +357,31 @@ def test_video_and_live_view_tone_map_like_render(bh_renderer, gpu_device, test_
     from PIL import Image
 
     assert np.array_equal(np.asarray(Image.open(tmp_path / "s.png")), bitmap)
+
+
+def test_raytrace_png_goes_through_the_tone_map_stage(tmp_path):
+    """`bhraster raytrace` of the physical disc writes the tone-mapped sRGB of its linear image ("aces",
+    as `bhraster render`); the bare clipped encoding differs (the negative control)."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from PIL import Image
+
+    from bhraster.raytrace import raytrace
+    from bhraster.render.renderer import encode_srgb
+    from bhraster.render.tonemap import tonemap
+    from bhraster.scene.builtin import BUILTIN
+
+    out = tmp_path / "disc.png"
+    src = str(Path(__file__).resolve().parents[1] / "src")
+    res = subprocess.run([sys.executable, "-m", "bhraster.cli.main", "raytrace", "disc", "-o", str(out),
+                          "--width", "64", "--height", "36", "--quiet"], capture_output=True, text=True,
+                         env=dict(os.environ, PYTHONPATH=src), timeout=300)
+    assert res.returncode == 0, res.stderr[-2000:]
+    scene, cam = BUILTIN["disc"](64, 36)
+    linear = raytrace(scene, cam, progress=False).image
+    png = np.asarray(Image.open(out).convert("RGB")).astype(int)
+    assert np.array_equal(png, encode_srgb(tonemap(linear, scene)))
+    assert np.abs(png - encode_srgb(linear)).max() > 10

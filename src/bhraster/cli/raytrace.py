@@ -38,7 +38,7 @@ def run(args) -> int:
     kw = {} if args.step is None else {"h": args.step}
     res = raytrace(scene, camera, progress=not args.quiet, **kw)
     try:
-        write_png(res.image, out)
+        write_png(res.image, out, scene)  # through the scene's tone-map stage, as `bhraster render`
     except OSError as e:
         raise InputError(f"cannot write {out}: {e.strerror or e}") from None
     print(f"bhraster: ray traced {camera.width}x{camera.height} in {res.seconds:.1f} s -> {out}", file=sys.stderr)
