@@ -50,9 +50,10 @@ class ObjectGPU {
       this.group1 = r.materialGroup(this.material, obj.texture);
     } else {
       const size = obj.kind === "point" ? desc.size_px! : desc.width_px!;
-      const style = new Float32Array([...desc.color!, obj.radiance, size, 0, 0, 0]);
+      const style = new Float32Array([...desc.color!, 1, size, 0, 0, 0]);
       this.style = d.createBuffer({ size: 32, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
       d.queue.writeBuffer(this.style, 0, style);
+      d.queue.writeBuffer(this.style, 12, new Float32Array([obj.radiance])); // style.color.w: the radiance code
       this.group1 = r.styleGroup(this.style);
     }
     this.addOrders(r, orders);
