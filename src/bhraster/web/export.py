@@ -16,7 +16,8 @@ lines or points with POSITION, NORMAL, TEXCOORD_0, COLOR_0 and the application a
 textures/*.png (sRGB), blackbody.bin (the colour model's float32 (T_MIN..T_MAX, 4) table) and
 scene.json (camera, orders, thresholds, background, exposure and tone-map settings, lights, materials,
 sprite/line styles with each object's radiance mode and `radiance_codes`, the values the shaders read
-for the modes: bhraster.colour.RADIANCE_CODES). The vertex attributes are exactly the WVert columns the Python renderer uploads (render/renderer.py _wverts).
+for the modes: bhraster.colour.RADIANCE_CODES). The vertex attributes are exactly the WVert columns
+the Python renderer uploads (render/renderer.py _wverts).
 """
 
 from __future__ import annotations
