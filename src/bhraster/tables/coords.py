@@ -150,12 +150,18 @@ B_CRIT = 1.5 * np.sqrt(3.0)
 
 
 def shadow_angle(v, dtype=np.float64):
-    """ψ_c(v): angular radius of the shadow seen by a static viewer at v,
-    sin ψ_c = (3√3/2)(1/v)√(1 − 1/v), with ψ_c > 90° inside the photon sphere."""
+    """ψ_c(v): angular radius of the shadow seen by a static viewer at v (> 90° inside the photon
+    sphere), as atan2(sin ψ_c, cos ψ_c) with sin ψ_c = (3√3/2)√(1 − 1/v)/v and
+    cos ψ_c = (2v − 3)/(2v)·√(1 + 3/v), the factorised 1 − sin² ψ_c = (27/4)(1/v − 2/3)²(1/v + 1/3).
+
+    Both factors stay accurate in float32 at v = 1.5, where sin ψ_c → 1: arcsin(sin ψ_c) there
+    would turn one float32 rounding of the sine (6e-8) into √(2·6e-8) rad = 0.02°.
+    """
     v = np.asarray(v, dtype=dtype)
-    s = np.minimum(dtype(B_CRIT) * np.sqrt(dtype(1.0) - dtype(1.0) / v) / v, dtype(1.0))
-    a = np.arcsin(s)
-    return np.where(v >= dtype(1.5), a, dtype(np.pi) - a).astype(dtype)
+    one = dtype(1.0)
+    s = dtype(B_CRIT) * np.sqrt(one - one / v) / v
+    c = (dtype(2.0) * v - dtype(3.0)) / (dtype(2.0) * v) * np.sqrt(one + dtype(3.0) / v)
+    return np.arctan2(s, c).astype(dtype)
 
 
 def ring_weight(phi, order, dtype=np.float64):

@@ -96,6 +96,15 @@ fn bh_near_coincident(p: f32, phi: f32, v: f32) -> vec3<f32> {
   return vec3<f32>(psi, gam, t * t * (3.0 - 2.0 * t));
 }
 
+// Angular radius ψ_c of the shadow seen by a static observer at radius r (> π/2 inside r = 1.5):
+// atan2 of sin ψ_c = (3√3/2)√(1 − 1/r)/r and cos ψ_c = (2r − 3)/(2r)·√(1 + 3/r), both accurate in
+// float32 at the photon sphere (asin of the sine would err by 0.02° there).  = coords.py shadow_angle().
+fn bh_shadow_angle(r: f32) -> f32 {
+  let s = 2.598076211353316 * sqrt(1.0 - 1.0 / r) / r;
+  let c = (2.0 * r - 3.0) / (2.0 * r) * sqrt(1.0 + 3.0 / r);
+  return atan2(s, c);
+}
+
 // The ray of the table's image order from P (radius p) to the viewer (radius v), angle φ apart.
 fn ray_lookup(m: TableMap, psi_tex: texture_3d<f32>, aux_tex: texture_3d<f32>,
               p: f32, phi: f32, v: f32) -> RayLookup {
@@ -130,13 +139,10 @@ fn ray_lookup(m: TableMap, psi_tex: texture_3d<f32>, aux_tex: texture_3d<f32>,
       out.gamma = mix(near.y, out.gamma, near.z);
     }
   } else {
-    // orders ≥ 1: residual against the shadow's edge ψ_c(v), sin ψ_c = (3√3/2)√(1 − 1/v)/v
+    // orders ≥ 1: residual against the shadow's edge ψ_c(v) (seen from V) and π − ψ_c(p) (from P)
     w = w * x;
-    let sc = min(2.598076211353316 * sqrt(1.0 - 1.0 / vc) / vc, 1.0);
-    let psi_c = select(BH_PI - asin(sc), asin(sc), vc >= 1.5);
-    out.psi = psi_res + psi_c;
-    let sg = min(2.598076211353316 * sqrt(1.0 - 1.0 / pc) / pc, 1.0);
-    out.gamma = aux.x + (BH_PI - select(BH_PI - asin(sg), asin(sg), pc >= 1.5));
+    out.psi = psi_res + bh_shadow_angle(vc);
+    out.gamma = aux.x + (BH_PI - bh_shadow_angle(pc));
     out.length = aux.y + (pc + vc);
     let sh = sin(0.5 * phi);
     let de = sqrt((pc - vc) * (pc - vc) + 4.0 * pc * vc * sh * sh);

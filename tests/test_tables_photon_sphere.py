@@ -1,0 +1,76 @@
+"""Tables next to the photon sphere r = 1.5: every order against the exact solver with one radius
+within 0.003 of 1.5, where the float32 reconstruction of the shadow's edge ψ_c must not lose
+precision (arcsin of sin ψ_c → 1 turns one rounding into 0.02°)."""
+
+import numpy as np
+import pytest
+
+import bhraster.tables.residuals as residuals
+from bhraster.physics import solve_rays
+from bhraster.tables import get_tables
+from bhraster.tables.coords import shadow_angle
+from bhraster.tables.interp import lookup
+
+
+def _shadow_angle_arcsin(v, dtype=np.float64):
+    """ψ_c through arcsin(sin ψ_c): ill-conditioned in float32 at v = 1.5 (the negative control)."""
+    v = np.asarray(v, dtype=dtype)
+    s = np.minimum(dtype(1.5 * np.sqrt(3.0)) * np.sqrt(dtype(1.0) - dtype(1.0) / v) / v, dtype(1.0))
+    a = np.arcsin(s)
+    return np.where(v >= dtype(1.5), a, dtype(np.pi) - a).astype(dtype)
+
+
+@pytest.fixture(scope="module")
+def tables():
+    return get_tables(orders=(0, 1, 2, 3), size="test", show_progress=False)
+
+
+def _points(which, n=20_000, seed=2):
+    """(p, φ, v) as float32-rounded float64: `which` ('p' or 'v') within 0.003 of 1.5, the other
+    radius log-uniform over [1.01, 500], φ uniform."""
+    rng = np.random.default_rng(seed)
+    r15 = 1.5 + rng.uniform(-0.003, 0.003, n)
+    other = np.exp(rng.uniform(np.log(1.01), np.log(500.0), n))
+    phi = rng.uniform(0.0, np.pi, n)
+    p, v = (other, r15) if which == "v" else (r15, other)
+    return tuple(np.float32(x).astype(np.float64) for x in (p, phi, v))
+
+
+def test_shadow_angle_float32_at_photon_sphere():
+    """ψ_c in float32 against float64 and against the arcsin form in float64 (independent)."""
+    v = (np.float32(1.5) + np.linspace(-0.01, 0.01, 20001)).astype(np.float32)
+    v = np.concatenate([v, np.geomspace(1.01, 500, 5000).astype(np.float32)])
+    exact = _shadow_angle_arcsin(v.astype(np.float64))
+    assert np.degrees(np.max(np.abs(shadow_angle(v.astype(np.float64)) - exact))) < 1e-7
+    assert np.degrees(np.max(np.abs(shadow_angle(v, np.float32) - exact))) < 1e-4
+    # negative control: arcsin in float32 errs by ~0.02° there
+    assert np.degrees(np.max(np.abs(_shadow_angle_arcsin(v, np.float32) - exact))) > 0.01
+
+
+# Δψ max (deg) of the 'test' tables with one radius within 0.003 of 1.5 (measured: order 0
+# 0.076/0.12, order 1 0.034/0.027, order 2 5e-4/2e-4, order 3 3e-5/1e-5; with ψ_c through
+# arcsin in float32 orders 1-3 err by 0.034° in ψ (viewer at 1.5) and in γ (vertex at 1.5))
+PSI_MAX = {0: 0.15, 1: 0.045, 2: 0.002, 3: 0.002}
+GAMMA_MAX = {2: 0.005, 3: 0.005}
+
+
+@pytest.mark.parametrize("which", ["v", "p"])
+def test_every_order_near_photon_sphere(tables, which, monkeypatch):
+    p, phi, v = _points(which)
+    for k in (0, 1, 2, 3):
+        ex = solve_rays(p, phi, v, k)
+        tb = lookup(tables[k], p, phi, v)
+        dpsi = np.nanmax(np.degrees(np.abs(tb["psi"] - ex.psi)))
+        dgam = np.nanmax(np.degrees(np.abs(tb["gamma"] - ex.gamma)))
+        assert np.all(np.isfinite(tb["psi"])), k
+        assert dpsi < PSI_MAX[k], (k, dpsi)
+        if k in GAMMA_MAX:
+            assert dgam < GAMMA_MAX[k], (k, dgam)
+    # negative control: the same lookup with ψ_c through float32 arcsin fails the bounds
+    monkeypatch.setattr(residuals, "shadow_angle", _shadow_angle_arcsin)
+    for k in (2, 3):
+        ex = solve_rays(p, phi, v, k)
+        tb = lookup(tables[k], p, phi, v)
+        err = np.degrees(np.abs(tb["psi" if which == "v" else "gamma"]
+                                - (ex.psi if which == "v" else ex.gamma)))
+        assert np.nanmax(err) > 5 * (PSI_MAX if which == "v" else GAMMA_MAX)[k], k
