@@ -42,13 +42,13 @@ def test_trilinear_is_exact_for_trilinear_functions():
 
 
 def test_small_table_accuracy(tables):
-    """Thresholds for the 'test' size (48³/32³ grids, under 1 MB): the same code path as the default
+    """Thresholds for the 'test' size (36×56×64 and 28×30×34 ψ grids, under 1 MB): the same code path as the default
     tables, whose figures are in the README (`bhraster tables report`)."""
     p, phi, v = sample_points(40_000, seed=3)
     e0 = order_errors(tables[0], p, phi, v)
     e1 = order_errors(tables[1], p, phi, v)
-    # measured on this sample: ψ max 0.18°/0.065°, mean+3σ 0.065°/0.023° (orders 0/1)
-    assert e0["psi"]["mean_3sigma"] < 0.09 and e0["psi"]["max"] < 0.3
+    # measured on this sample: ψ max 0.046°/0.060°, mean+3σ 0.024°/0.023° (orders 0/1)
+    assert e0["psi"]["mean_3sigma"] < 0.035 and e0["psi"]["max"] < 0.08
     assert e1["psi"]["mean_3sigma"] < 0.035 and e1["psi"]["max"] < 0.1
     for e in (e0, e1):
         assert e["gamma"]["mean_3sigma"] < 0.4

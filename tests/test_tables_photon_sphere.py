@@ -47,10 +47,10 @@ def test_shadow_angle_float32_at_photon_sphere():
     assert np.degrees(np.max(np.abs(_shadow_angle_arcsin(v, np.float32) - exact))) > 0.01
 
 
-# Δψ max (deg) of the 'test' tables with one radius within 0.003 of 1.5 (measured: order 0
-# 0.076/0.12, order 1 0.034/0.027, order 2 5e-4/2e-4, order 3 3e-5/1e-5; with ψ_c through
-# arcsin in float32 orders 1-3 err by 0.034° in ψ (viewer at 1.5) and in γ (vertex at 1.5))
-PSI_MAX = {0: 0.15, 1: 0.045, 2: 0.002, 3: 0.002}
+# Δψ max (deg) of the 'test' tables with one radius within 0.003 of 1.5 (measured, viewer/vertex
+# there: order 0 0.027/0.037, order 1 0.029/0.026, order 2 4e-4/1e-4, order 3 1e-4/3e-5; with ψ_c
+# through arcsin in float32 orders 2-3 err by 0.034° in ψ (viewer at 1.5) and in γ (vertex at 1.5))
+PSI_MAX = {0: 0.06, 1: 0.04, 2: 0.002, 3: 0.002}
 GAMMA_MAX = {2: 0.005, 3: 0.005}
 
 

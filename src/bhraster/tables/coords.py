@@ -174,10 +174,11 @@ def ring_weight(phi, order, dtype=np.float64):
 
 
 #: Order 0 switches from the table to the local bent-chord formula when |P − V| < NEAR·min(p, v),
-#: blended smoothly over NEAR_LO … NEAR_HI (measured: the formula errs by < 2.3e-4° below 3e-3,
-#: the table by < 6.2e-3° above it; the table alone errs by up to 1.7° next to P = V).
-NEAR_LO = 2e-3
-NEAR_HI = 4e-3
+#: blended smoothly over NEAR_LO … NEAR_HI (measured on the default tables: the formula errs by
+#: < 1.7e-3° below 5e-3 and 2.6e-3° below 6e-3, growing as ~D^2.3; the table by 4.9e-3° at 4e-3 …
+#: 5e-3, 4.4e-3° at 5e-3 … 6e-3, and up to 1.7° next to P = V).  Same numbers in lookup.wgsl.
+NEAR_LO = 4e-3
+NEAR_HI = 6e-3
 
 
 def near_coincident(p, phi, v, dtype=np.float64):

@@ -63,7 +63,7 @@ fn bh_isotropic(r: f32) -> f32 {
   return s * s * 0.25;
 }
 
-// Order 0 next to P = V (|P − V| < 4e-3 min(p, v)): the chord of the conformally flat optical metric
+// Order 0 next to P = V (|P − V| < 6e-3 min(p, v)): the chord of the conformally flat optical metric
 // (index n = (1 + q)³/(1 − q), q = 1/(4R)) bent by its curvature κ = ∇⊥ ln n at the midpoint; the
 // tangents at V and P differ from the chord direction by ∓ (D/2) κ.  Returns (ψ, γ, table weight).
 // Same arithmetic as tables/coords.py near_coincident().
@@ -92,7 +92,7 @@ fn bh_near_coincident(p: f32, phi: f32, v: f32) -> vec3<f32> {
   let psi = abs(atan2(t0.y, -t0.x));  // unsigned angles in [0, π]
   let gam = abs(atan2(-(cp * e.y - sp * e.x), cp * e.x + sp * e.y));
   let rel = sqrt((p - v) * (p - v) + 4.0 * p * v * sh * sh) / min(p, v);
-  let t = clamp((rel - 2e-3) / (4e-3 - 2e-3), 0.0, 1.0);
+  let t = clamp((rel - 4e-3) / (6e-3 - 4e-3), 0.0, 1.0);  // coords.py NEAR_LO, NEAR_HI
   return vec3<f32>(psi, gam, t * t * (3.0 - 2.0 * t));
 }
 
