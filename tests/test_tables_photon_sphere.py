@@ -10,6 +10,7 @@ from bhraster.physics import solve_rays
 from bhraster.tables import get_tables
 from bhraster.tables.coords import shadow_angle
 from bhraster.tables.interp import lookup
+from bhraster.tables.report import photon_sphere_points
 
 
 def _shadow_angle_arcsin(v, dtype=np.float64):
@@ -23,17 +24,6 @@ def _shadow_angle_arcsin(v, dtype=np.float64):
 @pytest.fixture(scope="module")
 def tables():
     return get_tables(orders=(0, 1, 2, 3), size="test", show_progress=False)
-
-
-def _points(which, n=20_000, seed=2):
-    """(p, φ, v) as float32-rounded float64: `which` ('p' or 'v') within 0.003 of 1.5, the other
-    radius log-uniform over [1.01, 500], φ uniform."""
-    rng = np.random.default_rng(seed)
-    r15 = 1.5 + rng.uniform(-0.003, 0.003, n)
-    other = np.exp(rng.uniform(np.log(1.01), np.log(500.0), n))
-    phi = rng.uniform(0.0, np.pi, n)
-    p, v = (other, r15) if which == "v" else (r15, other)
-    return tuple(np.float32(x).astype(np.float64) for x in (p, phi, v))
 
 
 def test_shadow_angle_float32_at_photon_sphere():
@@ -56,7 +46,7 @@ GAMMA_MAX = {2: 0.005, 3: 0.005}
 
 @pytest.mark.parametrize("which", ["v", "p"])
 def test_every_order_near_photon_sphere(tables, which, monkeypatch):
-    p, phi, v = _points(which)
+    p, phi, v = photon_sphere_points(20_000, which, seed=2)
     for k in (0, 1, 2, 3):
         ex = solve_rays(p, phi, v, k)
         tb = lookup(tables[k], p, phi, v)
@@ -74,3 +64,16 @@ def test_every_order_near_photon_sphere(tables, which, monkeypatch):
         err = np.degrees(np.abs(tb["psi" if which == "v" else "gamma"]
                                 - (ex.psi if which == "v" else ex.gamma)))
         assert np.nanmax(err) > 5 * (PSI_MAX if which == "v" else GAMMA_MAX)[k], k
+
+
+def test_report_measures_the_photon_sphere(tables):
+    """`bhraster tables report` statistics include the two photon-sphere samples for every order."""
+    from bhraster.tables.report import report
+
+    res = report(tables, n=2_000, n_photon_sphere=500)
+    assert res["photon_sphere_points"] == 500
+    for k in ("0", "1", "2", "3"):
+        for name in ("photon_sphere_v", "photon_sphere_p"):
+            st = res["orders"][k][name]
+            for q in ("psi", "gamma", "length", "magnification"):
+                assert st[q]["n"] > 0 and st[q]["max"] >= st[q]["p99"] >= 0, (k, name, q)

@@ -88,17 +88,23 @@ def run_report(args):
         print()
         return 0
     print(f"Table accuracy vs the exact solver, {res['points']:,} random points over p, v ∈ "
-          f"[1.01, 500] (log-uniform), φ ∈ [0°, 180°], 10% stress points; size '{args.size}', "
-          f"{res['memory_mb']:.1f} MiB")
-    hdr = f"{'order':>5} {'quantity':>14} {'max':>11} {'mean':>11} {'mean+3σ':>11}  unit"
+          f"[1.01, 500] (log-uniform), φ ∈ [0°, 180°], 10% stress points, and "
+          f"{res['photon_sphere_points']:,} each with v or p within 0.003 of 1.5; size "
+          f"'{args.size}', {res['memory_mb']:.1f} MiB")
+    hdr = f"{'order':>5} {'quantity':>14} {'max':>10} {'p99':>10} {'mean':>10} {'mean+3σ':>10}  unit"
     print(hdr)
     units = {"psi": "deg", "gamma": "deg", "length": "rel (abs < 1)", "time": "rel (abs < 1)",
              "magnification": "rel"}
     for k, e in res["orders"].items():
         for q in ("psi", "gamma", "length", "time", "magnification"):
             s = e[q]
-            print(f"{k:>5} {q:>14} {s['max']:11.3e} {s['mean']:11.3e} {s['mean_3sigma']:11.3e}  "
-                  f"{units[q]}")
+            print(f"{k:>5} {q:>14} {s['max']:10.3e} {s['p99']:10.3e} {s['mean']:10.3e} "
+                  f"{s['mean_3sigma']:10.3e}  {units[q]}")
+        for name, label in (("photon_sphere_v", "v ≈ 1.5"), ("photon_sphere_p", "p ≈ 1.5")):
+            ps = e[name]
+            print(f"{'':>5} {label:>14} max ψ {ps['psi']['max']:.3e}, γ {ps['gamma']['max']:.3e} "
+                  f"deg; length {ps['length']['max']:.3e}, magnification "
+                  f"{ps['magnification']['max']:.3e} rel")
         print(f"{'':>5} {'ψ max beyond':>14} |P−V| > 1e-2 r: {e['psi_max_beyond_pv']:.3e}, "
               f"|r − 1.5| > 0.03: {e['psi_max_beyond_photon_sphere']:.3e}, both: "
               f"{e['psi_max_beyond_both']:.3e} deg")

@@ -44,13 +44,25 @@ def sample_points(n, seed=0, stress_fraction=0.1):
     return tuple(np.float32(x).astype(np.float64) for x in (p, phi, v))
 
 
+def photon_sphere_points(n, which, seed=0, half_width=0.003):
+    """(p, φ, v) float32-rounded float64: radius `which` ('p' or 'v') uniform within half_width
+    of the photon sphere r = 1.5, the other radius log-uniform over [R_MIN, R_MAX], φ uniform."""
+    rng = np.random.default_rng(seed)
+    r15 = 1.5 + rng.uniform(-half_width, half_width, n)
+    other = np.exp(rng.uniform(np.log(R_MIN), np.log(R_MAX), n))
+    phi = rng.uniform(0.0, np.pi, n)
+    p, v = (other, r15) if which == "v" else (r15, other)
+    return tuple(np.float32(x).astype(np.float64) for x in (p, phi, v))
+
+
 def _stats(err):
     err = err[np.isfinite(err)]
     if err.size == 0:
-        return {"max": float("nan"), "mean": float("nan"), "mean_3sigma": float("nan"), "n": 0}
+        return {"max": float("nan"), "p99": float("nan"), "mean": float("nan"),
+                "mean_3sigma": float("nan"), "n": 0}
     mean = float(err.mean())
-    return {"max": float(err.max()), "mean": mean, "mean_3sigma": mean + 3 * float(err.std()),
-            "n": int(err.size)}
+    return {"max": float(err.max()), "p99": float(np.percentile(err, 99)), "mean": mean,
+            "mean_3sigma": mean + 3 * float(err.std()), "n": int(err.size)}
 
 
 def order_errors(table, p, phi, v, chunk=1 << 19, worst=False, progress=None):
@@ -100,19 +112,27 @@ def order_errors(table, p, phi, v, chunk=1 << 19, worst=False, progress=None):
     return out
 
 
-def report(tables, n=4_000_000, seed=0, progress=False):
-    """{order: {quantity: stats}} for every order of a TableSet, plus memory and build time."""
+def report(tables, n=4_000_000, seed=0, progress=False, n_photon_sphere=None):
+    """{order: {quantity: stats}} for every order of a TableSet, plus memory and build time.
+
+    Besides the whole-domain sample, each order is measured on n_photon_sphere points (default
+    n/10, at least 10,000) with the viewer, and as many with the vertex, within 0.003 of r = 1.5
+    ("photon_sphere_v", "photon_sphere_p")."""
     p, phi, v = sample_points(n, seed)
-    res = {"points": int(n), "orders": {}}
+    m = n_photon_sphere if n_photon_sphere is not None else max(n // 10, 10_000)
+    ps = {f"photon_sphere_{w}": photon_sphere_points(m, w, seed + 1 + i) for i, w in enumerate("vp")}
+    res = {"points": int(n), "photon_sphere_points": int(m), "orders": {}}
     bar = None
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=n * len(tables.orders), unit="ray", unit_scale=True, desc="report",
-                   leave=False, file=sys.stderr)
+        bar = tqdm(total=(n + 2 * m) * len(tables.orders), unit="ray", unit_scale=True,
+                   desc="report", leave=False, file=sys.stderr)
     for k in tables.orders:
         t = tables[k]
         e = order_errors(t, p, phi, v, worst=True, progress=bar)
+        for name, pts in ps.items():
+            e[name] = order_errors(t, *pts, worst=True, progress=bar)
         e["memory_mb"] = (t.psi.nbytes + t.aux.nbytes) / 2**20
         e["psi_grid"] = list(t.spec.psi_shape)
         e["aux_grid"] = list(t.spec.aux_shape)
