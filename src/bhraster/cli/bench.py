@@ -69,37 +69,17 @@ def bench_solver(args):
 
 
 def bench_tables(args):
-    import os
-    import tempfile
+    from ..tables.bench import bench_tables as run_bench
 
-    from ..tables import get_tables
-
-    res = {"device": _cpu(), "size": args.size}
-    with tempfile.TemporaryDirectory() as tmp:
-        old = os.environ.get("BHRASTER_CACHE_DIR")
-        os.environ["BHRASTER_CACHE_DIR"] = tmp
-        try:
-            get_tables(size="test", show_progress=False)  # compile the solver first
-            t0 = time.perf_counter()
-            ts = get_tables(size=args.size, show_progress=not args.json)
-            res["build_seconds"] = time.perf_counter() - t0
-            loads = []
-            for _ in range(args.repeat):
-                t0 = time.perf_counter()
-                get_tables(size=args.size, show_progress=False)
-                loads.append(time.perf_counter() - t0)
-            res["load_seconds"] = statistics.median(loads)
-            res["megabytes"] = ts.nbytes() / 2**20
-            res["rays"] = ts.meta.get("rays")
-        finally:
-            if old is None:
-                os.environ.pop("BHRASTER_CACHE_DIR", None)
-            else:
-                os.environ["BHRASTER_CACHE_DIR"] = old
+    res = {"device": _cpu(), **run_bench(size=args.size, repeat=args.repeat)}
     if not args.json:
-        print(f"tables '{args.size}': {res['rays']:,} rays, build {res['build_seconds']:.1f} s, "
-              f"load {res['load_seconds'] * 1e3:.0f} ms (median of {args.repeat}), "
-              f"{res['megabytes']:.1f} MiB")
+        f, r = res["fresh"], res["rebuild"]
+        print(f"tables '{args.size}' (orders 0, 1): {res['rays']:,} rays, {res['megabytes']:.1f} MiB")
+        print(f"{'run':>28} {'build s':>8} {'process s':>10} {'CPU s':>7}")
+        for name, x in (("fresh (numba JIT included)", f), ("rebuild (numba cache warm)", r)):
+            print(f"{name:>28} {x['build_seconds']:8.1f} {x['process_seconds']:10.1f} "
+                  f"{x['cpu_seconds']:7.1f}")
+        print(f"load {res['load_seconds'] * 1e3:.0f} ms (median of {args.repeat})")
     print(json.dumps(res))
     return 0
 
