@@ -78,10 +78,11 @@ def _o(k, psi, aux, c0, c1, a=0.0, e=0.0, radial_e=0.0):
     return OrderSpec(k, tuple(psi), tuple(aux), c0, c1, a, e, radial_e)
 
 
-# Presets.  "default": the renderer's tables (orders 0, 1; ≤ 32 MB); "small" (≈ 8 MB) and "large"
-# (≈ 70 MB) show the convergence in `bhraster tables report`; "test": tiny and quick, for the
-# test-suite; "orders23": the tables of orders 2 and 3, added to any size that asks for them.  Grid sizes and angle maps were chosen with
-# `bhraster tables report` (see the README for the measured errors).
+# Presets.  "default": the renderer's tables (orders 0, 1; ≤ 32 MB); "small" (≈ 8.4 MiB, the web
+# page's) and "large" (≈ 85 MiB) show the convergence in `bhraster tables report`; "test": tiny and
+# quick, for the test-suite; "orders23": the tables of orders 2 and 3, added to any size that asks
+# for them.  Grid sizes and maps were chosen from the interpolation error along each axis separately
+# and checked with `bhraster tables report` (docs/tables.md has the measured errors).
 PRESETS = {
     "default": [
         _o(0, (120, 200, 210), (64, 64, 64), 0.0, 0.0, 0.4, 0.0, 0.55),
