@@ -71,7 +71,7 @@ def run_info(args):
         am = o.angle_map
         print(f"order {o.order}: psi grid {o.psi_shape} (r32float), aux grid {o.aux_shape} "
               f"(rgba32float), {o.nbytes() / 2**20:.2f} MiB, angle map c0={am.c0} c1={am.c1} "
-              f"a={am.a} e={am.e}")
+              f"a={am.a} e={am.e}, radial map e={o.radial_e}")
     print(f"total {spec.nbytes() / 2**20:.2f} MiB")
     return 0
 

@@ -1,13 +1,15 @@
 """Table coordinates: the map (p, φ, v) → [0, 1]³ of every image order, and the smooth residuals
 that the tables hold instead of the raw ray quantities.
 
-Why these choices (measured; see ../shared/notes/interpolation.md and `bhraster tables report`):
+Why these choices (measured with `bhraster tables report`; figures in docs/tables.md):
 
 * Radii enter through x(r) = ln(4R(r) − 1) rescaled to [0, 1], where R = (√r + √(r − 1))²/4 is the
   isotropic radius, in which the optical metric is conformally flat: the grid crowds towards the horizon,
-  where everything bends fastest, and is logarithmic far away.
-* The angle enters through s(φ) = c_lin·x + c_0·√x + c_1·(1 − √(1 − x)), x = φ/π, which packs
-  grid lines towards φ = 0 and φ = π (the P = V corner and the Einstein ring).
+  where everything bends fastest, and is logarithmic far away; s = x + (e/π) sin πx grades it
+  further per order (RadialMap).
+* The angle enters through s(φ) (AngleMap, x = φ/π): x + (a/2π) sin 2πx − (e/π) sin πx packs grid
+  lines towards φ = 0 and φ = π (the P = V corner and the Einstein ring); the square-root terms
+  c_0·√x + c_1·(1 − √(1 − x)) pack harder but bend functions that are linear in φ.
 * ψ itself jumps at P = V (from 0° or 180° to ~90° within |p − v|).  Order 0 therefore stores
   ψ − ψ_R, where ψ_R is the chord angle of the optical metric, which carries the jump; likewise
   γ − γ_R.  The spatial metric is conformally flat in isotropic coordinates, so near P = V the
