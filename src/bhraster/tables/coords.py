@@ -1,13 +1,15 @@
 """Table coordinates: the map (p, φ, v) → [0, 1]³ of every image order, and the smooth residuals
 that the tables hold instead of the raw ray quantities.
 
-Why these choices (measured; see ../shared/notes/interpolation.md and `bhraster tables report`):
+Why these choices (measured with `bhraster tables report`; figures in docs/tables.md):
 
 * Radii enter through x(r) = ln(4R(r) − 1) rescaled to [0, 1], where R = (√r + √(r − 1))²/4 is the
   isotropic radius, in which the optical metric is conformally flat: the grid crowds towards the horizon,
-  where everything bends fastest, and is logarithmic far away.
-* The angle enters through s(φ) = c_lin·x + c_0·√x + c_1·(1 − √(1 − x)), x = φ/π, which packs
-  grid lines towards φ = 0 and φ = π (the P = V corner and the Einstein ring).
+  where everything bends fastest, and is logarithmic far away; s = x + (e/π) sin πx grades it
+  further per order (RadialMap).
+* The angle enters through s(φ) (AngleMap, x = φ/π): x + (a/2π) sin 2πx − (e/π) sin πx packs grid
+  lines towards φ = 0 and φ = π (the P = V corner and the Einstein ring); the square-root terms
+  c_0·√x + c_1·(1 − √(1 − x)) pack harder but bend functions that are linear in φ.
 * ψ itself jumps at P = V (from 0° or 180° to ~90° within |p − v|).  Order 0 therefore stores
   ψ − ψ_R, where ψ_R is the chord angle of the optical metric, which carries the jump; likewise
   γ − γ_R.  The spatial metric is conformally flat in isotropic coordinates, so near P = V the
@@ -150,12 +152,18 @@ B_CRIT = 1.5 * np.sqrt(3.0)
 
 
 def shadow_angle(v, dtype=np.float64):
-    """ψ_c(v): angular radius of the shadow seen by a static viewer at v,
-    sin ψ_c = (3√3/2)(1/v)√(1 − 1/v), with ψ_c > 90° inside the photon sphere."""
+    """ψ_c(v): angular radius of the shadow seen by a static viewer at v (> 90° inside the photon
+    sphere), as atan2(sin ψ_c, cos ψ_c) with sin ψ_c = (3√3/2)√(1 − 1/v)/v and
+    cos ψ_c = (2v − 3)/(2v)·√(1 + 3/v), the factorised 1 − sin² ψ_c = (27/4)(1/v − 2/3)²(1/v + 1/3).
+
+    Both factors stay accurate in float32 at v = 1.5, where sin ψ_c → 1: arcsin(sin ψ_c) there
+    would turn one float32 rounding of the sine (6e-8) into √(2·6e-8) rad = 0.02°.
+    """
     v = np.asarray(v, dtype=dtype)
-    s = np.minimum(dtype(B_CRIT) * np.sqrt(dtype(1.0) - dtype(1.0) / v) / v, dtype(1.0))
-    a = np.arcsin(s)
-    return np.where(v >= dtype(1.5), a, dtype(np.pi) - a).astype(dtype)
+    one = dtype(1.0)
+    s = dtype(B_CRIT) * np.sqrt(one - one / v) / v
+    c = (dtype(2.0) * v - dtype(3.0)) / (dtype(2.0) * v) * np.sqrt(one + dtype(3.0) / v)
+    return np.arctan2(s, c).astype(dtype)
 
 
 def ring_weight(phi, order, dtype=np.float64):
@@ -168,10 +176,11 @@ def ring_weight(phi, order, dtype=np.float64):
 
 
 #: Order 0 switches from the table to the local bent-chord formula when |P − V| < NEAR·min(p, v),
-#: blended smoothly over NEAR_LO … NEAR_HI (measured: the formula errs by < 2.3e-4° below 3e-3,
-#: the table by < 6.2e-3° above it; the table alone errs by up to 1.7° next to P = V).
-NEAR_LO = 2e-3
-NEAR_HI = 4e-3
+#: blended smoothly over NEAR_LO … NEAR_HI (measured on the default tables: the formula errs by
+#: < 1.7e-3° below 5e-3 and 2.6e-3° below 6e-3, growing as ~D^2.3; the table by 4.9e-3° at 4e-3 …
+#: 5e-3, 4.4e-3° at 5e-3 … 6e-3, and up to 1.7° next to P = V).  Same numbers in lookup.wgsl.
+NEAR_LO = 4e-3
+NEAR_HI = 6e-3
 
 
 def near_coincident(p, phi, v, dtype=np.float64):

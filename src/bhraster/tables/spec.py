@@ -78,30 +78,31 @@ def _o(k, psi, aux, c0, c1, a=0.0, e=0.0, radial_e=0.0):
     return OrderSpec(k, tuple(psi), tuple(aux), c0, c1, a, e, radial_e)
 
 
-# Presets.  "default": the renderer's tables (orders 0, 1; ≤ 32 MB); "small" (≈ 8 MB) and "large"
-# (≈ 70 MB) show the convergence in `bhraster tables report`; "test": tiny and quick, for the
-# test-suite; "orders23": the tables of orders 2 and 3, added to any size that asks for them.  Grid sizes and angle maps were chosen with
-# `bhraster tables report` (see the README for the measured errors).
+# Presets.  "default": the renderer's tables (orders 0, 1; ≤ 32 MB); "small" (≈ 8.4 MiB, the web
+# page's) and "large" (≈ 85 MiB) show the convergence in `bhraster tables report`; "test": tiny and
+# quick, for the test-suite; "orders23": the tables of orders 2 and 3, added to any size that asks
+# for them.  Grid sizes and maps were chosen from the interpolation error along each axis separately
+# and checked with `bhraster tables report` (docs/tables.md has the measured errors).
 PRESETS = {
     "default": [
-        _o(0, (140, 200, 150), (64, 64, 64), 0.0, 0.0, 0.6, 0.0, 0.7),
-        _o(1, (126, 126, 126), (48, 48, 48), 0.0, 0.0, 0.5, 0.0),
+        _o(0, (120, 200, 210), (64, 64, 64), 0.0, 0.0, 0.4, 0.0, 0.55),
+        _o(1, (100, 110, 126), (48, 48, 48), 0.0, 0.0, 0.5, 0.4, 0.3),
     ],
     "small": [
-        _o(0, (90, 128, 96), (48, 48, 48), 0.0, 0.0, 0.6, 0.0, 0.7),
-        _o(1, (80, 80, 80), (32, 32, 32), 0.0, 0.0, 0.5, 0.0),
+        _o(0, (76, 126, 132), (48, 48, 48), 0.0, 0.0, 0.4, 0.0, 0.55),
+        _o(1, (64, 70, 80), (32, 32, 32), 0.0, 0.0, 0.5, 0.4, 0.3),
     ],
     "large": [
-        _o(0, (196, 280, 210), (96, 96, 96), 0.0, 0.0, 0.6, 0.0, 0.7),
-        _o(1, (176, 176, 176), (64, 64, 64), 0.0, 0.0, 0.5, 0.0),
+        _o(0, (168, 280, 294), (96, 96, 96), 0.0, 0.0, 0.4, 0.0, 0.55),
+        _o(1, (140, 154, 176), (64, 64, 64), 0.0, 0.0, 0.5, 0.4, 0.3),
     ],
     "test": [
-        _o(0, (44, 56, 48), (24, 24, 24), 0.0, 0.0, 0.6, 0.0, 0.7),
-        _o(1, (32, 32, 32), (16, 16, 16), 0.0, 0.0, 0.5, 0.0),
+        _o(0, (36, 56, 64), (24, 24, 24), 0.0, 0.0, 0.4, 0.0, 0.55),
+        _o(1, (28, 30, 34), (16, 16, 16), 0.0, 0.0, 0.5, 0.4, 0.3),
     ],
     "orders23": [
-        _o(2, (64, 64, 64), (32, 32, 32), 0.0, 0.0, 0.5, 0.0),
-        _o(3, (64, 64, 64), (32, 32, 32), 0.0, 0.0, 0.5, 0.0),
+        _o(2, (48, 48, 48), (32, 32, 32), 0.0, 0.0, 0.5, 0.0),
+        _o(3, (40, 40, 40), (32, 32, 32), 0.0, 0.0, 0.5, 0.0),
     ],
 }
 
