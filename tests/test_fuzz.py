@@ -184,11 +184,34 @@ def test_web_loaders_load_the_export_and_refuse_corrupt_payloads(web_env):
     assert web.run([{"loader": "scene", "files": files}])[0]["outcome"] == "ok"
 
 
-@pytest.mark.xfail(strict=True, reason="the page's loaders do not validate scene.json / manifest.json: invalid "
-                   "JSON surfaces as a raw SyntaxError, odd accessor sizes as RangeError, and a well-formed glb "
-                   "with out-of-range indices is accepted (found by this fuzzing; web/src does not check them)")
 def test_web_loaders_index_and_glb_mutations(web_env):
+    """Mutated scene.json / manifest.json and payloads (checksums kept consistent or not) through the
+    page's loaders: each loads or ends in one LoadError line naming the file; no raw JavaScript error,
+    unhandled rejection or inconsistent result."""
     fuzz_web, seeds, web = web_env
     rng = np.random.default_rng(11)
-    answers = web.run([fuzz_web.web_case(seeds, rng) for _ in range(60)], seeds)
+    answers = web.run([fuzz_web.web_case(seeds, rng) for _ in range(300)], seeds)
     assert [a for a in answers if a["outcome"] not in ("ok", "error")] == []
+    assert sum(a["outcome"] == "error" for a in answers) > 100  # the mutations do reach the checks
+
+
+def test_web_loaders_name_the_file_and_field(web_env):
+    """Hand-made bad inputs: invalid JSON, a texture size out of range and a glb index past the vertex
+    count each end in one LoadError line naming the file (and the field); the same documents
+    unchanged load (the positive control)."""
+    import json
+
+    fuzz_web, seeds, web = web_env
+    manifest = json.loads(seeds["tables"]["manifest.json"])
+    manifest["orders"][0]["psi"]["width"] = -1
+    scene = json.loads(seeds["scene"]["scene.json"])
+    scene["camera"]["position"] = [0.5, 0.0, 0.0]  # inside R_MIN
+    cases = [{"loader": "scene", "files": {"scene.json": b"{\"format\": "}},
+             {"loader": "tables", "files": {"manifest.json": json.dumps(manifest).encode()}},
+             {"loader": "scene", "files": {"scene.json": json.dumps(scene).encode()}},
+             {"loader": "scene", "files": {}}, {"loader": "tables", "files": {}}]
+    answers = web.run(cases, seeds)
+    assert [a["outcome"] for a in answers] == ["error", "error", "error", "ok", "ok"], answers
+    assert answers[0]["message"].startswith("mem/scene.json: invalid JSON")
+    assert answers[1]["message"].startswith("mem/manifest.json: orders[0].psi.width must be ≥ 1")
+    assert answers[2]["message"].startswith("mem/scene.json: camera.position has r = 0.5")

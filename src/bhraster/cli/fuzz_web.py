@@ -5,14 +5,16 @@ The two modules are bundled with the esbuild that vite ships (web/node_modules) 
 by node: `fetch` serves the case's files from memory, `createImageBitmap` accepts PNG bytes only (as
 a browser's decoder would refuse others), and `Tables` gets a stand-in GPUDevice that records the
 textures it is asked for; web/src/shaders.ts (WGSL gathered by vite's import.meta.glob) is replaced
-by a stub, the table loader needing only its bind-group layout. Cases go to one node process as JSON
+by a stub, the table loader needing only its bind-group layout and the scene loader project.wgsl
+(the capacities of struct Frame's world-line and keyframe arrays). Cases go to one node process as JSON
 lines, answers come back the same way.
 
 Outcomes: `ok` (the loader resolved; checked here that every primitive indexes an existing vertex,
 every packed vertex buffer has 20 float32 per vertex, and every table texture gets exactly
-width·height·depth·channels texels), `error` (the loader threw the page's own Error, one line:
-what the page shows), `raw` (it threw a JavaScript TypeError / RangeError / SyntaxError ...: a
-message the page did not write), `bad` (it resolved with inconsistent data). `raw` and `bad` are
+width·height·depth·channels texels), `error` (the loader threw the page's LoadError
+(web/src/validate.ts), one line naming the file: what the page shows), `raw` (it threw anything
+else — a JavaScript TypeError / RangeError / SyntaxError, a plain Error — or left a promise rejection
+unhandled: a message the page did not write), `bad` (it resolved with inconsistent data). `raw` and `bad` are
 failures of the contract. Only a source checkout with `npm ci` done in web/ can run this.
 """
 
@@ -35,6 +37,7 @@ WEB = Path(__file__).resolve().parents[3] / "web"
 HARNESS_JS = r"""
 import { loadScene } from "@web/scene.ts";
 import { Tables } from "@web/tables.ts";
+import { LoadError } from "@web/validate.ts";
 import * as readline from "node:readline";
 
 globalThis.GPUShaderStage = { VERTEX: 1, FRAGMENT: 2, COMPUTE: 4 };
@@ -81,8 +84,10 @@ function check(loader, result, textures) {
   }
   return null;
 }
-// a browser logs an unhandled rejection and goes on; node would exit
-process.on("unhandledRejection", (e) => { process.stderr.write(`unhandled rejection: ${e && e.message}\n`); });
+// a browser logs an unhandled rejection and goes on; node would exit. Counted: the case that caused
+// it reports it (its answer waits one macrotask, after which node has emitted the event)
+let unhandled = [];
+process.on("unhandledRejection", (e) => { unhandled.push(String(e && e.message !== undefined ? e.message : e)); });
 const rl = readline.createInterface({ input: process.stdin, crlfDelay: Infinity });
 for await (const line of rl) {
   const c = JSON.parse(line);
@@ -97,8 +102,12 @@ for await (const line of rl) {
     out = bad ? { outcome: "bad", message: bad } : { outcome: "ok" };
   } catch (e) {
     const name = e && e.constructor ? e.constructor.name : typeof e;
-    out = { outcome: name === "Error" ? "error" : "raw", name, message: String(e && e.message !== undefined ? e.message : e) };
+    out = { outcome: e instanceof LoadError ? "error" : "raw", name, message: String(e && e.message !== undefined ? e.message : e) };
   }
+  if (out.outcome === "error" && /[\r\n]/.test(out.message)) out = { outcome: "raw", name: "LoadError on several lines", message: out.message };
+  await new Promise((r) => setImmediate(r));
+  if (unhandled.length) out = { outcome: "raw", name: "unhandled rejection", message: unhandled.join("; ") };
+  unhandled = [];
   process.stdout.write(JSON.stringify({ id: c.id, ...out }) + "\n");
 }
 """
@@ -106,6 +115,8 @@ for await (const line of rl) {
 BUILD_JS = r"""
 const esbuild = require(process.argv[2] + "/node_modules/esbuild");
 const path = require("path");
+const fs = require("fs");
+const project = fs.readFileSync(path.join(process.argv[2], "..", "src", "bhraster", "render", "shaders", "project.wgsl"), "utf8");
 const web = process.argv[2];
 esbuild.build({
   entryPoints: [process.argv[3]], bundle: true, platform: "node", format: "esm", outfile: process.argv[4],
@@ -114,7 +125,8 @@ esbuild.build({
     b.onResolve({ filter: /^@web\// }, (a) => ({ path: path.join(web, "src", a.path.slice(5)) }));
     b.onResolve({ filter: /\/shaders$/ }, () => ({ path: "shaders-stub", namespace: "stub" }));
     b.onLoad({ filter: /.*/, namespace: "stub" }, () => ({ loader: "js",
-      contents: "export const declaredEntries = () => []; export const shader = () => ''; export const SHADERS = {};" }));
+      contents: "export const declaredEntries = () => []; export const shader = () => ''; export const SHADERS = {}; " +
+                "export const PROJECT_WGSL = " + JSON.stringify(project) + ";" }));
   } }],
 }).catch(() => process.exit(1));
 """
