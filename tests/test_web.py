@@ -171,6 +171,9 @@ def site(tmp_path_factory, test_tables):
     for name in (MOVING, FLOW, FALL):  # moving scenes (issue 7), when the package has them
         if name in BUILTIN:
             export_scene(*BUILTIN[name](W, H), data / "scenes" / name, name=name)
+    broken = data / "scenes" / "broken"  # a scene.json cut short: the page's one-line LoadError
+    broken.mkdir()
+    (broken / "scene.json").write_text('{"format": "bhraster-web-scene", "version": 1, "name": ')
     server = make_server(0, data, WEB / "dist", quiet=True)
     threading.Thread(target=server.serve_forever, daemon=True).start()
     yield f"http://127.0.0.1:{server.server_address[1]}/", scene, camera
@@ -400,6 +403,17 @@ def test_page_without_webgpu_says_so(site):
     assert info["state"] == "error" and "navigator.gpu is missing" in (info["message"] or ""), info
     info = _page(f"{url}?scene=default&width={W}&height={H}&bind=fast", timeout=90)
     assert info["state"] == "error" and "bind=fast" in (info["message"] or ""), info
+
+
+@needs_browser
+def test_page_with_corrupt_scene_names_the_file(site):
+    """A scene.json that is not valid JSON: the page's message names the file and the problem on one
+    line (no raw SyntaxError)."""
+    url, _, _ = site
+    info = _page(f"{url}?scene=broken&width={W}&height={H}", timeout=90)
+    msg = info["message"] or ""
+    assert info["state"] == "error" and "scenes/broken/scene.json: invalid JSON" in msg and "\n" not in msg, info
+    assert msg.startswith("Cannot load the page's data:"), info
 
 
 @needs_browser

@@ -11,6 +11,7 @@ import { Renderer, type FrameStats, worldLineMode } from "./renderer";
 import { loadScene, type LoadedScene } from "./scene";
 import { type BindMode, setBindMode, storageBuffersNeeded, uniformSafe } from "./shaders";
 import { Tables } from "./tables";
+import { LoadError } from "./validate";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 const params = new URLSearchParams(location.search);
@@ -123,8 +124,9 @@ async function main() {
   let names = [sceneName];
   try {
     const res = await fetch(`${dataUrl}scenes/index.json`);
-    if (res.ok) names = (await res.json()).scenes as string[];
-  } catch { /* no index: just this scene */ }
+    const list = res.ok ? (await res.json()).scenes : null;
+    if (Array.isArray(list) && list.every((n) => typeof n === "string")) names = list;
+  } catch { /* no index (or not a list of names): just this scene */ }
   if (!names.includes(sceneName)) names.unshift(sceneName);
   for (const n of names) select.add(new Option(n, n, n === sceneName, n === sceneName));
   select.addEventListener("change", () => { params.set("scene", select.value); location.search = params.toString(); });
@@ -270,4 +272,6 @@ async function main() {
   };
 }
 
-main().catch((e) => fail(`The page could not start: ${(e as Error).message ?? e}`));
+// a data file the page cannot use: its one-line LoadError ("FILE: problem") is the message shown
+main().catch((e) => fail(e instanceof LoadError ? `Cannot load the page's data: ${e.message}` :
+  `The page could not start: ${(e as Error).message ?? e}`));
