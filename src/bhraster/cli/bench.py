@@ -11,10 +11,9 @@ import sys
 import time
 
 
-
 def add_parser(sub):
     p = sub.add_parser("bench", help="benchmarks (the paper's Table 3; solver; tables)")
-    p.add_argument("what", nargs="?", default="scenes", choices=("scenes", "solver", "tables"))
+    p.add_argument("what", nargs="?", default="scenes", choices=("scenes", "solver", "tables", "shadow"))
     p.add_argument("--json", action="store_true", help="print one JSON object on standard output")
     p.add_argument("--points", type=int, default=1_000_000, help="solver: rays per run")
     p.add_argument("--repeat", type=int, default=3, help="runs; medians are reported")
@@ -25,6 +24,9 @@ def add_parser(sub):
     p.add_argument("--scenes", default=None, help="scenes: comma-separated subset")
     p.add_argument("--raytrace", action="store_true",
                    help="scenes: also time the reference ray tracer on each frame (slow)")
+    from ..render import shadow_bench  # (its options)
+
+    shadow_bench.add_arguments(p)
     p.set_defaults(func=run)
     return p
 
@@ -113,5 +115,12 @@ def bench_scenes(args):
     return run_table3(args)
 
 
+def bench_shadow(args):
+    from ..render.shadow_bench import run_shadow_bench
+
+    return run_shadow_bench(args)
+
+
 def run(args):
-    return {"solver": bench_solver, "tables": bench_tables, "scenes": bench_scenes}[args.what](args)
+    return {"solver": bench_solver, "tables": bench_tables, "scenes": bench_scenes,
+            "shadow": bench_shadow}[args.what](args)

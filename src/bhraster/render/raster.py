@@ -34,10 +34,13 @@ def render_source(name: str, blackbody: bool = True) -> str:
 
 
 class Raster:
-    """Render pipelines (mesh, lines, points), the black-body LUT texture and the render targets."""
+    """Render pipelines (mesh, lines, points), the black-body LUT texture and the render targets.
+    shadow_mask: after the meshes, paint the shadow black over every mesh fragment behind the horizon
+    crossing of its ray (shadow.wgsl fs_mask); False: the shadow only lies behind everything."""
 
-    def __init__(self, device, frame_layout, samples: int = 1):
+    def __init__(self, device, frame_layout, samples: int = 1, shadow_mask: bool = True):
         self.device = device
+        self.shadow_mask = bool(shadow_mask)
         self.samples = int(samples)  # MSAA samples per pixel (1 or 4), resolved before readback
         lut = blackbody_lut()
         self.lut = device.create_texture(size=(len(lut), 1, 1), dimension="1d", format="rgba32float",
@@ -81,6 +84,13 @@ class Raster:
             depth_stencil={"format": DEPTH_FORMAT, "depth_write_enabled": True, "depth_compare": "less"},
             multisample={"count": self.samples},
             fragment={"module": module, "entry_point": "fs_main", "targets": [{"format": COLOR_FORMAT}]})
+        self.mask = device.create_render_pipeline(
+            layout=device.create_pipeline_layout(bind_group_layouts=[frame_layout]),
+            vertex={"module": module, "entry_point": "vs_main", "buffers": []},
+            primitive={"topology": "triangle-list", "cull_mode": "none"},
+            depth_stencil={"format": DEPTH_FORMAT, "depth_write_enabled": False, "depth_compare": "less"},
+            multisample={"count": self.samples},
+            fragment={"module": module, "entry_point": "fs_mask", "targets": [{"format": COLOR_FORMAT}]})
         # triangle list -> index buffer (triangle_indices.wgsl), run before the render pass; triangles
         # covering no pixel centre become zero-area ones (only with one sample per pixel)
         self.index_layout = device.create_bind_group_layout(entries=[
@@ -176,7 +186,11 @@ class Raster:
         rp.set_bind_group(0, frame_group)
         rp.draw(3, 1)
         order = {"tri": 0, "tri_indexed": 0, "line": 1, "point": 2}
+        masked = not self.shadow_mask
         for kind, g1, g2, nv, ni, *index in sorted(draws, key=lambda d: order[d[0].split("/")[0]]):
+            if not masked and order[kind.split("/")[0]] > 0:
+                self._draw_mask(rp, frame_group)
+                masked = True
             if nv == 0 or ni == 0:
                 continue
             rp.set_pipeline(self.pipelines[kind])
@@ -188,8 +202,16 @@ class Raster:
                 rp.draw_indexed(nv, ni)
             else:
                 rp.draw(nv, ni)
+        if not masked:
+            self._draw_mask(rp, frame_group)
         rp.end()
         self.device.queue.submit([enc.finish()])
+
+    def _draw_mask(self, rp, frame_group) -> None:
+        """The exact shadow mask (shadow.wgsl fs_mask): after the meshes, before lines and points."""
+        rp.set_pipeline(self.mask)
+        rp.set_bind_group(0, frame_group)
+        rp.draw(3, 1)
 
     def read(self, width: int, height: int) -> np.ndarray:
         """The colour target as float32 (height, width, 3), linear RGB."""
