@@ -123,3 +123,41 @@ def test_einstein_fans_do_not_reach_over_the_mesh_boundary(gpu_device, test_tabl
         m[fans] = compare(scene, cam, renderer=r)["metrics"]
     assert m[True]["object_fraction_trace"] > 0.01
     assert m[True]["class_diff"] <= m[False]["class_diff"] + 1e-4, (m[True], m[False])
+
+
+def _inner_edge_px(renderer, k, width, n=48):
+    """Equivalent radius (pixels) of the dark disc inside image order k of the bright shell (r = 400,
+    viewer at r = 30, the shadow mask off so that the order's own inner edge shows)."""
+    from scipy import ndimage
+
+    from bhraster.render.shadow_bench import bright_shell, shell_camera
+
+    cam = shell_camera(width, width * 9 // 16)
+    img = renderer.render(bright_shell((k,), subdivisions=n), cam)
+    lum = img.sum(axis=2)
+    labels, _ = ndimage.label(lum < 1e-3 * lum.max())
+    return math.sqrt((labels == labels[cam.height // 2, cam.width // 2]).sum() / math.pi)
+
+
+@pytest.mark.gpu
+def test_two_chord_edges_halve_the_bias_of_a_concave_ring_edge(gpu_device):
+    """Order 2's image of the bright shell is a thin ring whose inner edge (the image of phi -> 180°,
+    exact solver) is made of chords of many triangles bent the same way: drawn as one chord each they
+    cut inside by about Δ/2 on average; with two chords per bending edge (EDGE_CHORDS) by about Δ/8."""
+    from bhraster.physics import solve_rays
+    from bhraster.render import Renderer
+    from bhraster.render.raster import Raster
+    from bhraster.tables import get_tables
+
+    width = 640
+    psi = float(solve_rays(np.array([400.0]), np.array([math.pi - 1e-4]), 30.0, 2).psi[0])
+    exact = math.tan(psi) / math.tan(math.radians(30.0)) * width / 2
+    tables = get_tables(orders=(0, 1, 2), size="test")
+    bias = {}
+    for chords in (True, False):
+        r = Renderer(tables=tables, device=gpu_device)
+        r.raster = Raster(gpu_device, r.frame_layout, 1, shadow_mask=False)
+        r.subdivider.edge_chords = chords
+        bias[chords] = _inner_edge_px(r, 2, width) - exact
+    assert -0.25 < bias[True] < 0.1, bias
+    assert bias[False] < -0.35, bias  # negative control: one chord per edge

@@ -61,11 +61,12 @@ export function uniqueEdges(prims: Uint32Array, nTris: number): { edges: Uint32A
 }
 
 /** subdivision.py worst_case: (new vertices, children, drawn entries) at most per primitive in one level.
- * A segment 1, 2, 2 (drawn as two chords); a triangle 3, 4, 1 at level 0, and 4, 6, 2 after it, where it
- * may become an Einstein-ring fan and a finished sector is drawn as 2 triangles (subdivide_common.wgsl). */
+ * A segment 1, 2, 2 (drawn as two chords); a triangle 3, 4, 4 at level 0 (finished with three two-chord
+ * edges: 4 triangles), and 4, 6, 4 after it, where it may become an Einstein-ring fan and a finished
+ * sector is drawn as 2 or 3 triangles (subdivide_common.wgsl). */
 export function worstCase(kind: Kind, level0: boolean): [number, number, number] {
   if (kind !== "tri") return [1, 2, 2];
-  return level0 ? [3, 4, 1] : [4, 6, 2];
+  return level0 ? [3, 4, 4] : [4, 6, 4];
 }
 
 /** GPU state of one object chunk for one image order (subdivision.py Job). */

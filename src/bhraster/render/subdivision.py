@@ -8,8 +8,8 @@ edges' midpoint deviation (+ 2 Δ) is culled at any level instead of being refin
 
 Host loop: all jobs advance one level per submit; after each level the counters of every job are read
 back in one small copy, which sizes the next level exactly. Before a level the host makes sure the
-worst case fits (worst_case(): 3 new vertices and 4 children per triangle at level 0, 4 and 6 after it,
-where a triangle may become an Einstein-ring fan), growing the buffers (×2, contents copied)
+worst case fits (worst_case(): 3 new vertices, 4 children and 4 drawn triangles per triangle at level 0,
+4, 6 and 4 after it, where a triangle may become an Einstein-ring fan), growing the buffers (×2, contents copied)
 up to the per-binding limit (device max binding size, ≤ 128 MiB) and the renderer's memory budget. When
 that is impossible, or at the level cap, the level is the last one: everything left is drawn as is —
 coarser but connected, since the split decision is per edge — and the budget hit is counted.
@@ -45,12 +45,13 @@ LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP = 0, 1, 2
 
 def worst_case(kind: str, level0: bool) -> tuple[int, int, int]:
     """(new vertices, children, drawn entries) at most per primitive in one level. A segment: 1, 2, 2
-    (drawn as two chords). A triangle: 3, 4, 1 (all edges split); after level 0 a triangle may become an
-    Einstein-ring fan (4 vertices, 6 sectors) and a finished sector is drawn as 2 triangles with 2 new
-    vertices (subdivide_common.wgsl): 4, 6, 2."""
+    (drawn as two chords). A triangle: 3, 4, 4 (all edges split, or finished with three two-chord edges,
+    edge_bends in subdivide_common.wgsl: 4 triangles); after level 0 a triangle may become an
+    Einstein-ring fan (4 vertices, 6 sectors), and a finished sector is drawn as 2 triangles with 2 new
+    vertices, 3 with 3 when its outer edge bends: 4, 6, 4."""
     if kind != "tri":
         return 1, 2, 2
-    return (3, 4, 1) if level0 else (4, 6, 2)
+    return (3, 4, 4) if level0 else (4, 6, 4)
 
 
 class Budget:
@@ -201,11 +202,13 @@ class Job:
 class Subdivider:
     """Compute pipelines of the two subdivision passes, and the level loop over jobs."""
 
-    def __init__(self, device, frame_layout, tables, flat: bool, level_cap: int = 12, fans: bool = True):
+    def __init__(self, device, frame_layout, tables, flat: bool, level_cap: int = 12, fans: bool = True,
+                 edge_chords: bool = True):
         self.device = device
         self.tables = tables
         self.level_cap = int(level_cap)
         self.fans = bool(fans)  # Einstein-ring fans (EINSTEIN_FANS in subdivide_common.wgsl)
+        self.edge_chords = bool(edge_chords)  # two-chord finished edges (EDGE_CHORDS, edge_bends)
         self.layout = device.create_bind_group_layout(entries=[
             storage_entry(0, True), storage_entry(1, False), storage_entry(2, False), storage_entry(3, True),
             storage_entry(4, False), storage_entry(5, False), storage_entry(6, False), storage_entry(7, True)])
@@ -237,7 +240,8 @@ class Subdivider:
             layout = self._layouts.get(kind, self._playout)
             self._pipelines[key] = self.device.create_compute_pipeline(layout=layout, compute={
                 "module": self._modules[kind], "entry_point": "main",
-                "constants": pipeline_constants(key[1]) | ({} if self.fans else {"EINSTEIN_FANS": 0})})
+                "constants": pipeline_constants(key[1]) | ({} if self.fans else {"EINSTEIN_FANS": 0})
+                             | ({} if self.edge_chords else {"EDGE_CHORDS": 0})})
         return self._pipelines[key]
 
     def _group(self, job: Job, src: str, dst: str):

@@ -45,6 +45,19 @@ fn edge_delta(a: PVert, b: PVert, m: PVert) -> f32 {
   return atan2(length(cross(m.sky.xyz, c)), dot(m.sky.xyz, c)) * 0.5 * frame.screen.x * frame.screen.z;
 }
 
+// Two-chord edges. A finished edge is a chord of its curved image, within delta (< Δ) of it but always on
+// the inner side of the bend, so the outlines that many edges bend alike (the rings around the shadow)
+// are biased by about Δ/2. An edge whose delta is EDGE_BEND Δ or more is therefore drawn as the two
+// chords through its projected midpoint m (within about delta/4 of the curve): its triangles are cut
+// there when drawn (put_pieces). Decided from the edge alone, like the split, so that both triangles on
+// an edge agree. Pipeline constant: false draws every finished edge as one chord.
+override EDGE_CHORDS: bool = true;
+const EDGE_BEND: f32 = 0.25;
+
+fn edge_bends(a: PVert, b: PVert, m: PVert, delta: f32) -> bool {
+  return EDGE_CHORDS && delta >= EDGE_BEND * frame.screen.w && a.sky.w > 0.5 && b.sky.w > 0.5 && m.sky.w > 0.5;
+}
+
 // Split decision for edge a–b with projected midpoint m. An edge with one drawable end point is split
 // too, so that the drawable part approaches the boundary of the valid region; none: dropped.
 fn edge_splits(a: PVert, b: PVert, m: PVert) -> bool {
@@ -329,29 +342,43 @@ fn tri_entry(a: u32, b: u32, c: u32, boundary: vec3<bool>) -> vec4<u32> {
 // (v_j, v_{j+1}) are split where split[j] at the midpoint vertex m[j] (n_split of them, 1–3): 2, 3 or 4
 // triangles into work_out, decided per edge so that neighbours sharing an edge agree (no T-junctions).
 fn put_children(id: vec3<u32>, m: vec3<u32>, split: vec3<bool>, n_split: u32, bnd: vec3<bool>) {
-  let w0 = atomicAdd(&counters.work, n_split + 1u);  // 1, 2, 3 splits -> 2, 3, 4 children
+  put_pieces(id, m, split, n_split, bnd, false);
+}
+
+// Entry i of work_out, or of `done` when finished.
+fn put_piece(finished: bool, i: u32, t: vec4<u32>) {
+  if (finished) { put_done(i, t); } else { put_work(i, t); }
+}
+
+// The 2, 3 or 4 triangles of triangle id cut at the midpoints m[j] of its edges where split[j]
+// (n_split of them, 1–3): into work_out (children, put_children) or, finished, into `done` (a triangle
+// with two-chord edges, edge_bends).
+fn put_pieces(id: vec3<u32>, m: vec3<u32>, split: vec3<bool>, n_split: u32, bnd: vec3<bool>, finished: bool) {
+  var w0 = 0u;  // 1, 2, 3 cuts -> 2, 3, 4 triangles
+  if (finished) { w0 = atomicAdd(&counters.done, n_split + 1u); } else { w0 = atomicAdd(&counters.work, n_split + 1u); }
+  let f = finished;
   let no = false;
   if (n_split == 3u) {
-    put_work(w0, tri_entry(id.x, m.x, m.z, vec3<bool>(bnd.x, no, bnd.z)));
-    put_work(w0 + 1u, tri_entry(m.x, id.y, m.y, vec3<bool>(bnd.x, bnd.y, no)));
-    put_work(w0 + 2u, tri_entry(m.z, m.y, id.z, vec3<bool>(no, bnd.y, bnd.z)));
-    put_work(w0 + 3u, tri_entry(m.x, m.y, m.z, vec3<bool>(no)));
+    put_piece(f, w0, tri_entry(id.x, m.x, m.z, vec3<bool>(bnd.x, no, bnd.z)));
+    put_piece(f, w0 + 1u, tri_entry(m.x, id.y, m.y, vec3<bool>(bnd.x, bnd.y, no)));
+    put_piece(f, w0 + 2u, tri_entry(m.z, m.y, id.z, vec3<bool>(no, bnd.y, bnd.z)));
+    put_piece(f, w0 + 3u, tri_entry(m.x, m.y, m.z, vec3<bool>(no)));
   } else if (n_split == 1u) {
     // The split edge e_s = (v_s, v_{s+1}) = (a, b) at midpoint m_s: (a, m_s, c) and (m_s, b, c).
     let s = select(select(0u, 1u, split.y), 2u, split.z);
     let v = rotate3(id, s);
     let b = rotate3b(bnd, s);  // a–b, b–c, c–a
     let ms = rotate3(m, s).x;
-    put_work(w0, tri_entry(v.x, ms, v.z, vec3<bool>(b.x, no, b.z)));
-    put_work(w0 + 1u, tri_entry(ms, v.y, v.z, vec3<bool>(b.x, b.y, no)));
+    put_piece(f, w0, tri_entry(v.x, ms, v.z, vec3<bool>(b.x, no, b.z)));
+    put_piece(f, w0 + 1u, tri_entry(ms, v.y, v.z, vec3<bool>(b.x, b.y, no)));
   } else {
     // Two split edges e_{u+1}, e_{u+2}; the unsplit one is e_u = (v_u, v_{u+1}) = (a, b).
     let u = select(select(0u, 1u, !split.y), 2u, !split.z);
     let v = rotate3(id, u);
     let b = rotate3b(bnd, u);  // a–b, b–c, c–a
     let mu = rotate3(m, u);  // mu.y on b–c, mu.z on c–a
-    put_work(w0, tri_entry(mu.y, v.z, mu.z, vec3<bool>(b.y, b.z, no)));
-    put_work(w0 + 1u, tri_entry(v.x, v.y, mu.y, vec3<bool>(b.x, b.y, no)));
-    put_work(w0 + 2u, tri_entry(v.x, mu.y, mu.z, vec3<bool>(no, no, b.z)));
+    put_piece(f, w0, tri_entry(mu.y, v.z, mu.z, vec3<bool>(b.y, b.z, no)));
+    put_piece(f, w0 + 1u, tri_entry(v.x, v.y, mu.y, vec3<bool>(b.x, b.y, no)));
+    put_piece(f, w0 + 2u, tri_entry(v.x, mu.y, mu.z, vec3<bool>(no, no, b.z)));
   }
 }

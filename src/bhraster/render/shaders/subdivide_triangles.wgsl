@@ -6,6 +6,7 @@
 // edges split (orientation kept), whose new midpoint vertices are interpolated in world space and
 // projected at once; the children go to work_out for the next level. At the last level
 // (final_level != 0) every triangle goes to `done` unless edge_culls() finds it has no continuous image.
+// A finished triangle's edges that bend are drawn as two chords (edge_bends, put_triangle_done).
 // A triangle whose image is outside the picture (off_screen3) is culled at any level. A triangle that a
 // singular half-axis crosses becomes a fan of sectors instead (Einstein-ring fans, subdivide_common.wgsl).
 // (Level 0 of a base mesh runs in subdivide_edges.wgsl + subdivide_triangles0.wgsl instead.)
@@ -52,11 +53,40 @@ fn put_side_points(e0: Edge, e2: Edge) -> u32 {
   return k;
 }
 
-// Draws the quad (k, v1, v2, k + 1) of sector `tri` (k, k + 1 from put_side_points) as two triangles.
-fn put_quad_done(k: u32, tri: vec4<u32>) {
+// Draws the quad (k, v1, v2, k + 1) of sector `tri` (k, k + 1 from put_side_points) as two triangles,
+// or, when its outer edge e1 bends (edge_bends), the pentagon (k, v1, m, v2, k + 1) through e1's
+// projected midpoint as three.
+fn put_quad_done(k: u32, tri: vec4<u32>, e1: Edge, q1: PVert, q2: PVert) {
+  if (edge_bends(q1, q2, e1.mq, e1.delta)) {
+    let m = atomicAdd(&counters.verts, 1u);
+    put_vertex(m, e1.mw, e1.mq);
+    let d = atomicAdd(&counters.done, 3u);
+    put_done(d, vec4<u32>(k, tri.y, m, 0u));
+    put_done(d + 1u, vec4<u32>(k, m, k + 1u, 0u));
+    put_done(d + 2u, vec4<u32>(k + 1u, m, tri.z, 0u));
+    return;
+  }
   let d = atomicAdd(&counters.done, 2u);
   put_done(d, vec4<u32>(k, tri.y, tri.z, 0u));
   put_done(d + 1u, vec4<u32>(k, tri.z, k + 1u, 0u));
+}
+
+// Draws finished triangle `tri` (boundary flags bnd), its edges that bend (edge_bends) as two chords
+// through their projected midpoints (put_pieces).
+fn put_triangle_done(tri: vec4<u32>, bnd: vec3<bool>, e0: Edge, e1: Edge, e2: Edge, q0: PVert, q1: PVert, q2: PVert) {
+  let bend = vec3<bool>(edge_bends(q0, q1, e0.mq, e0.delta), edge_bends(q1, q2, e1.mq, e1.delta),
+                        edge_bends(q2, q0, e2.mq, e2.delta));
+  let n_bend = dot(select(vec3<u32>(0u), vec3<u32>(1u), bend), vec3<u32>(1u));
+  if (n_bend == 0u) {
+    put_done(atomicAdd(&counters.done, 1u), tri);
+    return;
+  }
+  var m = vec3<u32>(0u);
+  var k = atomicAdd(&counters.verts, n_bend);
+  if (bend.x) { m.x = k; put_vertex(k, e0.mw, e0.mq); k++; }
+  if (bend.y) { m.y = k; put_vertex(k, e1.mw, e1.mq); k++; }
+  if (bend.z) { m.z = k; put_vertex(k, e2.mw, e2.mq); }
+  put_pieces(tri.xyz, m, bend, n_bend, bnd, true);
 }
 
 @compute @workgroup_size(64)
@@ -113,7 +143,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (!drawable || cull) { atomicAdd(&counters.culled, 1u); return; }
     let k = put_side_points(e0, e2);
     if (last) {
-      put_quad_done(k, tri);
+      put_quad_done(k, tri, e1, q1, q2);
     } else {
       let w = atomicAdd(&counters.work, 3u);
       put_work(w, vec4<u32>(tri.x, k, k + 1u, entry_w(SECTOR, vec3<bool>(false))));
@@ -126,9 +156,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (!drawable || cull) {
       atomicAdd(&counters.culled, 1u);
     } else if (!sector) {
-      put_done(atomicAdd(&counters.done, 1u), tri);
+      put_triangle_done(tri, bnd, e0, e1, e2, q0, q1, q2);
     } else {  // the quad (X_v1, v1, v2, X_v2)
-      put_quad_done(put_side_points(e0, e2), tri);
+      put_quad_done(put_side_points(e0, e2), tri, e1, q1, q2);
     }
     return;
   }
