@@ -125,39 +125,51 @@ def test_einstein_fans_do_not_reach_over_the_mesh_boundary(gpu_device, test_tabl
     assert m[True]["class_diff"] <= m[False]["class_diff"] + 1e-4, (m[True], m[False])
 
 
-def _inner_edge_px(renderer, k, width, n=48):
-    """Equivalent radius (pixels) of the dark disc inside image order k of the bright shell (r = 400,
-    viewer at r = 30, the shadow mask off so that the order's own inner edge shows)."""
-    from scipy import ndimage
 
-    from bhraster.render.shadow_bench import bright_shell, shell_camera
-
-    cam = shell_camera(width, width * 9 // 16)
-    img = renderer.render(bright_shell((k,), subdivisions=n), cam)
-    lum = img.sum(axis=2)
-    labels, _ = ndimage.label(lum < 1e-3 * lum.max())
-    return math.sqrt((labels == labels[cam.height // 2, cam.width // 2]).sum() / math.pi)
+def _disc(center, radius, n_rim):
+    """A flat disc facing the viewer (plane x = center.x): a centre vertex and n_rim rim vertices, whose
+    rim edges lie on the mesh's boundary."""
+    t = 2 * math.pi * np.arange(n_rim) / n_rim
+    rim = np.asarray(center) + radius * np.stack([np.zeros(n_rim), np.cos(t), np.sin(t)], -1)
+    pos = np.concatenate([[center], rim])
+    faces = np.array([[0, 1 + i, 1 + (i + 1) % n_rim] for i in range(n_rim)])
+    return Mesh(pos, faces, Material(temperature=6500.0, emissive=True, double_sided=True))
 
 
 @pytest.mark.gpu
-def test_two_chord_edges_halve_the_bias_of_a_concave_ring_edge(gpu_device):
-    """Order 2's image of the bright shell is a thin ring whose inner edge (the image of phi -> 180°,
-    exact solver) is made of chords of many triangles bent the same way: drawn as one chord each they
-    cut inside by about Δ/2 on average; with two chords per bending edge (EDGE_CHORDS) by about Δ/8."""
+def test_two_chord_outline_edges_keep_a_boundary_on_its_exact_image(gpu_device, test_tables):
+    """A 16-sided disc behind the hole (order 0): its image is lensed round the shadow, the outer outline
+    being the images of its 16 straight rim edges (mesh boundary) — curves that the exact solver gives
+    point by point (64 per edge, BRIEF pixel formula). Drawn as one chord per edge, the outline lies
+    inside them by about Δ/2 on average; with two chords per bending outline edge (EDGE_CHORDS) by
+    about Δ/8. Equivalent radii of the area inside the outline, rendered vs exact."""
+    from scipy import ndimage
+
+    from test_render_helpers import brief_pixel, sky_direction
     from bhraster.physics import solve_rays
     from bhraster.render import Renderer
     from bhraster.render.raster import Raster
-    from bhraster.tables import get_tables
 
-    width = 640
-    psi = float(solve_rays(np.array([400.0]), np.array([math.pi - 1e-4]), 30.0, 2).psi[0])
-    exact = math.tan(psi) / math.tan(math.radians(30.0)) * width / 2
-    tables = get_tables(orders=(0, 1, 2), size="test")
+    cam = dict(position=(30.0, 0.0, 0.0), look_at=(0.0, 0.0, 0.0), up=(0.0, 0.0, 1.0), fov_deg=60.0,
+               width=640, height=360)
+    center, radius, n_rim = np.array([-20.0, 0.4, 0.3]), 7.0, 16
+    disc = _disc(center, radius, n_rim)
+    rim = disc.positions[1:]
+    s = np.arange(64) / 64
+    P = np.concatenate([rim[i] + s[:, None] * (rim[(i + 1) % n_rim] - rim[i]) for i in range(n_rim)])
+    V = np.asarray(cam["position"])
+    phi = np.arctan2(np.linalg.norm(np.cross(P, V), axis=1), P @ V)
+    sol = solve_rays(np.linalg.norm(P, axis=1), phi, 30.0, 0)
+    px = brief_pixel(np.array([sky_direction(p, V, a, 0) for p, a in zip(P, sol.psi)]), **cam)
+    area = 0.5 * abs(np.dot(px[:, 0], np.roll(px[:, 1], -1)) - np.dot(px[:, 1], np.roll(px[:, 0], -1)))
+    exact = math.sqrt(area / math.pi)
     bias = {}
     for chords in (True, False):
-        r = Renderer(tables=tables, device=gpu_device)
+        r = Renderer(tables=test_tables, device=gpu_device)
         r.raster = Raster(gpu_device, r.frame_layout, 1, shadow_mask=False)
         r.subdivider.edge_chords = chords
-        bias[chords] = _inner_edge_px(r, 2, width) - exact
-    assert -0.25 < bias[True] < 0.1, bias
-    assert bias[False] < -0.35, bias  # negative control: one chord per edge
+        img = r.render(Scene(orders=(0,)).add(disc), Camera(**cam))
+        lit = ndimage.binary_fill_holes(img.sum(axis=2) > 0.0)
+        bias[chords] = math.sqrt(lit.sum() / math.pi) - exact
+    assert abs(bias[True]) < 0.08, bias  # (measured: -0.002 px)
+    assert bias[False] < -0.15, bias  # negative control, one chord per edge (measured: -0.23 px)

@@ -45,17 +45,30 @@ fn edge_delta(a: PVert, b: PVert, m: PVert) -> f32 {
   return atan2(length(cross(m.sky.xyz, c)), dot(m.sky.xyz, c)) * 0.5 * frame.screen.x * frame.screen.z;
 }
 
-// Two-chord edges. A finished edge is a chord of its curved image, within delta (< Δ) of it but always on
-// the inner side of the bend, so the outlines that many edges bend alike (the rings around the shadow)
-// are biased by about Δ/2. An edge whose delta is EDGE_BEND Δ or more is therefore drawn as the two
-// chords through its projected midpoint m (within about delta/4 of the curve): its triangles are cut
-// there when drawn (put_pieces). Decided from the edge alone, like the split, so that both triangles on
-// an edge agree. Pipeline constant: false draws every finished edge as one chord.
+// Two-chord outline edges. A finished edge is a chord of its curved image, within delta (< Δ) of it but
+// always on the inner side of the bend: where it is part of an outline (a silhouette or the mesh's
+// boundary) the image is biased by up to delta that way. Such an edge whose delta is between EDGE_BEND Δ
+// and Δ is drawn as the two chords through its projected midpoint m (within about delta/4 of the curve):
+// its triangles are cut there when drawn (put_pieces). Outline edges: on the mesh's boundary (work
+// entry flags), or folds, where the surface turns away from the ray: n·e, the (interpolated) normal
+// against the direction the light leaves P (PVert view), changes sign between the end points. Decided
+// from the edge alone, like the split, so that both triangles on an edge agree; interior edges keep
+// one chord. (An edge left at Δ or more by the last level also keeps its one chord.) Pipeline
+// constant: false draws every finished edge as one chord.
 override EDGE_CHORDS: bool = true;
 const EDGE_BEND: f32 = 0.25;
 
-fn edge_bends(a: PVert, b: PVert, m: PVert, delta: f32) -> bool {
-  return EDGE_CHORDS && delta >= EDGE_BEND * frame.screen.w && a.sky.w > 0.5 && b.sky.w > 0.5 && m.sky.w > 0.5;
+// Edge a–b (world wa, wb, projected a, b; midpoint m, deviation delta; on the mesh's boundary or not)
+// drawn as two chords.
+fn edge_bends(wa: WVert, wb: WVert, a: PVert, b: PVert, m: PVert, delta: f32, boundary: bool) -> bool {
+  if (!EDGE_CHORDS || delta < EDGE_BEND * frame.screen.w || delta >= frame.screen.w) { return false; }
+  if (!(a.sky.w > 0.5 && b.sky.w > 0.5 && m.sky.w > 0.5)) { return false; }
+  return boundary || edge_folds(wa, wb, a, b);
+}
+
+// The surface turns away from the ray along edge a–b: n·e has opposite signs at its end points.
+fn edge_folds(wa: WVert, wb: WVert, a: PVert, b: PVert) -> bool {
+  return dot(wa.nrm.xyz, a.view.xyz) * dot(wb.nrm.xyz, b.view.xyz) < 0.0;
 }
 
 // Split decision for edge a–b with projected midpoint m. An edge with one drawable end point is split
@@ -129,7 +142,7 @@ fn mid_vertex(a: WVert, b: WVert) -> WVert {
 // sides never need splitting. Its outer edge a–b is tested like any edge and split into sectors
 // (X, a, m), (X, m, b). A finished sector is drawn as the quad (X_a, a, b, X_b), X_v = X + ε (v − X) on
 // its radial sides next to X (X itself has no image point: it is the whole ring); its inner side
-// X_a–X_b, an arc of the ring, as a chord (FAN_ARC below). Should that chord be far from the arc while
+// X_a–X_b, an arc of the ring, as the two chords through the arc's middle (FAN_ARC below). Should that chord be far from the arc while
 // a–b is not, the sector is cut radially instead (SECTOR_INWARD, next level): the sector (X, a', b') and
 // the triangles (a', a, b), (a', b, b') with a', b' the midpoints of its radial sides. Work entries of
 // sectors carry SECTOR or SECTOR_INWARD in their kind bits (entry_kind), the apex X first. Only in
@@ -141,18 +154,20 @@ const SECTOR: u32 = 1u;
 const SECTOR_INWARD: u32 = 2u;
 // |X_v − X| / |X| (polar_radial keeps X_v's azimuth exact): the undrawn core of a fan is ~1e-6 |X| across
 const FAN_OFFSET: f32 = 1e-6;
-// A sector's inner side X_a–X_b is drawn as a chord of the ring. Its outer edge's test bounds it: the
-// outer edge spans the same azimuths about the shadow's centre, at a larger radius for the image order
-// whose pictures lie outside the ring (more curved), at a slightly smaller one for the order inside it,
-// where the chord then falls short of the ring by up to about that edge's deviation. The tables' ring
-// radius also differs between image orders by up to their error (~0.01°). So the inner corners' images
-// are moved across the ring by FAN_ARC Δ + FAN_MARGIN pixels (fan_overlap): the fans of the two orders
-// about X overlap on the ring instead of leaving a hairline gap. A sector whose inner side is still more
+// A sector's inner side X_a–X_b is drawn as the two chords of the ring through the arc's middle M
+// (ring_arc_middle; put_quad_done in subdivide_triangles.wgsl). The outer edge's test bounds the
+// single chord's deviation: the outer edge spans the same azimuths about the shadow's centre, at a
+// larger radius for the image order whose pictures lie outside the ring (more curved), at a slightly
+// smaller one for the order inside it, where one chord would fall short of the ring by up to about that
+// edge's deviation, the two chords by a quarter of it. The tables' ring radius also differs between
+// image orders by up to their error (~0.01°). So the inner corners' images are moved across the ring by
+// FAN_ARC Δ + FAN_MARGIN pixels (fan_overlap): the fans of the two orders about X overlap on the ring
+// instead of leaving a hairline gap (each ring image reaches that far beyond its exact edge). A sector whose inner side is still more
 // than FAN_ARC_MAX Δ from the ring (ring_arc_delta) although its outer edge does not split is cut
 // inwards (SECTOR_INWARD); rare, as that needs an outer edge with a nearly straight image spanning a
 // wide angle about the axis (its new vertices lie on radial sides that the neighbouring sector may keep
 // whole: a T-junction, exact only up to rounding).
-const FAN_ARC: f32 = 0.25;
+const FAN_ARC: f32 = 0.0625;
 const FAN_ARC_MAX: f32 = 2.0;
 const FAN_MARGIN: f32 = 0.15;
 
@@ -240,22 +255,33 @@ fn polar_radial(x: WVert, v: WVert, t: f32) -> Polar {
   return Polar(perp / max(rho, 1e-30), sqrt(along * along + rho * rho), atan2(rho, along), false);
 }
 
-// Deviation (pixels, as edge_delta) of the ring arc between the images qa, qb of a sector's inner
-// corners from its chord: the arc's middle is the direction at their mean angle psi from the hole's
-// centre, on the bisector of their azimuths about it (static frame). Huge for a half turn or more.
-fn ring_arc_delta(qa: PVert, qb: PVert) -> f32 {
+// Middle of the ring arc between the images qa, qb of a sector's inner corners: the direction at their
+// mean angle psi from the hole's centre, on the bisector of their azimuths about it (static frame); its
+// depth, view vector, redshift and magnification the mean of qa's and qb's. Not drawable (sky.w = 0)
+// for a half turn or more (no bisector).
+fn ring_arc_middle(qa: PVert, qb: PVert) -> PVert {
   let u = -frame.eye.xyz / frame.eye.w;
   let da = to_static(qa.sky.xyz);
   let db = to_static(qb.sky.xyz);
   let pa = da - dot(da, u) * u;
   let pb = db - dot(db, u) * u;
   let bis = pa / max(length(pa), 1e-30) + pb / max(length(pb), 1e-30);
-  if (length(bis) < 1e-3) { return 1e6; }
   let psi = 0.5 * (acos(clamp(dot(da, u), -1.0, 1.0)) + acos(clamp(dot(db, u), -1.0, 1.0)));
-  let sky = aberrate(cos(psi) * u + sin(psi) * normalize(bis)).xyz;
+  let sky = aberrate(cos(psi) * u + sin(psi) * bis / max(length(bis), 1e-30)).xyz;
   var m: PVert;
-  m.clip = pinhole_clip(sky, 0.0);
-  m.sky = vec4<f32>(sky, 1.0);
+  m.clip = pinhole_clip(sky, 0.5 * (qa.clip.z / qa.clip.w + qb.clip.z / qb.clip.w));
+  m.sky = vec4<f32>(sky, select(0.0, 1.0, length(bis) >= 1e-3));
+  let n = qa.view.xyz + qb.view.xyz;
+  m.view = vec4<f32>(select(qa.view.xyz, normalize(n), dot(n, n) > 0.0), 0.5 * (qa.view.w + qb.view.w));
+  m.extra = 0.5 * (qa.extra + qb.extra);
+  return m;
+}
+
+// Deviation (pixels, as edge_delta) of the ring arc between the images qa, qb of a sector's inner
+// corners from its chord (ring_arc_middle). Huge for a half turn or more.
+fn ring_arc_delta(qa: PVert, qb: PVert) -> f32 {
+  let m = ring_arc_middle(qa, qb);
+  if (m.sky.w < 0.5) { return 1e6; }
   return edge_delta(qa, qb, m);
 }
 
