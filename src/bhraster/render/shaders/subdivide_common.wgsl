@@ -45,30 +45,21 @@ fn edge_delta(a: PVert, b: PVert, m: PVert) -> f32 {
   return atan2(length(cross(m.sky.xyz, c)), dot(m.sky.xyz, c)) * 0.5 * frame.screen.x * frame.screen.z;
 }
 
-// Two-chord outline edges. A finished edge is a chord of its curved image, within delta (< Δ) of it but
-// always on the inner side of the bend: where it is part of an outline (a silhouette or the mesh's
-// boundary) the image is biased by up to delta that way. Such an edge whose delta is between EDGE_BEND Δ
-// and Δ is drawn as the two chords through its projected midpoint m (within about delta/4 of the curve):
-// its triangles are cut there when drawn (put_pieces). Outline edges: on the mesh's boundary (work
-// entry flags), or folds, where the surface turns away from the ray: n·e, the (interpolated) normal
-// against the direction the light leaves P (PVert view), changes sign between the end points. Decided
-// from the edge alone, like the split, so that both triangles on an edge agree; interior edges keep
-// one chord. (An edge left at Δ or more by the last level also keeps its one chord.) Pipeline
-// constant: false draws every finished edge as one chord.
+// Two-chord boundary edges. A finished edge is a chord of its curved image, within delta (< Δ) of it but
+// always on the inner side of the bend: where it is part of an outline the image is biased by up to
+// delta that way. An edge on the mesh's boundary (work entry flags) whose delta is between EDGE_BEND Δ
+// and Δ is drawn as the two chords through its projected midpoint m (within about delta/4 of the
+// curve): its triangle is cut there when drawn (put_pieces). Interior edges keep one chord, folds (where
+// the surface turns away from the ray) included. (An edge left at Δ or more by the last level also
+// keeps its one chord.) Pipeline constant: false draws every finished edge as one chord.
 override EDGE_CHORDS: bool = true;
 const EDGE_BEND: f32 = 0.25;
 
-// Edge a–b (world wa, wb, projected a, b; midpoint m, deviation delta; on the mesh's boundary or not)
-// drawn as two chords.
-fn edge_bends(wa: WVert, wb: WVert, a: PVert, b: PVert, m: PVert, delta: f32, boundary: bool) -> bool {
-  if (!EDGE_CHORDS || delta < EDGE_BEND * frame.screen.w || delta >= frame.screen.w) { return false; }
-  if (!(a.sky.w > 0.5 && b.sky.w > 0.5 && m.sky.w > 0.5)) { return false; }
-  return boundary || edge_folds(wa, wb, a, b);
-}
-
-// The surface turns away from the ray along edge a–b: n·e has opposite signs at its end points.
-fn edge_folds(wa: WVert, wb: WVert, a: PVert, b: PVert) -> bool {
-  return dot(wa.nrm.xyz, a.view.xyz) * dot(wb.nrm.xyz, b.view.xyz) < 0.0;
+// Edge a–b (projected end points a, b; midpoint m, deviation delta; on the mesh's boundary or not) drawn
+// as two chords.
+fn edge_bends(a: PVert, b: PVert, m: PVert, delta: f32, boundary: bool) -> bool {
+  if (!EDGE_CHORDS || !boundary || delta < EDGE_BEND * frame.screen.w || delta >= frame.screen.w) { return false; }
+  return a.sky.w > 0.5 && b.sky.w > 0.5 && m.sky.w > 0.5;
 }
 
 // Split decision for edge a–b with projected midpoint m. An edge with one drawable end point is split

@@ -2,9 +2,9 @@
 // subdivide_common.wgsl). Each edge (a, b) of the base mesh is shared by up to two triangles; its world
 // midpoint is projected here once (instead of once per triangle), the split decision of Fig. 10 is taken
 // and, when it splits, the midpoint vertex is added to the pool. edge_mid[e] = (midpoint vertex or NONE,
-// flags: bit 0 split, bit 1 culls at a last level, bit 2 midpoint drawable, bit 3 bends if an outline
-// edge (edge_bends as on the mesh's boundary), bit 4 folds (edge_folds): a finished triangle draws a
-// bending fold or boundary edge as two chords through the midpoint vertex; the midpoint deviation delta
+// flags: bit 0 split, bit 1 culls at a last level, bit 2 midpoint drawable, bit 3 bends if on the mesh's
+// boundary (edge_bends: a finished triangle whose edge it is draws it as two chords through the
+// midpoint vertex); the midpoint deviation delta
 // in pixels as f32 bits, 0); subdivide_triangles0.wgsl then builds the children.
 // info.pad = number of edges.
 
@@ -26,8 +26,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
   let qm = project_vertex(wm, info.order);
   let delta = edge_delta(qa, qb, qm);
   var flags = select(0u, 1u, edge_splits(qa, qb, qm)) | select(0u, 4u, qm.sky.w > 0.5)
-            | select(0u, 8u, edge_bends(wa, wb, qa, qb, qm, delta, true))
-            | select(0u, 16u, edge_folds(wa, wb, qa, qb));
+            | select(0u, 8u, edge_bends(qa, qb, qm, delta, true));
   var mid = NO_VERTEX;
   if (info.final_level != 0u) {
     if (edge_culls(wa.pos.xyz, wb.pos.xyz, qa, qb, qm, info.order)) { flags = flags | 2u; }

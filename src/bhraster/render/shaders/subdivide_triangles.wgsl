@@ -6,7 +6,7 @@
 // edges split (orientation kept), whose new midpoint vertices are interpolated in world space and
 // projected at once; the children go to work_out for the next level. At the last level
 // (final_level != 0) every triangle goes to `done` unless edge_culls() finds it has no continuous image.
-// A finished triangle's outline edges that bend are drawn as two chords (edge_bends, put_triangle_done).
+// A finished triangle's boundary edges that bend are drawn as two chords (edge_bends, put_triangle_done).
 // A triangle whose image is outside the picture (off_screen3) is culled at any level. A triangle that a
 // singular half-axis crosses becomes a fan of sectors instead (Einstein-ring fans, subdivide_common.wgsl).
 // (Level 0 of a base mesh runs in subdivide_edges.wgsl + subdivide_triangles0.wgsl instead.)
@@ -58,9 +58,8 @@ fn put_side_points(e0: Edge, e2: Edge) -> u32 {
 // when its arc is less than a half turn) and its outer edge e1 through e1's projected midpoint m when it
 // bends (edge_bends): the polygon (k, v1, [m], v2, k + 1, [M]) as a fan of 2 to 4 triangles about M
 // (or k).
-fn put_quad_done(k: u32, tri: vec4<u32>, e0: Edge, e1: Edge, e2: Edge, w1: WVert, w2: WVert, q1: PVert, q2: PVert,
-                 boundary: bool) {
-  let bend = edge_bends(w1, w2, q1, q2, e1.mq, e1.delta, boundary);
+fn put_quad_done(k: u32, tri: vec4<u32>, e0: Edge, e1: Edge, e2: Edge, q1: PVert, q2: PVert, boundary: bool) {
+  let bend = edge_bends(q1, q2, e1.mq, e1.delta, boundary);
   let arc = ring_arc_middle(e0.mq, e2.mq);
   let mid_arc = arc.sky.w > 0.5;
   let n_new = select(0u, 1u, bend) + select(0u, 1u, mid_arc);
@@ -82,13 +81,11 @@ fn put_quad_done(k: u32, tri: vec4<u32>, e0: Edge, e1: Edge, e2: Edge, w1: WVert
   if (bend) { put_done(d + 2u, vec4<u32>(k + 1u, m, tri.z, 0u)); }
 }
 
-// Draws finished triangle `tri` (boundary flags bnd), its edges that bend (edge_bends) as two chords
+// Draws finished triangle `tri` (boundary flags bnd), its boundary edges that bend (edge_bends) as two chords
 // through their projected midpoints (put_pieces).
-fn put_triangle_done(tri: vec4<u32>, bnd: vec3<bool>, e0: Edge, e1: Edge, e2: Edge, w0: WVert, w1: WVert, w2: WVert,
-                     q0: PVert, q1: PVert, q2: PVert) {
-  let bend = vec3<bool>(edge_bends(w0, w1, q0, q1, e0.mq, e0.delta, bnd.x),
-                        edge_bends(w1, w2, q1, q2, e1.mq, e1.delta, bnd.y),
-                        edge_bends(w2, w0, q2, q0, e2.mq, e2.delta, bnd.z));
+fn put_triangle_done(tri: vec4<u32>, bnd: vec3<bool>, e0: Edge, e1: Edge, e2: Edge, q0: PVert, q1: PVert, q2: PVert) {
+  let bend = vec3<bool>(edge_bends(q0, q1, e0.mq, e0.delta, bnd.x), edge_bends(q1, q2, e1.mq, e1.delta, bnd.y),
+                        edge_bends(q2, q0, e2.mq, e2.delta, bnd.z));
   let n_bend = dot(select(vec3<u32>(0u), vec3<u32>(1u), bend), vec3<u32>(1u));
   if (n_bend == 0u) {
     put_done(atomicAdd(&counters.done, 1u), tri);
@@ -156,7 +153,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (!drawable || cull) { atomicAdd(&counters.culled, 1u); return; }
     let k = put_side_points(e0, e2);
     if (last) {
-      put_quad_done(k, tri, e0, e1, e2, w1, w2, q1, q2, bnd.y);
+      put_quad_done(k, tri, e0, e1, e2, q1, q2, bnd.y);
     } else {
       let w = atomicAdd(&counters.work, 3u);
       put_work(w, vec4<u32>(tri.x, k, k + 1u, entry_w(SECTOR, vec3<bool>(false))));
@@ -169,9 +166,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (!drawable || cull) {
       atomicAdd(&counters.culled, 1u);
     } else if (!sector) {
-      put_triangle_done(tri, bnd, e0, e1, e2, w0, w1, w2, q0, q1, q2);
+      put_triangle_done(tri, bnd, e0, e1, e2, q0, q1, q2);
     } else {  // the quad (X_v1, v1, v2, X_v2)
-      put_quad_done(put_side_points(e0, e2), tri, e0, e1, e2, w1, w2, q1, q2, bnd.y);
+      put_quad_done(put_side_points(e0, e2), tri, e0, e1, e2, q1, q2, bnd.y);
     }
     return;
   }
