@@ -35,8 +35,9 @@ def render_source(name: str, blackbody: bool = True) -> str:
 
 class Raster:
     """Render pipelines (mesh, lines, points), the black-body LUT texture and the render targets.
-    shadow_mask: after the meshes, paint the shadow black over every mesh fragment behind the horizon
-    crossing of its ray (shadow.wgsl fs_mask); False: the shadow only lies behind everything."""
+    shadow_mask: the shadow is drawn after the meshes, black over the background and over every mesh
+    fragment behind the horizon crossing of its ray (shadow.wgsl fs_mask); False: before everything,
+    behind everything (fs_main)."""
 
     def __init__(self, device, frame_layout, samples: int = 1, shadow_mask: bool = True):
         self.device = device
@@ -182,9 +183,10 @@ class Raster:
             color_attachments=[attachment],
             depth_stencil_attachment={"view": dview, "depth_load_op": "clear", "depth_store_op": "store",
                                       "depth_clear_value": 1.0})
-        rp.set_pipeline(self.shadow)  # the hole's shadow, behind everything
-        rp.set_bind_group(0, frame_group)
-        rp.draw(3, 1)
+        if not self.shadow_mask:
+            rp.set_pipeline(self.shadow)  # the hole's shadow, behind everything
+            rp.set_bind_group(0, frame_group)
+            rp.draw(3, 1)
         order = {"tri": 0, "tri_indexed": 0, "line": 1, "point": 2}
         masked = not self.shadow_mask
         for kind, g1, g2, nv, ni, *index in sorted(draws, key=lambda d: order[d[0].split("/")[0]]):

@@ -3,14 +3,15 @@
 // psi_s with sin(psi_s) = (3√3/2)·sqrt(1 − 1/v)/v (psi_s > 90° inside the photon sphere, v < 1.5); the
 // cone's cosine is frame.axis_perp.w (> 1: no shadow, flat mode).
 //
-// fs_main: the shadow drawn black before everything, behind everything (depth 1 − 1e-6).
-// fs_mask: the exact mask, drawn after the meshes (before lines and points, without writing depth). A
-// ray of the cone ends on the horizon after the affine length L_h(b) from V (impact parameter
-// b = v sin psi / sqrt(1 − 1/v)), so nothing farther along it can be seen: the mask's fragments have the
-// depth of that horizon crossing, L_h / (L_h + L0) (the projection's depth of a ray length), and paint
-// black over a mesh fragment behind it (a chord of a ring image that cuts inside the cone while the true
-// curve does not), never over an object in front of the horizon on the same ray. Only for psi_s < 90°
-// (inside the photon sphere rays of the cone first turn outwards: there no mask).
+// fs_mask (raster.py's default): the exact mask, drawn after the meshes (before lines and points,
+// without writing depth). A ray of the cone ends on the horizon after the affine length L_h(b) from V
+// (impact parameter b = v sin psi / sqrt(1 − 1/v)), so nothing farther along it can be seen: the mask's
+// fragments have the depth of that horizon crossing, L_h / (L_h + L0) (the projection's depth of a ray
+// length), and paint black over the background and over a mesh fragment behind it (a chord of a ring
+// image that cuts inside the cone while the true curve does not), never over an object in front of the
+// horizon on the same ray. For psi_s >= 90° (inside the photon sphere rays of the cone first turn
+// outwards) its depth is 1 − 1e-6: behind everything.
+// fs_main: the shadow drawn black before everything, behind everything (depth 1 − 1e-6; no mask).
 
 // Midpoint-rule nodes of the horizon length integral (its log peak at r = 1.5 as b -> b_c is reached
 // only within about a pixel of the shadow's edge, where L_h exceeds any image behind it anyway).
@@ -60,7 +61,8 @@ fn fs_main(in: VOut) -> @location(0) vec4<f32> {
 @fragment
 fn fs_mask(in: VOut) -> FOut {
   let cos_psi = pixel_cos_psi(in.pos);
-  if (cos_psi < frame.axis_perp.w || frame.axis_perp.w <= 0.0) { discard; }
+  if (cos_psi < frame.axis_perp.w) { discard; }
+  if (frame.axis_perp.w <= 0.0) { return FOut(vec4<f32>(0.0, 0.0, 0.0, 1.0), 1.0 - 1e-6); }
   let v = frame.eye.w;
   let sin_psi = sqrt(max(1.0 - cos_psi * cos_psi, 0.0));
   let b = min(v * sin_psi / sqrt(1.0 - 1.0 / v), 2.598076);  // (b_c = 3√3/2)
