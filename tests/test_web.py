@@ -362,11 +362,11 @@ def test_page_animates_moving_objects(site, bh_renderer):
     scene, camera = BUILTIN[MOVING](W, H)
     t_start, rate, wait_s = 40.0, 5.0, 2.5
     info = _page(f"{site[0]}?scene={MOVING}&width={W}&height={H}&t={t_start}&play=1&rate={rate}",
-                 "--wait", str(int(wait_s * 1000)))
+                 "--wait", str(int(wait_s * 1000)), "--min-frames", "3")
     assert info["state"] == "ready" and info["frames"] >= 3, info
     t = info["camera"]["time"]
-    # time moves on, and not faster than the wall clock allows (the page loads before its first frame)
-    assert t_start < t <= t_start + rate * (wait_s + 5.0), t
+    # time moves on, and not faster than the wall clock allows (the page's clock starts after it loads)
+    assert t_start < t <= t_start + rate * info["elapsed_ms"] / 1000.0, (t, info["elapsed_ms"])
     lines = world_lines([o for o in scene.objects if o.n_primitives > 0])[0]
     py = np.frombuffer(frame_uniform(dataclasses.replace(camera, time=t), scene.subdivision_px, bh_renderer.cull_px,
                                      False, lines), np.float32)

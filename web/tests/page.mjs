@@ -1,8 +1,8 @@
 // Drive the page in headless Debian Chromium (playwright-core, no downloaded browser) and report what
 // it shows: node tests/page.mjs URL [--screenshot OUT.png] [--linear OUT.json] [--no-webgpu]
-// [--no-gpu-api] [--bench N] [--drag DX,DY] [--wait MS] [--timeout MS]. Prints one JSON line: {state, error, message, frames, stats, console}.
-// Flags: ../shared/notes/wgpu.md (SwiftShader WebGPU; without them, and with WebGPU disabled, the
-// page must say so).
+// [--no-gpu-api] [--bench N] [--drag DX,DY] [--wait MS] [--min-frames N] [--timeout MS]. Prints one JSON
+// line: {state, error, message, frames, stats, elapsed_ms, console}. Chromium's flags select WebGPU on
+// SwiftShader (docs/web.md); with WebGPU disabled the page must say so.
 import { chromium } from "playwright-core";
 import { mkdtempSync, rmSync, writeFileSync } from "node:fs";
 import { tmpdir } from "node:os";
@@ -33,6 +33,7 @@ try {
   // --no-gpu-api: a browser without WebGPU at all (navigator.gpu undefined)
   if (args.includes("--no-gpu-api")) await page.addInitScript(() => { delete Navigator.prototype.gpu; });
   page.on("pageerror", (e) => logs.push(`pageerror: ${e.message}`));
+  const t0 = Date.now();  // elapsed_ms: wall-clock time since the page was asked for
   await page.goto(url, { timeout });
   await page.waitForFunction(() => document.body.dataset.state === "ready" || document.body.dataset.state === "error",
     null, { timeout });
@@ -42,8 +43,8 @@ try {
     return { state: b.state, error: b.error ?? null, errors: b.errors ?? [], frames: b.frames, stats: b.stats ?? null,
              message: m && !m.hidden ? m.textContent : null,
              frame: b.packFrame && b.camera ? b.packFrame(b.camera) : null, camera: b.camera ?? null,
-             binding: b.binding ?? null };
-  });
+             binding: b.binding ?? null, elapsed_ms: 0 };
+  }).then((info) => ({ ...info, elapsed_ms: Date.now() - t0 }));
   let info = await collect();
   // --drag DX,DY: drag the mouse over the canvas by (DX, DY) pixels (orbit controls), then report the
   // next frame; --wait MS: let the page run (e.g. play=1) for MS more milliseconds, then report again
@@ -62,6 +63,12 @@ try {
   }
   const wait = Number(opt("--wait", "0"));
   if (wait > 0 && info.state === "ready") { await page.waitForTimeout(wait); info = await collect(); }
+  // --min-frames N: then wait (up to --timeout) until the page has drawn N frames, however slow the machine
+  const minFrames = Number(opt("--min-frames", "0"));
+  if (minFrames > 0 && info.state === "ready") {
+    await page.waitForFunction((n) => window.bhraster.frames >= n, minFrames, { timeout });
+    info = await collect();
+  }
   const nb = Number(opt("--bench", "0"));
   if (nb > 0 && info.state === "ready") info.bench = await page.evaluate((n) => window.bhraster.bench(n), nb);
   const shot = opt("--screenshot");
