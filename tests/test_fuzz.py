@@ -136,8 +136,13 @@ def test_fuzzed_scenes_end_with_a_picture_or_one_line(gpu_device):
 # -- the web page's loaders under node (bhraster.cli.fuzz_web) -------------------------------------------
 
 def _web_or_skip():
-    from bhraster.cli import fuzz_web
+    import shutil
 
+    from bhraster.cli import fuzz_web
+    from bhraster.web.serve import build_page, web_root
+
+    if shutil.which("npm"):  # the page's node modules (esbuild), as the page tests install them
+        build_page(web_root(), log=lambda m: None, modules=True)
     why = fuzz_web.available()
     if why:
         pytest.skip(why)
