@@ -37,12 +37,12 @@ class ObjectGPU {
     const d = r.device;
     const desc = obj.desc;
     if (obj.kind === "tri") {
-      this.material = d.createBuffer({ size: r.materialStruct.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+      this.material = d.createBuffer({ size: r.materialStruct.size, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
       this.group1 = r.materialGroup(this.material, obj.texture);
     } else {
       const size = obj.kind === "point" ? desc.size_px! : desc.width_px!;
       const style = new Float32Array([...desc.color!, 1, size, 0, 0, 0]);
-      this.style = d.createBuffer({ size: 32, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+      this.style = d.createBuffer({ size: 32, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
       d.queue.writeBuffer(this.style, 0, style);
       this.group1 = r.styleGroup(this.style);
     }
@@ -55,7 +55,7 @@ class ObjectGPU {
     }
   }
 
-  /** The Material uniform of mesh.wgsl (fields after `lights` zero: e.g. wire.w = 0, no wireframe). */
+  /** The Material buffer of mesh.wgsl (read-only storage) (fields after `lights` zero: e.g. wire.w = 0, no wireframe). */
   updateMaterial(device: GPUDevice, lights: LoadedScene["doc"]["lights"], layout: ReturnType<typeof structLayout>, wire: number[] | null) {
     const m = this.obj.desc.material!;
     const a = new Float32Array(layout.size / 4);

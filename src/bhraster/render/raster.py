@@ -18,7 +18,7 @@ import numpy as np
 import wgpu
 
 from ..colour import LUT_T_MAX, LUT_T_MIN, blackbody_lut
-from .projection import _read, dispatch_size, storage_entry, uniform_entry
+from .projection import _read, dispatch_size, storage_entry
 
 COLOR_FORMAT = wgpu.TextureFormat.rgba16float
 DEPTH_FORMAT = wgpu.TextureFormat.depth32float
@@ -47,9 +47,9 @@ class Raster:
         self.lut_view = self.lut.create_view()
         lut_entry = {"binding": 1, "visibility": _VF,
                      "texture": {"sample_type": "unfilterable-float", "view_dimension": "1d"}}
-        self.style_layout = device.create_bind_group_layout(entries=[uniform_entry(0, _VF), lut_entry])
+        self.style_layout = device.create_bind_group_layout(entries=[storage_entry(0, True, _VF), lut_entry])
         self.material_layout = device.create_bind_group_layout(entries=[
-            uniform_entry(0, _VF), lut_entry,
+            storage_entry(0, True, _VF), lut_entry,
             {"binding": 2, "visibility": wgpu.ShaderStage.FRAGMENT, "texture": {"sample_type": "float"}},
             {"binding": 3, "visibility": wgpu.ShaderStage.FRAGMENT, "sampler": {"type": "filtering"}}])
         self.data3_layout = device.create_bind_group_layout(entries=[storage_entry(i, True, _VS) for i in range(3)])

@@ -27,6 +27,10 @@ from .raster import Raster
 from .subdivision import Budget, Job, Subdivider
 
 _ALL = wgpu.ShaderStage.COMPUTE | wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
+#: Style and material buffers of the draws: bound as read-only storage, not as uniforms. Lavapipe inlines
+#: uniform values that steer branches into the shader and compiles a variant per draw, keeping each one
+#: (measured: +0.3-1 MiB resident memory and a recompilation per draw and frame).
+_STYLE_USAGE = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
 
 
 @dataclass
@@ -114,14 +118,14 @@ class _ObjectGPU:
                                 velocities=obj.velocities, line_id=line_id), None
             style = np.array([*obj.color, 1.0, obj.size_px, 0.0, 0.0, 0.0], np.float32)
             self.style = d.create_buffer_with_data(data=style.tobytes(),
-                                                   usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+                                                   usage=_STYLE_USAGE)
             self.group1 = r.raster_style_group(self.style)
         elif isinstance(obj, Lines):
             self.kind = "line"
             wv = _wverts(obj.positions, obj.temperature, velocities=obj.velocities, line_id=line_id)
             prims = obj.segments.astype(np.uint32)
             style = np.array([*obj.color, 1.0, obj.width_px, 0.0, 0.0, 0.0], np.float32)
-            self.style = d.create_buffer_with_data(data=style.tobytes(), usage=wgpu.BufferUsage.UNIFORM)
+            self.style = d.create_buffer_with_data(data=style.tobytes(), usage=_STYLE_USAGE)
             self.group1 = r.raster_style_group(self.style)
         elif isinstance(obj, Mesh):
             self.kind = "tri"
@@ -129,7 +133,7 @@ class _ObjectGPU:
             wv = _wverts(obj.positions, t, obj.normals if obj.normals is not None else _vertex_normals(obj),
                          obj.uvs, obj.colors, obj.velocities, line_id)
             prims = obj.faces.astype(np.uint32)
-            self.material = d.create_buffer(size=12 * 16, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+            self.material = d.create_buffer(size=12 * 16, usage=_STYLE_USAGE)
             self.group1 = r.raster_material_group(self.material, obj.material.texture)
         else:
             raise InputError(f"unknown scene object {type(obj).__name__}")
@@ -147,7 +151,7 @@ class _ObjectGPU:
         self._index_buffers.clear()
 
     def update_material(self, device, lights, wire=None):
-        """Write the Material uniform (mesh.wgsl); wire: linear RGB of the wireframe overlay, or None."""
+        """Write the Material buffer (mesh.wgsl); wire: linear RGB of the wireframe overlay, or None."""
         m = self.obj.material
         a = np.zeros((12, 4), np.float32)
         a[0] = (*m.color, 1.0 if m.texture is not None else 0.0)
@@ -247,13 +251,13 @@ class Renderer:
 
     # -- bind groups used by _ObjectGPU ----------------------------------------------------------------
     def raster_style_group(self, buf):
-        """(internal) Bind group 1 of a point or line draw: its style uniform and the black-body LUT."""
+        """(internal) Bind group 1 of a point or line draw: its style buffer (read-only storage) and the black-body LUT."""
         return self.device.create_bind_group(layout=self.raster.style_layout, entries=[
             {"binding": 0, "resource": {"buffer": buf, "offset": 0, "size": buf.size}},
             {"binding": 1, "resource": self.raster.lut_view}])
 
     def raster_material_group(self, buf, texture):
-        """(internal) Bind group 1 of a mesh draw: material uniform, LUT, texture (None: white), sampler."""
+        """(internal) Bind group 1 of a mesh draw: material buffer (read-only storage), LUT, texture (None: white), sampler."""
         return self.device.create_bind_group(layout=self.raster.material_layout, entries=[
             {"binding": 0, "resource": {"buffer": buf, "offset": 0, "size": buf.size}},
             {"binding": 1, "resource": self.raster.lut_view},

@@ -8,7 +8,7 @@ struct LineStyle {
   size: vec4<f32>,    // x: width in pixels
 };
 
-@group(1) @binding(0) var<uniform> style: LineStyle;
+@group(1) @binding(0) var<storage, read> style: LineStyle;
 @group(1) @binding(1) var lut: texture_1d<f32>;
 @group(2) @binding(0) var<storage, read> wverts: array<WVert>;
 @group(2) @binding(1) var<storage, read> pverts: array<PVert>;

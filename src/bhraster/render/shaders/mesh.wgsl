@@ -24,7 +24,7 @@ struct Material {
   wire: vec4<f32>,               // rgb: wireframe colour (linear); w: 1 = draw the triangles' edges
 };
 
-@group(1) @binding(0) var<uniform> mat: Material;
+@group(1) @binding(0) var<storage, read> mat: Material;
 @group(1) @binding(1) var lut: texture_1d<f32>;
 @group(1) @binding(2) var tex: texture_2d<f32>;
 @group(1) @binding(3) var samp: sampler;

@@ -8,7 +8,7 @@ struct PointStyle {
   size: vec4<f32>,    // x: diameter in pixels, y: 1 = magnification on
 };
 
-@group(1) @binding(0) var<uniform> style: PointStyle;
+@group(1) @binding(0) var<storage, read> style: PointStyle;
 @group(1) @binding(1) var lut: texture_1d<f32>;
 @group(2) @binding(0) var<storage, read> wverts: array<WVert>;
 @group(2) @binding(1) var<storage, read> pverts: array<PVert>;
