@@ -92,6 +92,7 @@ class Raster:
             layout=device.create_pipeline_layout(bind_group_layouts=[frame_layout, self.index_layout]),
             compute={"module": device.create_shader_module(code=index_src), "entry_point": "main"})
         self._targets = {}
+        self._staging = None  # readback buffer of the colour target (kept while the frame size stays)
 
     def _pipeline(self, name, group1, group2, depth_write, blend, frame_layout, vertex_entry="vs_main",
                   constants=None):
@@ -111,10 +112,11 @@ class Raster:
             fragment=fragment,
         )
 
-    def texture_view(self, image: np.ndarray | None):
-        """A sampled sRGB texture for an H×W×3/4 uint8 image (None: 1×1 white)."""
+    def texture(self, image: np.ndarray | None):
+        """(texture, view) of a sampled sRGB texture for an H×W×3/4 uint8 image (None: (None, the shared
+        1×1 white view)); the caller destroys the texture when its object goes."""
         if image is None:
-            return self.white_view
+            return None, self.white_view
         h, w = image.shape[:2]
         rgba = np.empty((h, w, 4), np.uint8)
         rgba[..., :3] = image[..., :3]
@@ -122,12 +124,12 @@ class Raster:
         tex = self.device.create_texture(size=(w, h, 1), format="rgba8unorm-srgb",
                                          usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST)
         self.device.queue.write_texture({"texture": tex}, rgba, {"bytes_per_row": w * 4}, (w, h, 1))
-        return tex.create_view()
+        return tex, tex.create_view()
 
     def targets(self, width: int, height: int):
         key = (width, height)
         if key not in self._targets:
-            self._targets.clear()
+            self.release_targets()
             usage = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC
             n = self.samples
             color = self.device.create_texture(size=(width, height, 1), format=COLOR_FORMAT, usage=usage)
@@ -139,6 +141,19 @@ class Raster:
                                                   usage=wgpu.TextureUsage.RENDER_ATTACHMENT).create_view()
             self._targets[key] = (color, color.create_view(), depth.create_view(), msaa)
         return self._targets[key]
+
+    def release_targets(self) -> None:
+        """Destroy the render targets and the readback buffer (recreated at the next frame's size)."""
+        for color, _, _, _ in self._targets.values():
+            color.destroy()
+        self._targets.clear()
+        if self._staging is not None:
+            self._staging.destroy()
+            self._staging = None
+
+    def buffer_bytes(self) -> int:
+        """Bytes of the GPU buffers the raster holds across frames (the readback buffer)."""
+        return 0 if self._staging is None else self._staging.size
 
     def index_buffer(self, done, counters, pverts):
         """(bind group of the index pass, index buffer) for a mesh job's triangle list `done` (vec4<u32> per
@@ -196,7 +211,12 @@ class Raster:
         color = self.targets(width, height)[0]
         row = width * 8
         padded = -(-row // 256) * 256
-        buf = self.device.create_buffer(size=padded * height, usage=wgpu.BufferUsage.COPY_DST | wgpu.BufferUsage.MAP_READ)
+        if self._staging is None or self._staging.size != padded * height:
+            if self._staging is not None:
+                self._staging.destroy()
+            self._staging = self.device.create_buffer(size=padded * height,
+                                                      usage=wgpu.BufferUsage.COPY_DST | wgpu.BufferUsage.MAP_READ)
+        buf = self._staging
         enc = self.device.create_command_encoder()
         enc.copy_texture_to_buffer({"texture": color}, {"buffer": buf, "offset": 0, "bytes_per_row": padded,
                                                         "rows_per_image": height}, (width, height, 1))
@@ -204,5 +224,4 @@ class Raster:
         buf.map_sync(wgpu.MapMode.READ)
         data = np.frombuffer(buf.read_mapped(), np.uint8).reshape(height, padded)[:, :row].copy()
         buf.unmap()
-        buf.destroy()
         return data.view(np.float16).reshape(height, width, 4)[..., :3].astype(np.float32)

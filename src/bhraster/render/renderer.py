@@ -111,6 +111,7 @@ class _ObjectGPU:
     def __init__(self, r: "Renderer", obj, orders, line_id: int = 0):
         self.obj = obj
         self.line_id = line_id
+        self.style = self.material = self.texture = None
         d = r.device
         if isinstance(obj, Points):
             self.kind = "point"
@@ -134,7 +135,8 @@ class _ObjectGPU:
                          obj.uvs, obj.colors, obj.velocities, line_id)
             prims = obj.faces.astype(np.uint32)
             self.material = d.create_buffer(size=12 * 16, usage=_STYLE_USAGE)
-            self.group1 = r.raster_material_group(self.material, obj.material.texture)
+            self.texture, view = r.raster.texture(obj.material.texture)
+            self.group1 = r.raster_material_group(self.material, view)
         else:
             raise InputError(f"unknown scene object {type(obj).__name__}")
         pieces = _chunks(wv, prims)
@@ -143,12 +145,24 @@ class _ObjectGPU:
         self._index_buffers = {}
 
     def release(self):
+        """Destroy every GPU buffer and texture of the object (its jobs, index buffers, style/material)."""
         for js in self.jobs.values():
             for j in js:
                 j.release()
         for _, (_, buf) in self._index_buffers.values():
             buf.destroy()
         self._index_buffers.clear()
+        self._draw_groups.clear()
+        for res in (self.style, self.material, self.texture):
+            if res is not None:
+                res.destroy()
+        self.style = self.material = self.texture = None
+
+    def buffer_bytes(self) -> int:
+        """Bytes of the GPU buffers of the object: jobs, index buffers, style or material."""
+        n = sum(j.gpu_bytes() for js in self.jobs.values() for j in js)
+        n += sum(buf.size for _, (_, buf) in self._index_buffers.values())
+        return n + sum(b.size for b in (self.style, self.material) if b is not None)
 
     def update_material(self, device, lights, wire=None):
         """Write the Material buffer (mesh.wgsl); wire: linear RGB of the wireframe overlay, or None."""
@@ -256,12 +270,13 @@ class Renderer:
             {"binding": 0, "resource": {"buffer": buf, "offset": 0, "size": buf.size}},
             {"binding": 1, "resource": self.raster.lut_view}])
 
-    def raster_material_group(self, buf, texture):
-        """(internal) Bind group 1 of a mesh draw: material buffer (read-only storage), LUT, texture (None: white), sampler."""
+    def raster_material_group(self, buf, texture_view):
+        """(internal) Bind group 1 of a mesh draw: material buffer (read-only storage), LUT, texture view,
+        sampler."""
         return self.device.create_bind_group(layout=self.raster.material_layout, entries=[
             {"binding": 0, "resource": {"buffer": buf, "offset": 0, "size": buf.size}},
             {"binding": 1, "resource": self.raster.lut_view},
-            {"binding": 2, "resource": self.raster.texture_view(texture)},
+            {"binding": 2, "resource": texture_view},
             {"binding": 3, "resource": self.raster.sampler}])
 
     # -- frame -----------------------------------------------------------------------------------------
@@ -291,6 +306,22 @@ class Renderer:
                 og.release()
             og = self._objects[id(obj)] = _ObjectGPU(self, obj, orders, line_id)
         return og
+
+    def buffer_bytes(self) -> int:
+        """Bytes of the GPU buffers this renderer holds now: the scene objects' (vertex pools, work
+        lists, index buffers, styles), the frame uniform, the counter readback and the image readback
+        (the ray tables and render targets are textures, not counted)."""
+        n = sum(og.buffer_bytes() for og in self._objects.values())
+        n += self.frame_buf.size + self._tiny.size + self.raster.buffer_bytes()
+        return n + (0 if self.subdivider._gather is None else self.subdivider._gather.size)
+
+    def release(self) -> None:
+        """Destroy the GPU copies of every scene object and the render targets (the pipelines and
+        tables stay; the next render uploads the scene again)."""
+        for og in self._objects.values():
+            og.release()
+        self._objects.clear()
+        self.raster.release_targets()
 
     def _sync(self):
         self.device.queue.read_buffer(self._tiny, 0, 4)

@@ -155,13 +155,18 @@ class Job:
         if not self.budget.take(extra, force):
             return False
         enc = self.device.create_command_encoder()
+        replaced = []
         for name, stride in names:
             buf = self.device.create_buffer(size=cap * stride, usage=_USAGE)
             old = self.bufs.get(name)
-            if old is not None and keep > 0:
-                enc.copy_buffer_to_buffer(old, 0, buf, 0, keep * stride)
+            if old is not None:
+                if keep > 0:
+                    enc.copy_buffer_to_buffer(old, 0, buf, 0, keep * stride)
+                replaced.append(old)
             self.bufs[name] = buf
         self.device.queue.submit([enc.finish()])
+        for old in replaced:  # freed once the copy has run (wgpu keeps a destroyed buffer alive until then)
+            old.destroy()
         self.caps[what] = cap
         self.groups = None
         return True
@@ -175,13 +180,24 @@ class Job:
             return self._alloc(what, need, keep, force=True) and need <= self.caps[what]
         return self._alloc(what, max(need, 2 * self.caps[what]), keep) and need <= self.caps[what]
 
+    def _fixed_buffers(self) -> list:
+        """The buffers of fixed size: parameters, counters, base primitives and edges."""
+        return [b for b in (self.info, self.caps_buf, self.counters, getattr(self, "base", None),
+                            getattr(self, "edges", None), getattr(self, "edge_mid", None)) if b is not None]
+
+    def gpu_bytes(self) -> int:
+        """Bytes of GPU buffers this job holds (vertex pool, lists, parameters, base primitives)."""
+        return sum(b.size for b in self.bufs.values()) + sum(b.size for b in self._fixed_buffers())
+
     def release(self):
+        """Destroy every GPU buffer of the job and return its share of the budget."""
         for what, per in (("verts", WVERT_BYTES + PVERT_BYTES), ("work", 2 * PRIM_BYTES), ("done", PRIM_BYTES)):
             self.budget.give(self.caps[what] * per)
             self.caps[what] = 0
-        for b in self.bufs.values():
+        for b in [*self.bufs.values(), *self._fixed_buffers()]:
             b.destroy()
         self.bufs.clear()
+        self.groups = self.project_group = None
 
     # -- per frame ---------------------------------------------------------------------------------
     def reset(self):
@@ -301,6 +317,8 @@ class Subdivider:
                 device.queue.write_buffer(j.counters, 0, struct.pack("4I", j.n_verts, 0, j.n_done, j.n_culled))
             size = 16 * len(active)
             if gather is None or gather.size < size:
+                if gather is not None:
+                    gather.destroy()
                 gather = self._gather = device.create_buffer(
                     size=max(2 * size, 256), usage=wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST)
             enc = device.create_command_encoder()
