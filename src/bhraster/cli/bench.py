@@ -1,7 +1,8 @@
-"""`bhraster bench [scenes|solver|tables] [--json]`: benchmarks that print a table and JSON.
+"""`bhraster bench [scenes|solver|tables|soak] [--json]`: benchmarks that print a table and JSON.
 
 `bench` alone runs the paper's Table 3 scenes (BRIEF contract); `bench solver` measures exact
-solves per second, `bench tables` the table build and load times.
+solves per second, `bench tables` the table build and load times, `bench soak SCENE` memory and frame
+time over many frames of a moving viewer (render/soak.py).
 """
 
 import json
@@ -13,15 +14,17 @@ import time
 
 
 def add_parser(sub):
-    p = sub.add_parser("bench", help="benchmarks (the paper's Table 3; solver; tables)")
-    p.add_argument("what", nargs="?", default="scenes", choices=("scenes", "solver", "tables"))
+    p = sub.add_parser("bench", help="benchmarks (the paper's Table 3; solver; tables; soak)")
+    p.add_argument("what", nargs="?", default="scenes", choices=("scenes", "solver", "tables", "soak"))
+    p.add_argument("scene", nargs="?", default="default", help="soak: built-in scene name or TOML file")
     p.add_argument("--json", action="store_true", help="print one JSON object on standard output")
     p.add_argument("--points", type=int, default=1_000_000, help="solver: rays per run")
     p.add_argument("--repeat", type=int, default=3, help="runs; medians are reported")
     p.add_argument("--size", default="default", help="tables: size preset")
-    p.add_argument("--width", type=int, default=1280)
-    p.add_argument("--height", type=int, default=720)
-    p.add_argument("--frames", type=int, default=12, help="scenes: frames per scene (after warm-up)")
+    p.add_argument("--width", type=int, default=None, help="frame width (scenes: 1280, soak: 640)")
+    p.add_argument("--height", type=int, default=None, help="frame height (scenes: 720, soak: 360)")
+    p.add_argument("--frames", type=int, default=None,
+                   help="scenes: frames per scene after warm-up (12); soak: frames in all (1000)")
     p.add_argument("--scenes", default=None, help="scenes: comma-separated subset")
     p.add_argument("--raytrace", action="store_true",
                    help="scenes: also time the reference ray tracer on each frame (slow)")
@@ -105,6 +108,7 @@ def bench_tables(args):
 
 
 def bench_scenes(args):
+    args.width, args.height, args.frames = args.width or 1280, args.height or 720, args.frames or 12
     try:
         from ..paper.bench import run_table3
     except ImportError:
@@ -114,4 +118,8 @@ def bench_scenes(args):
 
 
 def run(args):
+    if args.what == "soak":
+        from ..render.soak import run as bench_soak
+
+        return bench_soak(args)
     return {"solver": bench_solver, "tables": bench_tables, "scenes": bench_scenes}[args.what](args)
