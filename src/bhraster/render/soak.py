@@ -1,7 +1,7 @@
 """`bhraster bench soak SCENE [--frames N] [--json]`: many frames in one process, memory over time.
 
 The viewer (bhraster.viewer.live.LiveView: renderer, sRGB encoding and the text overlay, as a window or
-the notebook widget draws them) orbits the hole by a fixed angle per frame. Every `every` frames the
+the notebook widget draws them) orbits the hole by a fixed angle per frame (2 degrees in the bench). Every `every` frames the
 soak records the process's resident memory (psutil, MiB), the bytes of GPU buffers the renderer holds
 (Renderer.buffer_bytes()), and wgpu-py's own count of live buffers and of the bytes of buffers and
 textures (wgpu.diagnostics). It reports the start (after the first frame), the value after warm-up, the
@@ -15,8 +15,12 @@ import json
 import statistics
 import time
 
-#: Orbit step per frame (drag pixels: 0.25 degree each, viewer.controller.ORBIT_DEG_PER_PX).
-ORBIT_PX_PER_FRAME = 4.0
+from ..viewer.controller import ORBIT_DEG_PER_PX
+
+#: Orbit step per frame of the bench (drag pixels; viewer.controller.ORBIT_DEG_PER_PX degrees each):
+#: 2 degrees, so that the first revolution (the views that set the GPU lists' capacities) ends within
+#: the 200 frames of warm-up.
+ORBIT_PX_PER_FRAME = 2.0 / ORBIT_DEG_PER_PX
 
 
 def _wgpu_counts() -> tuple[int, int]:
@@ -28,9 +32,9 @@ def _wgpu_counts() -> tuple[int, int]:
 
 
 def soak(scene, camera, frames: int = 1000, warmup: int = 200, every: int = 10, tables_size: str = "default",
-         on_frame=None, log=None) -> dict:
+         orbit_px: float = ORBIT_PX_PER_FRAME, on_frame=None, log=None) -> dict:
     """Render `frames` frames of `scene` (a Scene) from `camera` (a Camera: its size is the frame size)
-    with the viewer orbiting the hole; warmup: frames after which memory should stay flat (capped at
+    with the viewer orbiting the hole by `orbit_px` drag pixels per frame; warmup: frames after which memory should stay flat (capped at
     frames // 2); every: sampling period (frames); on_frame(i, view): called after frame i (a test's
     hook). Returns the samples and the summary (MiB, bytes, milliseconds)."""
     import psutil
@@ -48,7 +52,7 @@ def soak(scene, camera, frames: int = 1000, warmup: int = 200, every: int = 10, 
         t0 = time.perf_counter()
         view.frame(w, h)
         times.append(1e3 * (time.perf_counter() - t0))
-        view.controller.orbit(ORBIT_PX_PER_FRAME, 0.0)
+        view.controller.orbit(orbit_px, 0.0)
         if on_frame is not None:
             on_frame(i, view)
         if i == 0 or i == warmup or (i + 1) % every == 0 or i == frames - 1:
