@@ -11,6 +11,7 @@ objects are cached per object, so re-rendering a scene from another viewpoint on
 from __future__ import annotations
 
 import struct
+import sys
 import time
 from dataclasses import asdict, dataclass, field
 
@@ -20,7 +21,7 @@ import wgpu
 from ..atomic import atomic_open
 from ..errors import InputError
 from ..scene.objects import DirectionalLight, Lines, Mesh, Points
-from .gpu import get_device, max_binding_size
+from .gpu import GPUFault, get_device, gpu_fault, max_binding_size
 from .projection import (FRAME_BYTES, ProjectionPass, TableBindings, dispatch_size, frame_uniform, storage_entry,
                          world_line_mode, world_lines)
 from .raster import Raster
@@ -262,6 +263,9 @@ class Renderer:
         #: the wireframe overlay uses).
         self.indexed_draw = True
         self.wireframe_color = (0.1, 1.0, 0.25)  # linear RGB
+        #: Called with one line the first time a frame hits the memory budget (default: standard error).
+        self.on_warning = lambda msg: print(f"bhraster: warning: {msg}", file=sys.stderr)
+        self._budget_warned = False
 
     # -- bind groups used by _ObjectGPU ----------------------------------------------------------------
     def raster_style_group(self, buf):
@@ -327,7 +331,22 @@ class Renderer:
         self.device.queue.read_buffer(self._tiny, 0, 4)
 
     def render(self, scene, camera, read_back: bool = True) -> np.ndarray | None:
-        """Draw `scene` from `camera`; returns (H, W, 3) float32 linear RGB (None if not read_back)."""
+        """Draw `scene` from `camera`; returns (H, W, 3) float32 linear RGB (None if not read_back).
+        A lost or failing device raises GPUFault (one line; the renderer is then unusable)."""
+        try:
+            image = self._render(scene, camera, read_back)
+        except GPUFault:
+            raise
+        except wgpu.GPUError as exc:
+            raise gpu_fault(exc) from None
+        if self.last_stats.budget_hits and not self._budget_warned:
+            self._budget_warned = True
+            self.on_warning(f"the subdivision reached the GPU memory budget ({self.budget.total / 2**20:.0f} MiB): "
+                            f"{self.last_stats.budget_hits} object(s) drawn coarser than {scene.subdivision_px:g} px "
+                            f"(said once per renderer; raise memory_budget_mib for finer)")
+        return image
+
+    def _render(self, scene, camera, read_back: bool) -> np.ndarray | None:
         d = self.device
         orders = self.orders_for(scene)
         self._ensure_tables(orders)  # (first use: load or build the tables; not counted in the times)

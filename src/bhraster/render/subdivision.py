@@ -154,10 +154,20 @@ class Job:
         extra = sum((cap - old_cap) * stride for _, stride in names)
         if not self.budget.take(extra, force):
             return False
+        made = []
+        try:  # a device out of memory below the budget: this level is the last one (drawn coarser)
+            for _, stride in names:
+                made.append(self.device.create_buffer(size=cap * stride, usage=_USAGE))
+        except wgpu.GPUError:
+            for b in made:
+                b.destroy()
+            self.budget.give(extra)
+            if force:
+                raise
+            return False
         enc = self.device.create_command_encoder()
         replaced = []
-        for name, stride in names:
-            buf = self.device.create_buffer(size=cap * stride, usage=_USAGE)
+        for (name, stride), buf in zip(names, made):
             old = self.bufs.get(name)
             if old is not None:
                 if keep > 0:

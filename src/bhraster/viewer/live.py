@@ -15,6 +15,7 @@ import time
 
 import numpy as np
 
+from ..render.gpu import GPUFault
 from .controller import ViewController
 
 
@@ -80,10 +81,31 @@ class LiveView:
         w, h = max(1, int(width) // self.scale), max(1, int(height) // self.scale)
         c = self.controller
         t0 = time.perf_counter()
-        image = self.renderer().render(c.scene(), c.camera(w, h))
+        try:
+            image = self.renderer().render(c.scene(), c.camera(w, h))
+        except GPUFault as exc:
+            image = self._recover(exc, w, h)
         self.frame_ms = 1e3 * (time.perf_counter() - t0)
         self.last_image = image
         self.frames += 1
+        return image
+
+    def _recover(self, fault, w: int, h: int) -> np.ndarray:
+        """After a GPUFault: one attempt to recreate the device (and the renderers: pipelines, scene and
+        tables uploaded again) and render the frame; a second failure raises GPUFault saying both."""
+        import wgpu
+
+        from ..render.gpu import NoAdapterError, replace_device
+
+        self.log(f"GPU: {fault}; recreating the device ...")
+        try:
+            self.device = replace_device(self.device)
+            self._bh = self._flat = None
+            image = self.renderer().render(self.controller.scene(), self.controller.camera(w, h))
+        except (wgpu.GPUError, NoAdapterError) as again:
+            why = str(again).strip().splitlines()[-1].strip() if str(again).strip() else type(again).__name__
+            raise GPUFault(f"{fault}; recreating the device failed: {why}") from None
+        self.log("the GPU device was recreated; the view goes on")
         return image
 
     def frame(self, width: int, height: int, overlay: bool = True) -> np.ndarray:
