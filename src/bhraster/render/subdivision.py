@@ -109,8 +109,10 @@ class Job:
         self.bufs: dict[str, object] = {}
         self.caps = {"verts": 0, "work": 0, "done": 0}
         self.project_group = None  # (buffer key, bind group) of the projection pass (Renderer._project_group)
+        # initial capacities: room for about one level of growth when the budget allows it, else only
+        # what a frame drawn unsubdivided needs (taken beyond the budget; the level loop forces the rest)
         grow_v = 1 if kind == "point" else 4
-        self._alloc("verts", max(self.n_base_verts * grow_v, budget.min_entries), keep=0, force=True)
+        self._initial("verts", self.n_base_verts * grow_v, self.n_base_verts)
         if self.caps["verts"] < self.n_base_verts:
             from ..errors import InputError
 
@@ -134,12 +136,18 @@ class Job:
             p[:, : prims.shape[1]] = prims
             self.base = device.create_buffer_with_data(data=p.tobytes(), usage=_USAGE)
         if kind != "point":
-            self._alloc("work", max(self.n_base_prims * 4, budget.min_entries), keep=0, force=True)
-            self._alloc("done", max(self.n_base_prims * 2, budget.min_entries), keep=0, force=True)
+            self._initial("work", self.n_base_prims * 4, 0)
+            self._initial("done", self.n_base_prims * 2, self.n_base_prims * (2 if kind == "line" else 1))
         self.groups = None
         self.reset()
 
     # -- buffers -----------------------------------------------------------------------------------
+    def _initial(self, what: str, wanted: int, needed: int) -> None:
+        """First allocation of `what`: `wanted` entries within the budget, else `needed` (at least
+        budget.min_entries) beyond it."""
+        floor = self.budget.min_entries
+        if not self._alloc(what, max(wanted, floor), keep=0):
+            self._alloc(what, max(needed, floor), keep=0, force=True)
     def _alloc(self, what: str, cap: int, keep: int, force: bool = False) -> bool:
         """(Re)allocate the buffers of `what` with capacity `cap`, copying the first `keep` entries
         (force: the initial allocation, taken even beyond the budget)."""
