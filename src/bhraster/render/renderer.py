@@ -312,7 +312,7 @@ class Renderer:
         return og
 
     def buffer_bytes(self) -> int:
-        """Bytes of the GPU buffers this renderer holds now: the scene objects' (vertex pools, work
+        """Bytes of the GPU buffers this renderer holds: the scene objects' (vertex pools, work
         lists, index buffers, styles), the frame uniform, the counter readback and the image readback
         (the ray tables and render targets are textures, not counted)."""
         n = sum(og.buffer_bytes() for og in self._objects.values())

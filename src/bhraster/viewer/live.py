@@ -69,7 +69,7 @@ class LiveView:
                 if need - {0, 1}:
                     self.log("loading the ray tables of orders 0-3 (built once, then cached) ...")
                 tables = get_tables(orders=tuple(sorted(need | {0, 1})), size=self.tables_size)
-                if self._bh is not None:  # its GPU copies of the scene, freed now rather than by the collector
+                if self._bh is not None:  # its GPU copies of the scene, freed at once, not by the collector
                     self._bh.release()
                 self._bh = Renderer(tables=tables, device=self._device())
                 self._bh_orders = tables.orders
