@@ -11,6 +11,7 @@ objects are cached per object, so re-rendering a scene from another viewpoint on
 from __future__ import annotations
 
 import struct
+import sys
 import time
 from dataclasses import asdict, dataclass, field
 
@@ -21,13 +22,17 @@ from ..atomic import atomic_open
 from ..colour import RADIANCE_CODES
 from ..errors import InputError
 from ..scene.objects import DirectionalLight, Lines, Mesh, Points
-from .gpu import get_device, max_binding_size
+from .gpu import GPUFault, get_device, gpu_fault, max_binding_size
 from .projection import (FRAME_BYTES, ProjectionPass, TableBindings, dispatch_size, frame_uniform, storage_entry,
                          world_line_mode, world_lines)
 from .raster import Raster
 from .subdivision import Budget, Job, Subdivider
 
 _ALL = wgpu.ShaderStage.COMPUTE | wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
+#: Style and material buffers of the draws: bound as read-only storage, not as uniforms. Lavapipe inlines
+#: uniform values that steer branches into the shader and compiles a variant per draw, keeping each one
+#: (measured: +0.3-1 MiB resident memory and a recompilation per draw and frame).
+_STYLE_USAGE = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
 
 
 @dataclass
@@ -108,6 +113,7 @@ class _ObjectGPU:
     def __init__(self, r: "Renderer", obj, orders, line_id: int = 0):
         self.obj = obj
         self.line_id = line_id
+        self.style = self.material = self.texture = None
         d = r.device
         if isinstance(obj, Points):
             self.kind = "point"
@@ -115,14 +121,14 @@ class _ObjectGPU:
                                 velocities=obj.velocities, line_id=line_id), None
             style = np.array([*obj.color, RADIANCE_CODES[obj.radiance], obj.size_px, 0.0, 0.0, 0.0], np.float32)
             self.style = d.create_buffer_with_data(data=style.tobytes(),
-                                                   usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+                                                   usage=_STYLE_USAGE)
             self.group1 = r.raster_style_group(self.style)
         elif isinstance(obj, Lines):
             self.kind = "line"
             wv = _wverts(obj.positions, obj.temperature, velocities=obj.velocities, line_id=line_id)
             prims = obj.segments.astype(np.uint32)
             style = np.array([*obj.color, RADIANCE_CODES[obj.radiance], obj.width_px, 0.0, 0.0, 0.0], np.float32)
-            self.style = d.create_buffer_with_data(data=style.tobytes(), usage=wgpu.BufferUsage.UNIFORM)
+            self.style = d.create_buffer_with_data(data=style.tobytes(), usage=_STYLE_USAGE)
             self.group1 = r.raster_style_group(self.style)
         elif isinstance(obj, Mesh):
             self.kind = "tri"
@@ -130,8 +136,9 @@ class _ObjectGPU:
             wv = _wverts(obj.positions, t, obj.normals if obj.normals is not None else _vertex_normals(obj),
                          obj.uvs, obj.colors, obj.velocities, line_id)
             prims = obj.faces.astype(np.uint32)
-            self.material = d.create_buffer(size=12 * 16, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
-            self.group1 = r.raster_material_group(self.material, obj.material.texture)
+            self.material = d.create_buffer(size=12 * 16, usage=_STYLE_USAGE)
+            self.texture, view = r.raster.texture(obj.material.texture)
+            self.group1 = r.raster_material_group(self.material, view)
         else:
             raise InputError(f"unknown scene object {type(obj).__name__}")
         pieces = _chunks(wv, prims)
@@ -140,15 +147,27 @@ class _ObjectGPU:
         self._index_buffers = {}
 
     def release(self):
+        """Destroy every GPU buffer and texture of the object (its jobs, index buffers, style/material)."""
         for js in self.jobs.values():
             for j in js:
                 j.release()
         for _, (_, buf) in self._index_buffers.values():
             buf.destroy()
         self._index_buffers.clear()
+        self._draw_groups.clear()
+        for res in (self.style, self.material, self.texture):
+            if res is not None:
+                res.destroy()
+        self.style = self.material = self.texture = None
+
+    def buffer_bytes(self) -> int:
+        """Bytes of the GPU buffers of the object: jobs, index buffers, style or material."""
+        n = sum(j.gpu_bytes() for js in self.jobs.values() for j in js)
+        n += sum(buf.size for _, (_, buf) in self._index_buffers.values())
+        return n + sum(b.size for b in (self.style, self.material) if b is not None)
 
     def update_material(self, device, lights, wire=None):
-        """Write the Material uniform (mesh.wgsl); wire: linear RGB of the wireframe overlay, or None."""
+        """Write the Material buffer (mesh.wgsl); wire: linear RGB of the wireframe overlay, or None."""
         m = self.obj.material
         a = np.zeros((12, 4), np.float32)
         a[0] = (*m.color, 1.0 if m.texture is not None else 0.0)
@@ -246,20 +265,24 @@ class Renderer:
         #: the wireframe overlay uses).
         self.indexed_draw = True
         self.wireframe_color = (0.1, 1.0, 0.25)  # linear RGB
+        #: Called with one line the first time a frame hits the memory budget (default: standard error).
+        self.on_warning = lambda msg: print(f"bhraster: warning: {msg}", file=sys.stderr)
+        self._budget_warned = False
 
     # -- bind groups used by _ObjectGPU ----------------------------------------------------------------
     def raster_style_group(self, buf):
-        """(internal) Bind group 1 of a point or line draw: its style uniform and the black-body LUT."""
+        """(internal) Bind group 1 of a point or line draw: its style buffer (read-only storage) and the black-body LUT."""
         return self.device.create_bind_group(layout=self.raster.style_layout, entries=[
             {"binding": 0, "resource": {"buffer": buf, "offset": 0, "size": buf.size}},
             {"binding": 1, "resource": self.raster.lut_view}])
 
-    def raster_material_group(self, buf, texture):
-        """(internal) Bind group 1 of a mesh draw: material uniform, LUT, texture (None: white), sampler."""
+    def raster_material_group(self, buf, texture_view):
+        """(internal) Bind group 1 of a mesh draw: material buffer (read-only storage), LUT, texture view,
+        sampler."""
         return self.device.create_bind_group(layout=self.raster.material_layout, entries=[
             {"binding": 0, "resource": {"buffer": buf, "offset": 0, "size": buf.size}},
             {"binding": 1, "resource": self.raster.lut_view},
-            {"binding": 2, "resource": self.raster.texture_view(texture)},
+            {"binding": 2, "resource": texture_view},
             {"binding": 3, "resource": self.raster.sampler}])
 
     # -- frame -----------------------------------------------------------------------------------------
@@ -290,11 +313,42 @@ class Renderer:
             og = self._objects[id(obj)] = _ObjectGPU(self, obj, orders, line_id)
         return og
 
+    def buffer_bytes(self) -> int:
+        """Bytes of the GPU buffers this renderer holds: the scene objects' (vertex pools, work
+        lists, index buffers, styles), the frame uniform, the counter readback and the image readback
+        (the ray tables and render targets are textures, not counted)."""
+        n = sum(og.buffer_bytes() for og in self._objects.values())
+        n += self.frame_buf.size + self._tiny.size + self.raster.buffer_bytes()
+        return n + (0 if self.subdivider._gather is None else self.subdivider._gather.size)
+
+    def release(self) -> None:
+        """Destroy the GPU copies of every scene object and the render targets (the pipelines and
+        tables stay; the next render uploads the scene again)."""
+        for og in self._objects.values():
+            og.release()
+        self._objects.clear()
+        self.raster.release_targets()
+
     def _sync(self):
         self.device.queue.read_buffer(self._tiny, 0, 4)
 
     def render(self, scene, camera, read_back: bool = True) -> np.ndarray | None:
-        """Draw `scene` from `camera`; returns (H, W, 3) float32 linear RGB (None if not read_back)."""
+        """Draw `scene` from `camera`; returns (H, W, 3) float32 linear RGB (None if not read_back).
+        A lost or failing device raises GPUFault (one line; the renderer is then unusable)."""
+        try:
+            image = self._render(scene, camera, read_back)
+        except GPUFault:
+            raise
+        except wgpu.GPUError as exc:
+            raise gpu_fault(exc) from None
+        if self.last_stats.budget_hits and not self._budget_warned:
+            self._budget_warned = True
+            self.on_warning(f"the subdivision reached the GPU memory budget ({self.budget.total / 2**20:.0f} MiB): "
+                            f"{self.last_stats.budget_hits} object(s) drawn coarser than {scene.subdivision_px:g} px "
+                            f"(said once per renderer; raise memory_budget_mib for finer)")
+        return image
+
+    def _render(self, scene, camera, read_back: bool) -> np.ndarray | None:
         d = self.device
         orders = self.orders_for(scene)
         self._ensure_tables(orders)  # (first use: load or build the tables; not counted in the times)

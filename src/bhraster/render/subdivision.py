@@ -110,8 +110,10 @@ class Job:
         self.bufs: dict[str, object] = {}
         self.caps = {"verts": 0, "work": 0, "done": 0}
         self.project_group = None  # (buffer key, bind group) of the projection pass (Renderer._project_group)
+        # initial capacities: room for about one level of growth when the budget allows it, else only
+        # what a frame drawn unsubdivided needs (taken beyond the budget; the level loop forces the rest)
         grow_v = 1 if kind == "point" else 4
-        self._alloc("verts", max(self.n_base_verts * grow_v, budget.min_entries), keep=0, force=True)
+        self._initial("verts", self.n_base_verts * grow_v, self.n_base_verts)
         if self.caps["verts"] < self.n_base_verts:
             from ..errors import InputError
 
@@ -135,12 +137,18 @@ class Job:
             p[:, : prims.shape[1]] = prims
             self.base = device.create_buffer_with_data(data=p.tobytes(), usage=_USAGE)
         if kind != "point":
-            self._alloc("work", max(self.n_base_prims * 4, budget.min_entries), keep=0, force=True)
-            self._alloc("done", max(self.n_base_prims * 2, budget.min_entries), keep=0, force=True)
+            self._initial("work", self.n_base_prims * 4, 0)
+            self._initial("done", self.n_base_prims * 2, self.n_base_prims * (2 if kind == "line" else 1))
         self.groups = None
         self.reset()
 
     # -- buffers -----------------------------------------------------------------------------------
+    def _initial(self, what: str, wanted: int, needed: int) -> None:
+        """First allocation of `what`: `wanted` entries within the budget, else `needed` (at least
+        budget.min_entries) beyond it."""
+        floor = self.budget.min_entries
+        if not self._alloc(what, max(wanted, floor), keep=0):
+            self._alloc(what, max(needed, floor), keep=0, force=True)
     def _alloc(self, what: str, cap: int, keep: int, force: bool = False) -> bool:
         """(Re)allocate the buffers of `what` with capacity `cap`, copying the first `keep` entries
         (force: the initial allocation, taken even beyond the budget)."""
@@ -155,14 +163,29 @@ class Job:
         extra = sum((cap - old_cap) * stride for _, stride in names)
         if not self.budget.take(extra, force):
             return False
+        made = []
+        try:  # a device out of memory below the budget: this level is the last one (drawn coarser)
+            for _, stride in names:
+                made.append(self.device.create_buffer(size=cap * stride, usage=_USAGE))
+        except wgpu.GPUError:
+            for b in made:
+                b.destroy()
+            self.budget.give(extra)
+            if force:
+                raise
+            return False
         enc = self.device.create_command_encoder()
-        for name, stride in names:
-            buf = self.device.create_buffer(size=cap * stride, usage=_USAGE)
+        replaced = []
+        for (name, stride), buf in zip(names, made):
             old = self.bufs.get(name)
-            if old is not None and keep > 0:
-                enc.copy_buffer_to_buffer(old, 0, buf, 0, keep * stride)
+            if old is not None:
+                if keep > 0:
+                    enc.copy_buffer_to_buffer(old, 0, buf, 0, keep * stride)
+                replaced.append(old)
             self.bufs[name] = buf
         self.device.queue.submit([enc.finish()])
+        for old in replaced:  # freed once the copy has run (wgpu keeps a destroyed buffer alive until then)
+            old.destroy()
         self.caps[what] = cap
         self.groups = None
         return True
@@ -176,13 +199,24 @@ class Job:
             return self._alloc(what, need, keep, force=True) and need <= self.caps[what]
         return self._alloc(what, max(need, 2 * self.caps[what]), keep) and need <= self.caps[what]
 
+    def _fixed_buffers(self) -> list:
+        """The buffers of fixed size: parameters, counters, base primitives and edges."""
+        return [b for b in (self.info, self.caps_buf, self.counters, getattr(self, "base", None),
+                            getattr(self, "edges", None), getattr(self, "edge_mid", None)) if b is not None]
+
+    def gpu_bytes(self) -> int:
+        """Bytes of GPU buffers this job holds (vertex pool, lists, parameters, base primitives)."""
+        return sum(b.size for b in self.bufs.values()) + sum(b.size for b in self._fixed_buffers())
+
     def release(self):
+        """Destroy every GPU buffer of the job and return its share of the budget."""
         for what, per in (("verts", WVERT_BYTES + PVERT_BYTES), ("work", 2 * PRIM_BYTES), ("done", PRIM_BYTES)):
             self.budget.give(self.caps[what] * per)
             self.caps[what] = 0
-        for b in self.bufs.values():
+        for b in [*self.bufs.values(), *self._fixed_buffers()]:
             b.destroy()
         self.bufs.clear()
+        self.groups = self.project_group = None
 
     # -- per frame ---------------------------------------------------------------------------------
     def reset(self):
@@ -296,6 +330,8 @@ class Subdivider:
                         final = LEVEL_FINAL_BUDGET
                         j.budget_hit = True
                 if final != LEVEL_CONTINUE:  # the last level must fit whatever is left (beyond the budget)
+                    if j.kind == "tri" and j.src == "base":
+                        new_verts = 0  # a final level 0 makes no vertex (subdivide_edges.wgsl: no midpoints)
                     j.ensure("verts", j.n_verts + new_verts * j.n_in, j.n_verts, force=True)
                     j.ensure("done", j.n_done + drawn * j.n_in, j.n_done, force=True)
                 finals.append(final)
@@ -305,6 +341,8 @@ class Subdivider:
                 device.queue.write_buffer(j.counters, 0, struct.pack("4I", j.n_verts, 0, j.n_done, j.n_culled))
             size = 16 * len(active)
             if gather is None or gather.size < size:
+                if gather is not None:
+                    gather.destroy()
                 gather = self._gather = device.create_buffer(
                     size=max(2 * size, 256), usage=wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST)
             enc = device.create_command_encoder()
