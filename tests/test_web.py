@@ -24,6 +24,8 @@ MOVING = "teapot-fast"  # a teapot crossing behind the hole at 0.87 c (world lin
 VIEWER_BETA = (-0.4, 0.2, 0.1)  # a moving viewer's 3-velocity (units of c, world axes)
 FLOW = "disc"  # the accretion disc as a stationary rotating flow (when the package models it so)
 FALL = "fall"  # a free-falling viewer at r = 5, fov 100°: vertices near the camera plane, far off-screen
+SHELL = (16, 4.0)  # the bright shell (shadow_bench.bright_shell): latitude rings, Δ in pixels; coarse enough
+# that chords of the order-0/1 ring images cut ~90 pixels into the shadow cone unless the mask paints them
 
 
 def _cli(*args, timeout=300):
@@ -171,6 +173,9 @@ def site(tmp_path_factory, test_tables):
     for name in (MOVING, FLOW, FALL):  # moving scenes (issue 7), when the package has them
         if name in BUILTIN:
             export_scene(*BUILTIN[name](W, H), data / "scenes" / name, name=name)
+    from bhraster.render.shadow_bench import bright_shell, shell_camera
+
+    export_scene(bright_shell((0, 1), *SHELL), shell_camera(W, H), data / "scenes" / "shell", name="shell")
     broken = data / "scenes" / "broken"  # a scene.json cut short: the page's one-line LoadError
     broken.mkdir()
     (broken / "scene.json").write_text('{"format": "bhraster-web-scene", "version": 1, "name": ')
@@ -400,6 +405,34 @@ def test_page_orbit_turns_moving_viewer_velocity(site, bh_renderer):
     moved = Camera(cam["position"], camera.look_at, camera.up, camera.fov_deg, W, H, velocity=cam["velocity"])
     py = np.frombuffer(frame_uniform(moved, scene.subdivision_px, bh_renderer.cull_px, False), np.float32)
     assert np.allclose(np.asarray(info["frame"], np.float32), py, rtol=1e-5, atol=1e-6)
+
+
+@needs_browser
+@pytest.mark.slow
+def test_page_draws_exact_shadow_mask_as_python_renderer(site, bh_renderer, tmp_path):
+    """A viewer at r = 30 inside an emissive sphere of radius 400 (orders 0–1, coarse Δ = 4 px): the only
+    dark region is the shadow cone (computed here from sin ψ = (3√3/2)·sqrt(1 − 1/v)/v, not by the
+    renderer) plus the sliver inside order 1's ring. The page, like the Python renderer, draws the mask
+    after the meshes: no bright pixel inside the cone, and the two dark regions agree within a few pixels.
+    Negative control: the Python renderer with the shadow drawn first (shadow_mask off) leaks > 50 ring
+    pixels into the cone."""
+    from bhraster.render.shadow_bench import VIEWER_R, bright_shell, inside_cone, shadow_psi, shell_camera
+
+    scene, camera = bright_shell((0, 1), *SHELL), shell_camera(W, H)
+    cone = inside_cone(camera, shadow_psi(VIEWER_R), np.zeros(3), 1)
+    assert 1000 < cone.sum() < 3000  # the shadow: a disc of ~24 px radius
+    info, page = _screenshot(f"{site[0]}?scene=shell&width={W}&height={H}", tmp_path, "shell")
+    ref = _python_image(bh_renderer, scene, camera)
+    dark_page, dark_ref = ~_drawn(page), ~_drawn(ref)
+    assert not (~dark_ref & cone).any()
+    assert int((~dark_page & cone).sum()) <= 3, int((~dark_page & cone).sum())
+    assert int((dark_page != dark_ref).sum()) <= 10, int((dark_page != dark_ref).sum())
+    bh_renderer.raster.shadow_mask = False
+    try:
+        leak = int((_drawn(_python_image(bh_renderer, scene, camera)) & cone).sum())
+    finally:
+        bh_renderer.raster.shadow_mask = True
+    assert leak > 50, leak
 
 
 @needs_browser

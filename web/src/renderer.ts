@@ -159,7 +159,8 @@ export class Renderer {
   private data3Layout: GPUBindGroupLayout;
   private data2Layout: GPUBindGroupLayout;
   private rasterPipelines: Record<Kind, GPURenderPipeline>;
-  private shadowPipeline: GPURenderPipeline;
+  /** The hole's exact shadow mask (shadow.wgsl fs_mask), drawn after the meshes, before lines and points. */
+  private maskPipeline: GPURenderPipeline;
   private presentPipeline: GPURenderPipeline;
   private presentLayout: GPUBindGroupLayout;
   private exposureBuf: GPUBuffer;
@@ -224,11 +225,13 @@ export class Renderer {
       point: raster("points.wgsl", this.styleLayout, this.data2Layout, false, { color: add, alpha: add }, "points"),
     };
     const smod = d.createShaderModule({ label: "shadow", code: renderSource("shadow.wgsl", tMin, tMax, false) });
-    this.shadowPipeline = d.createRenderPipeline({
-      label: "shadow", layout: d.createPipelineLayout({ bindGroupLayouts: [this.frameLayout] }),
+    // raster.py Raster.mask: each shadow pixel at the depth where its ray reaches the horizon, tested
+    // against the meshes' depth without writing its own, painting black (no blend) whatever lies behind
+    this.maskPipeline = d.createRenderPipeline({
+      label: "shadow mask", layout: d.createPipelineLayout({ bindGroupLayouts: [this.frameLayout] }),
       vertex: { module: smod, entryPoint: "vs_main" }, primitive: { topology: "triangle-list", cullMode: "none" },
-      depthStencil: { format: DEPTH_FORMAT, depthWriteEnabled: true, depthCompare: "less" },
-      fragment: { module: smod, entryPoint: "fs_main", targets: [{ format: COLOR_FORMAT }] },
+      depthStencil: { format: DEPTH_FORMAT, depthWriteEnabled: false, depthCompare: "less" },
+      fragment: { module: smod, entryPoint: "fs_mask", targets: [{ format: COLOR_FORMAT }] },
     });
     // the page's own last step: linear frame -> sRGB canvas
     this.presentLayout = d.createBindGroupLayout({ label: "present", entries: [
@@ -399,11 +402,12 @@ export class Renderer {
       colorAttachments: [{ view: tg.color.createView(), loadOp: "clear", storeOp: "store", clearValue: { r: bg[0], g: bg[1], b: bg[2], a: 1 } }],
       depthStencilAttachment: { view: tg.depth.createView(), depthLoadOp: "clear", depthStoreOp: "store", depthClearValue: 1 },
     });
-    rp.setPipeline(this.shadowPipeline);
-    rp.setBindGroup(0, this.frameGroup);
-    rp.draw(3, 1);
+    // raster.py Raster.draw: meshes, then the shadow mask over them, then lines and points
+    const drawMask = () => { rp.setPipeline(this.maskPipeline); rp.setBindGroup(0, this.frameGroup); rp.draw(3, 1); };
     const rank = { tri: 0, line: 1, point: 2 };
+    let masked = false;
     for (const [kind, g1, g2, nv, ni] of draws.sort((a, b) => rank[a[0]] - rank[b[0]])) {
+      if (!masked && rank[kind] > 0) { drawMask(); masked = true; }
       if (nv === 0 || ni === 0) continue;
       rp.setPipeline(this.rasterPipelines[kind]);
       rp.setBindGroup(0, this.frameGroup);
@@ -411,6 +415,7 @@ export class Renderer {
       rp.setBindGroup(2, g2);
       rp.draw(nv, ni);
     }
+    if (!masked) drawMask();
     rp.end();
     const pp = e2.beginRenderPass({ colorAttachments: [{ view: out().createView(), loadOp: "clear", storeOp: "store", clearValue: { r: 0, g: 0, b: 0, a: 1 } }] });
     pp.setPipeline(this.presentPipeline);
