@@ -15,7 +15,7 @@ from bhraster.tables.store import read_tables, write_tables
 
 @pytest.fixture(scope="module")
 def tables():
-    return get_tables(orders=(0, 1), size="test", show_progress=False)
+    return get_tables(orders=(0, 1), size="test-graded", show_progress=False)
 
 
 def test_coordinate_maps_invert():
@@ -42,7 +42,7 @@ def test_trilinear_is_exact_for_trilinear_functions():
 
 
 def test_small_table_accuracy(tables):
-    """Thresholds for the 'test' size (36×56×64 and 28×30×34 ψ grids, under 1 MB): the same code path as the default
+    """Thresholds for the 'test-graded' size (36×56×64 and 28×30×34 ψ grids, under 1 MB): the same code path as the default
     tables, whose figures are in the README (`bhraster tables report`)."""
     p, phi, v = sample_points(40_000, seed=3)
     e0 = order_errors(tables[0], p, phi, v)
@@ -76,7 +76,7 @@ def test_outside_radii_give_nan(tables):
 
 
 def test_cached_file_reloads_identically(tables):
-    again = get_tables(orders=(0, 1), size="test", show_progress=False)
+    again = get_tables(orders=(0, 1), size="test-graded", show_progress=False)
     assert again.path == tables.path
     assert np.array_equal(again[0].psi, tables[0].psi)
     assert np.array_equal(again[1].aux, tables[1].aux)
@@ -93,7 +93,7 @@ def test_truncated_file_is_reported(tables, tmp_path):
     path, data = _copy_table(tables, tmp_path)
     path.write_bytes(data[: len(data) // 2])
     with pytest.raises(TableFileError, match="truncated"):
-        load_table_file(path, size="test")
+        load_table_file(path, size="test-graded")
 
 
 def test_bit_flip_is_reported(tables, tmp_path):
@@ -102,7 +102,7 @@ def test_bit_flip_is_reported(tables, tmp_path):
     flipped[-1000] ^= 0x10
     path.write_bytes(bytes(flipped))
     with pytest.raises(TableFileError, match="checksum"):
-        load_table_file(path, size="test")
+        load_table_file(path, size="test-graded")
 
 
 def test_foreign_file_is_reported(tmp_path):
@@ -120,7 +120,7 @@ def test_corrupt_cache_is_rebuilt_with_one_line(tables, tmp_path, monkeypatch, c
     target.parent.mkdir(parents=True)
     target.write_bytes(b"BHRASTER-TABLES\n" + b"\xff" * 64)
     messages = []
-    ts = get_tables(orders=(0, 1), size="test", show_progress=False, log=messages.append)
+    ts = get_tables(orders=(0, 1), size="test-graded", show_progress=False, log=messages.append)
     assert len(messages) == 1 and "rebuilding" in messages[0] and "\n" not in messages[0]
     assert np.array_equal(ts[0].psi, tables[0].psi)
     # no temporary files left behind by the atomic write

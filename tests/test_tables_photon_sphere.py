@@ -23,7 +23,7 @@ def _shadow_angle_arcsin(v, dtype=np.float64):
 
 @pytest.fixture(scope="module")
 def tables():
-    return get_tables(orders=(0, 1, 2, 3), size="test", show_progress=False)
+    return get_tables(orders=(0, 1, 2, 3), size="test-graded", show_progress=False)
 
 
 def test_shadow_angle_float32_at_photon_sphere():

@@ -97,6 +97,12 @@ PRESETS = {
         _o(1, (140, 154, 176), (64, 64, 64), 0.0, 0.0, 0.5, 0.4, 0.3),
     ],
     "test": [
+        _o(0, (44, 56, 48), (24, 24, 24), 0.0, 0.0, 0.6, 0.0, 0.7),
+        _o(1, (32, 32, 32), (16, 16, 16), 0.0, 0.0, 0.5, 0.0),
+    ],
+    # "test-graded": as small as "test", with the per-axis grading of the sizes above; the table tests
+    # check its accuracy (the renderer's tests keep "test", whose error pattern their thresholds know)
+    "test-graded": [
         _o(0, (36, 56, 64), (24, 24, 24), 0.0, 0.0, 0.4, 0.0, 0.55),
         _o(1, (28, 30, 34), (16, 16, 16), 0.0, 0.0, 0.5, 0.4, 0.3),
     ],
