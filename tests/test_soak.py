@@ -4,7 +4,8 @@ the first revolution. The negative control leaks on purpose and must be caught b
 
 from __future__ import annotations
 
-import numpy as np
+import mmap
+
 import pytest
 import wgpu
 
@@ -39,7 +40,11 @@ def test_soak_catches_a_leak(gpu_device, test_tables):
     kept = []
 
     def leak(i, view):
-        kept.append(np.ones(1 << 16))  # 512 KiB, touched
+        # 512 KiB of fresh pages, touched: an anonymous mapping of its own, not heap space that earlier
+        # tests of this process freed (a numpy array of that size may reuse it, leaving RSS unchanged)
+        m = mmap.mmap(-1, 1 << 19)
+        m.write(b"\x01" * (1 << 19))
+        kept.append(m)
         kept.append(view.renderer().device.create_buffer(size=1 << 16, usage=wgpu.BufferUsage.STORAGE))
 
     scene, camera = _scene()
