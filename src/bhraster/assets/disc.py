@@ -23,7 +23,7 @@ Velocity: gas on circular geodesics. Its 3-velocity measured by the local static
 (beta = 1/2 at the ISCO, 1 at the photon sphere r = 1.5), ``phi_hat = (-sin phi, cos phi, 0)``
 (counter-clockwise seen from +z; ``direction=-1`` reverses it). The gas's world line is
 ``TriMesh.flow``, a stationary Keplerian ``bhraster.scene.motion.Rotation`` (Ω = sqrt(M/r³)): the
-renderers take the emitter's 4-velocity from it (issue 7: the disc is rotating matter, no special
+renderers take the emitter's 4-velocity from it (the disc is rotating matter, no special
 case); ``TriMesh.velocity_static`` (units of c, per vertex, for exports) is ``flow.beta_at(positions)``.
 The Lorentz factor is ``1 / sqrt(1 - beta^2)``.
 """

@@ -47,7 +47,7 @@ def measure(names, width, height, frames, warmup=2, progress=True, raytrace=Fals
         med_fl = statistics.median(t_fl)
         paper = PAPER_TABLE3.get(name)
         rt = None
-        if raytrace:  # the reference ray tracer on the same frame (issue 5's column), one run
+        if raytrace:  # the reference ray tracer on the same frame , one run
             import time
 
             from ..raytrace import raytrace as trace

@@ -19,7 +19,7 @@ the segment parameter), sprites as the rasterizer's discs around the exact image
 magnification. Near the photon sphere one pixel spans world units and the linear map is not accurate
 enough to decide coverage (it drew order-1 lattice lines 7 px from their exact images).
 
-Moving viewer (issue 7): cam = (V, right, up, fwd, β, γ), the camera axes in the viewer's rest frame
+Moving viewer: cam = (V, right, up, fwd, β, γ), the camera axes in the viewer's rest frame
 (β its 3-velocity in the static frame at V, units of c). A pixel's direction d' (viewer's frame) is
 turned into the static-frame direction d that the orbit starts along by the inverse boost; images of
 points (lines, sprites) are aberrated forwards, d → d' = (d + (γ²/(γ+1)(β·d) + γ) β)/D with

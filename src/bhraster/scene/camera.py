@@ -1,4 +1,4 @@
-"""The BRIEF pinhole camera, carried by a static viewer or by a moving one (issue 7).
+"""The BRIEF pinhole camera, carried by a static viewer or by a moving one.
 
 A moving viewer at V has a 3-velocity β (units of c) measured in the static orthonormal frame at V,
 world axes; its 4-velocity in that frame is (γ, γβ), γ = 1/sqrt(1 − β²). Its camera frame (right, up,

@@ -1,4 +1,4 @@
-"""World lines of moving scene objects (issue 7): rigid motions in Schwarzschild coordinate time t.
+"""World lines of moving scene objects: rigid motions in Schwarzschild coordinate time t.
 
 An object's `positions` are its vertices at t = 0 (world, units of a); a world line maps each of them
 to P(t). Three kinds, evaluated the same way on the GPU (render/shaders/project.wgsl, `wl_*`):

@@ -1,4 +1,4 @@
-"""Built-in scenes with relativistic motion (issue 7): `bhraster render NAME`, `bhraster video NAME`.
+"""Built-in scenes with relativistic motion: `bhraster render NAME`, `bhraster video NAME`.
 
     fall         the default scene seen by a viewer falling freely from rest at r = 30, now at r = 5
                  (0.43 c); `bhraster video fall --path fall` plays the whole fall from 30 to 1.05

@@ -191,7 +191,7 @@ def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
     objects = []
     textures = {}
     objs = [o for o in scene.objects if o.n_primitives > 0 and len(o.positions) > 0]
-    # moving objects (issue 7): world lines by scene order, WVert.vel.w = line id, packed as the Frame
+    # moving objects: world lines by scene order, WVert.vel.w = line id, packed as the Frame
     # holds them (keyframed ones index a shared key pool)
     lines, line_ids = world_lines(objs)
     packed_lines, keys = pack_world_lines(lines)
@@ -245,7 +245,7 @@ def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
         "camera": {"position": [float(x) for x in camera.position], "look_at": [float(x) for x in camera.look_at],
                    "up": [float(x) for x in camera.up], "fov_deg": camera.fov_deg,
                    "width": camera.width, "height": camera.height,
-                   # moving viewer (issue 7): static-frame 3-velocity β (units of c) and coordinate time
+                   # moving viewer: static-frame 3-velocity β (units of c) and coordinate time
                    "velocity": [float(x) for x in camera.velocity],
                    "time": camera.time},
         "worldlines": packed_lines.tolist(),

@@ -5,14 +5,14 @@
 // plane O–V–P; in that plane (basis  -V̂  and  ŵ = unit ⟂ V̂ towards P) the image is seen at angle psi
 // from the hole's centre, on P's side (ŵ) for even k and on the opposite side for odd k.
 //
-// Moving viewer (issue 7): the viewer moves at β (frame.boost) relative to the static observer at V.
+// Moving viewer: the viewer moves at β (frame.boost) relative to the static observer at V.
 // The static-frame sky direction d is aberrated to the viewer's rest frame, d' = (d + (γ²/(γ+1)(β·d)
 // + γ) β) / D with the Doppler factor D = ν_viewer/ν_static = γ (1 + β·d); the camera basis (right, up,
 // fwd) is then applied to d'. The frequency ratio f is multiplied by D, and the magnification by the
 // aberration's solid-angle factor dΩ'/dΩ = 1/D² (a solid angle ahead, D > 1, shrinks: images ahead
 // get smaller and, with T' = f·D·T, brighter). β = 0 reproduces the static viewer bit for bit.
 //
-// Moving objects (issue 7): a vertex whose vel.w = i > 0 follows world line frame.lines[i − 1] (a rigid
+// Moving objects: a vertex whose vel.w = i > 0 follows world line frame.lines[i − 1] (a rigid
 // motion of its position at t = 0, scene/motion.py). project_vertex finds its emission time t_e with
 // t_e + T(P(t_e)) = t_obs (T = length + delay of this order's ray, t_obs = frame.clock.x) by a few
 // secant steps (bracketed regula falsi for a fall), projects P(t_e) and multiplies f by the emitter's
