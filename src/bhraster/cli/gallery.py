@@ -4,6 +4,8 @@ import sys
 import time
 from pathlib import Path
 
+from .. import interrupt
+
 
 def add_parser(sub):
     p = sub.add_parser("gallery", help="render every built-in paper scene to PNG files")
@@ -30,6 +32,7 @@ def run(args):
     from tqdm import tqdm
 
     for name in tqdm(names, desc="gallery", unit="scene", file=sys.stderr):
+        interrupt.check()  # a SIGINT/SIGTERM that a callback swallowed still stops the gallery
         t0 = time.perf_counter()
         scene, cam = PAPER_SCENES[name](args.width, args.height)
         img = r.render(scene, cam)

@@ -12,18 +12,14 @@ import signal
 import sys
 import threading
 
+from .. import interrupt
 from ..errors import InputError, InputWarning
+from ..interrupt import Terminated
 
 _SUBCOMMANDS = ("render", "solve", "tables", "bench", "gallery", "video", "raytrace", "compare",
                "export-scene", "serve", "view", "docs")
 
 
-class Terminated(BaseException):
-    """Raised in the main thread by SIGTERM (like KeyboardInterrupt for SIGINT), so that cleanups run."""
-
-
-def _raise_terminated(signum, frame):
-    raise Terminated(signum)
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
@@ -77,10 +73,10 @@ def main(argv=None) -> int:
     os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")  # silences a harmless EGL probe warning
     import warnings
 
-    saved = sys.stderr, warnings.showwarning
+    saved = sys.stderr, warnings.showwarning, sys.unraisablehook
     sys.stderr, warnings.showwarning = _LineTrackingStream(sys.stderr), _show_warning
-    if threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
-        signal.signal(signal.SIGTERM, _raise_terminated)
+    if threading.current_thread() is threading.main_thread():
+        interrupt.install()
     try:
         args = build_parser().parse_args(argv)
         return int(args.func(args) or 0)
@@ -94,7 +90,7 @@ def main(argv=None) -> int:
         _final_line("bhraster: interrupted (SIGTERM)")
         return 128 + signal.SIGTERM
     finally:
-        sys.stderr, warnings.showwarning = saved
+        sys.stderr, warnings.showwarning, sys.unraisablehook = saved
 
 
 if __name__ == "__main__":

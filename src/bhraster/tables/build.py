@@ -4,6 +4,7 @@ import time
 
 import numpy as np
 
+from .. import interrupt
 from ..physics import solve_rays
 from .coords import RadialMap, isotropic_radius
 from .residuals import encode_aux, encode_psi
@@ -32,6 +33,7 @@ def _solve_chunked(p, phi, v, order, full, progress):
     for name in fields:
         out[name] = np.empty(n)
     for i in range(0, n, CHUNK):
+        interrupt.check()  # a SIGINT/SIGTERM that a callback swallowed still stops the build
         sl = slice(i, min(n, i + CHUNK))
         s = solve_rays(p[sl], phi[sl], v[sl], order, full=full)
         for name in fields:

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import interrupt
 from ..errors import InputError
 from ..render.renderer import encode_srgb
 from ..render.tonemap import tonemap
@@ -143,6 +144,7 @@ def render_video(scene, path: CameraPath, output, fps: float = 24.0, renderer=No
         with tqdm(total=len(cameras), initial=1, desc=f"video {path.name}", unit="frame", file=sys.stderr,
                   disable=not progress) as bar:
             for cam in cameras[1:]:
+                interrupt.check()  # a SIGINT/SIGTERM that a callback swallowed still stops the video
                 writer.write(encode_srgb(tonemap(renderer.render(scene, cam), scene)))
                 bar.update(1)
     return {"frames": writer.frames, "width": w, "height": h, "fps": fps, "seconds": path.duration,
