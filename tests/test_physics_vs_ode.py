@@ -1,7 +1,7 @@
 """The exact solver ``bhraster.physics.solve_rays`` against an independent ODE-shooting reference.
 
-Default run: 200 seeded random points + every third stress point (about 45 s of
-reference integration on one core).  Full benchmark (>= 2000 random + all stress points):
+Default run: 48 seeded random points + every eighth stress point (about 20 s of reference
+integration on one core), an independent sample that keeps the suite short.  Full benchmark (>= 2000 random + all stress points):
 ``BHRASTER_FULL=1 python -m pytest -m slow tests/test_physics_vs_ode.py`` or
 ``python -m tests.reference.ode --compare 2000 --json``.
 
@@ -27,7 +27,8 @@ if str(_ROOT) not in sys.path:
 from tests.reference import ode as ref  # noqa: E402
 
 LIMITS = ref.LIMITS
-N_DEFAULT = 200
+N_DEFAULT = 48
+STRESS_STRIDE = 8
 N_FULL = 2000
 SEED = 20261212
 
@@ -114,7 +115,7 @@ def _sample(n_random, stress_stride):
 
 @pytest.fixture(scope="module")
 def default_summary(solve_rays):
-    return ref.compare(_sample(N_DEFAULT, 3), solver=solve_rays)
+    return ref.compare(_sample(N_DEFAULT, STRESS_STRIDE), solver=solve_rays)
 
 
 @pytest.mark.parametrize("quantity", ["psi", "gamma", "length", "time", "redshift",

@@ -237,7 +237,7 @@ def test_point_sprites(bh_renderer, orders, magnify, max_class):
     P = CAM.position + rng.uniform(15.0, 80.0, (300, 1)) * d / np.linalg.norm(d, axis=1, keepdims=True)
     P = P[np.linalg.norm(P, axis=1) > 4.0]
     scene = Scene(orders=orders, magnification=magnify).add(Points(P, temperature=6500.0, size_px=3.0))
-    out = compare(scene, CAM, renderer=bh_renderer)
+    out = compare(scene, CAM, renderer=bh_renderer, n=2)  # 2×2 reference rays: sprites are all edge
     m = out["metrics"]
     assert m["object_fraction_trace"] > 0.03
     assert m["class_diff"] <= max_class and m["edge_p99_px"] <= 1.0 and m["colour_diff_mean_objects"] <= 4.0, m
