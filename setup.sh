@@ -38,4 +38,6 @@ if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
 fi
 if [ "${BHRASTER_SETUP_ONLY:-0}" != "1" ]; then
   .venv/bin/bhraster render default -o bhraster-default.png
+  # the reference ray tracer's numba kernels, compiled once and cached beside the sources
+  .venv/bin/bhraster compare default --width 32 --height 18 >/dev/null
 fi
