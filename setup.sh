@@ -9,7 +9,7 @@ python3 -c 'import venv, ensurepip' 2>/dev/null || need_apt+=(python3-venv)
 # Mesa's lavapipe (a Vulkan driver on the CPU) is the fallback when the machine has no GPU driver.
 [ -e /usr/share/vulkan/icd.d/lvp_icd.x86_64.json ] || ls /usr/share/vulkan/icd.d/lvp_icd*.json >/dev/null 2>&1 \
   || need_apt+=(mesa-vulkan-drivers)
-ldconfig -p 2>/dev/null | grep -q 'libvulkan.so.1' || need_apt+=(libvulkan1)
+ldconfig -p 2>/dev/null | grep 'libvulkan.so.1' >/dev/null || need_apt+=(libvulkan1)  # (not grep -q: with pipefail its early exit fails the pipe)
 # Only for the tests, the headless viewer and the web page (BHRASTER_SETUP_EXTRAS=1, set by test.sh):
 # an X server in memory and X input events (`bhraster view` under Xvfb), Debian's Chromium (WebGPU on
 # SwiftShader) and Node.js >= 20.19 + npm (`bhraster serve`, web/).
