@@ -13,75 +13,31 @@ import numpy as np
 import pytest
 
 from bhraster.errors import InputError
+from bhraster.render.photometry_bench import (LUMA, disc_points, exact_frequency_ratio, pixel_centre_points,
+                                               planck_luminance)
 
-LUMA = np.array([0.2126, 0.7152, 0.0722])  # Rec. 709 luminance of linear sRGB
 
-
-def luminance_y(temperature) -> np.ndarray:
-    """Photopic luminance ∫ B_λ(T) ȳ(λ) dλ of black bodies at T (kelvin), arbitrary common unit."""
+def test_planck_luminance_matches_colour_science():
+    """The reference luminance Y(T) of the photometry checks against colour-science's own black-body
+    spectrum and tristimulus integration (an independent implementation), as ratios to 6500 K."""
     import warnings
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         import colour
 
-    cmf = colour.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"]
-    lam_nm = np.asarray(cmf.wavelengths, float)
-    ybar = np.asarray(cmf.values, float)[:, 1]
-    h, c, k = 6.62607015e-34, 2.99792458e8, 1.380649e-23
-    lam = lam_nm[None, :] * 1e-9
-    t = np.atleast_1d(np.asarray(temperature, float))[:, None]
-    planck = 2 * h * c ** 2 / lam ** 5 / np.expm1(h * c / (lam * k * t))
-    return np.trapezoid(planck * ybar[None, :], lam_nm, axis=1)
+    temps = np.array([2500.0, 4000.0, 10000.0, 30000.0])
+    ours = planck_luminance(temps) / planck_luminance(6500.0)
+    cmfs = colour.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"]
 
+    def y(t):
+        with warnings.catch_warnings():  # (colour-science reports the shape alignment it does)
+            warnings.simplefilter("ignore")
+            return colour.sd_to_XYZ(colour.sd_blackbody(t, cmfs.shape), cmfs, k=1.0)[1]
 
-def keplerian_doppler(pos, n):
-    """Doppler factor 1/(γ(1 − β·n)) of gas on a circular geodesic at world point(s) pos (z = 0) moving
-    counter-clockwise about +z, static-frame speed β = 1/sqrt(2(r − 1)) (r_s = 1), emission direction n."""
-    r = np.linalg.norm(pos, axis=-1)
-    phi_hat = np.stack([-pos[..., 1], pos[..., 0], np.zeros_like(r)], -1) / r[..., None]
-    beta = (1.0 / np.sqrt(2.0 * (r - 1.0)))[..., None] * phi_hat
-    gamma = 1.0 / np.sqrt(1.0 - np.sum(beta ** 2, -1))
-    return 1.0 / (gamma * (1.0 - np.sum(beta * n, -1)))
-
-
-def exact_shift(pos, viewer, doppler=True):
-    """Frequency ratio g = f_static × Doppler of order-0 light from disc point(s) pos to the static viewer:
-    the exact solver's redshift and γ; the light leaves P at angle γ from P̂ in the plane O–P–V, turned
-    towards V."""
-    from bhraster.physics import solve_rays
-
-    v = np.asarray(viewer, float)
-    p = np.linalg.norm(pos, axis=-1)
-    ph, vh = pos / p[:, None], v / np.linalg.norm(v)
-    phi = np.arccos(np.clip(ph @ vh, -1, 1))
-    sol = solve_rays(p, phi, np.linalg.norm(v), 0)
-    e = vh[None, :] - (ph @ vh)[:, None] * ph
-    e /= np.linalg.norm(e, axis=1, keepdims=True)
-    n = np.cos(sol.gamma)[:, None] * ph + np.sin(sol.gamma)[:, None] * e
-    return sol.redshift * (keplerian_doppler(pos, n) if doppler else 1.0)
-
-
-def _disc_point(r, phi):
-    return np.stack([r * np.cos(phi), r * np.sin(phi), np.zeros_like(r)], -1)
-
-
-def locate_at_pixel_centres(renderer, camera, r, phi):
-    """For disc points (r, φ): the pixel (ix, iy) each falls in and the disc point (r', φ') seen exactly
-    at that pixel's centre (Newton iterations on the projection's pixel coordinates)."""
-    pix = renderer.project_points(_disc_point(r, phi), camera)["pixel"]
-    ij = np.floor(pix).astype(int)
-    target = ij + 0.5
-    r, phi = np.array(r, float), np.array(phi, float)
-    for _ in range(4):
-        h = 1e-3
-        p0 = renderer.project_points(_disc_point(r, phi), camera)["pixel"]
-        pr = renderer.project_points(_disc_point(r + h, phi), camera)["pixel"]
-        pf = renderer.project_points(_disc_point(r, phi + h), camera)["pixel"]
-        jac = np.stack([(pr - p0) / h, (pf - p0) / h], -1)  # (N, 2 pixel, 2 params)
-        step = np.linalg.solve(jac, (target - p0)[..., None])[..., 0]
-        r, phi = r + step[:, 0], phi + step[:, 1]
-    return ij, r, phi
+    theirs = np.array([y(t) for t in temps]) / y(6500.0)
+    np.testing.assert_allclose(ours, theirs, rtol=2e-3)
+    assert not np.allclose(planck_luminance(temps * 1.05) / planck_luminance(6500.0), theirs, rtol=2e-3)  # control
 
 
 @pytest.fixture(scope="module")
@@ -96,9 +52,9 @@ def classic(bh_renderer):
     assert disc.material.radiance == "blackbody"
     r0 = np.array([R_PEAK, R_PEAK, 14.0, 14.0])
     phi0 = np.radians([-90.0, 90.0, -90.0, 90.0])
-    ij, r, phi = locate_at_pixel_centres(bh_renderer, cam, r0, phi0)
+    ij, r, phi = pixel_centre_points(bh_renderer, cam, r0, phi0)
     assert np.all(np.abs(r - r0) < 0.2) and np.all(np.abs(phi - phi0) < 0.15)  # (φ: foreshortened)
-    pos = _disc_point(r, phi)
+    pos = disc_points(r, phi)
     temp = disc_temperature(r)
 
     def measure(radiance):
@@ -112,11 +68,11 @@ def classic(bh_renderer):
 
 
 def _expected(c, doppler=True):
-    g = exact_shift(c["pos"], c["viewer"], doppler)
-    return luminance_y(g * c["temp"]) / luminance_y(6500.0)
+    g = exact_frequency_ratio(c["pos"], c["viewer"], doppler)
+    return planck_luminance(g * c["temp"]) / planck_luminance(6500.0)
 
 
-def test_disc_luminance_ratios_follow_planck_at_the_exact_shift(classic):
+def test_disc_luminance_ratios_follow_planck_at_the_exact_frequency_ratio(classic):
     lum, want = classic["physical"], _expected(classic)
     # absolute units: luminance relative to a 6500 K black body at rest
     np.testing.assert_allclose(lum, want, rtol=0.02)
@@ -143,7 +99,7 @@ def test_physical_surfaces_and_lines_at_rest_have_the_planck_luminance(flat_rend
     from bhraster.scene import Camera, Lines, Material, Mesh, Scene
 
     cam = Camera((30.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 30.0, 64, 48)
-    want = luminance_y(temperature)[0] / luminance_y(6500.0)[0]
+    want = planck_luminance(temperature)[0] / planck_luminance(6500.0)[0]
     for radiance, expect in (("blackbody", want), ("color", 1.0)):
         sphere = Mesh.sphere((0.0, 0.0, 0.0), 3.0, 8, 16, Material(temperature, emissive=True, radiance=radiance))
         line = Lines([[0.0, -5.0, -3.5], [0.0, 5.0, -3.5]], [[0, 1]], temperature=temperature, width_px=3.0,

@@ -17,7 +17,7 @@ import json
 import numpy as np
 
 #: Rec. 709 luminance weights of linear sRGB.
-_LUMA = np.array([0.2126, 0.7152, 0.0722])
+LUMA = np.array([0.2126, 0.7152, 0.0722])
 #: Probe points: (radius or "peak", azimuth in degrees, label).
 PROBES = (("peak", -90.0, "inner peak, approaching"), ("peak", 90.0, "inner peak, receding"),
           (14.0, -90.0, "outer edge, approaching"), (14.0, 90.0, "outer edge, receding"))
@@ -45,9 +45,20 @@ def planck_luminance(temperature) -> np.ndarray:
     return np.trapezoid(b * ybar[None, :], lam_nm * 1e-9, axis=1)
 
 
-def exact_frequency_ratio(pos, viewer) -> np.ndarray:
-    """g = static redshift × Keplerian Doppler factor of order-0 light from disc points pos (N, 3),
-    z = 0, gas moving counter-clockwise about +z, to the static viewer (3,)."""
+def keplerian_doppler(pos, n) -> np.ndarray:
+    """Doppler factor 1/(γ(1 − β·n)) of gas on a circular geodesic at world points pos (..., 3), z = 0,
+    moving counter-clockwise about +z at the static-frame speed β = 1/sqrt(2(r − 1)), emission direction n."""
+    r = np.linalg.norm(pos, axis=-1)
+    phi_hat = np.stack([-pos[..., 1], pos[..., 0], np.zeros_like(r)], -1) / r[..., None]
+    beta = (1.0 / np.sqrt(2.0 * (r - 1.0)))[..., None] * phi_hat
+    lorentz = 1.0 / np.sqrt(1.0 - np.sum(beta ** 2, -1))
+    return 1.0 / (lorentz * (1.0 - np.sum(beta * n, -1)))
+
+
+def exact_frequency_ratio(pos, viewer, doppler: bool = True) -> np.ndarray:
+    """g = static redshift × Keplerian Doppler factor (doppler=False: the static redshift alone) of
+    order-0 light from disc points pos (N, 3), z = 0, to the static viewer (3,): the exact solver's
+    redshift and γ; the light leaves P at angle γ from P̂ in the plane O–P–V, turned towards V."""
     from ..physics import solve_rays
 
     v = np.asarray(viewer, float)
@@ -57,26 +68,24 @@ def exact_frequency_ratio(pos, viewer) -> np.ndarray:
     e = vh[None, :] - (ph @ vh)[:, None] * ph
     e /= np.linalg.norm(e, axis=1, keepdims=True)
     n = np.cos(sol.gamma)[:, None] * ph + np.sin(sol.gamma)[:, None] * e
-    phi_hat = np.stack([-pos[:, 1], pos[:, 0], np.zeros(len(p))], 1) / p[:, None]
-    beta = (1.0 / np.sqrt(2.0 * (p - 1.0)))[:, None] * phi_hat
-    lorentz = 1.0 / np.sqrt(1.0 - np.sum(beta ** 2, 1))
-    return sol.redshift / (lorentz * (1.0 - np.sum(beta * n, 1)))
+    return sol.redshift * (keplerian_doppler(pos, n) if doppler else 1.0)
 
 
-def _disc_points(r, phi):
+def disc_points(r, phi) -> np.ndarray:
+    """World points (..., 3) of the disc plane z = 0 at radius r and azimuth φ (radians)."""
     return np.stack([r * np.cos(phi), r * np.sin(phi), np.zeros_like(r)], -1)
 
 
 def pixel_centre_points(renderer, camera, r, phi, iterations: int = 4):
     """(pixel indices (N, 2) int, r', φ'): the pixel each disc point (r, φ) falls in and the disc point
     seen at that pixel's centre (Newton on the projection's pixel coordinates, finite differences)."""
-    ij = np.floor(renderer.project_points(_disc_points(r, phi), camera)["pixel"]).astype(int)
+    ij = np.floor(renderer.project_points(disc_points(r, phi), camera)["pixel"]).astype(int)
     r, phi = np.array(r, float), np.array(phi, float)
     for _ in range(iterations):
         h = 1e-3
-        p0 = renderer.project_points(_disc_points(r, phi), camera)["pixel"]
-        pr = renderer.project_points(_disc_points(r + h, phi), camera)["pixel"]
-        pf = renderer.project_points(_disc_points(r, phi + h), camera)["pixel"]
+        p0 = renderer.project_points(disc_points(r, phi), camera)["pixel"]
+        pr = renderer.project_points(disc_points(r + h, phi), camera)["pixel"]
+        pf = renderer.project_points(disc_points(r, phi + h), camera)["pixel"]
         jac = np.stack([(pr - p0) / h, (pf - p0) / h], -1)
         step = np.linalg.solve(jac, (ij + 0.5 - p0)[..., None])[..., 0]
         r, phi = r + step[:, 0], phi + step[:, 1]
@@ -95,8 +104,8 @@ def measure(width: int, height: int, size: str = "default") -> dict:
     r0 = np.array([R_PEAK if p[0] == "peak" else p[0] for p in PROBES], float)
     ij, rad, phi = pixel_centre_points(r, cam, r0, np.radians([p[1] for p in PROBES]))
     image = r.render(scene, cam)
-    got = (image @ _LUMA)[ij[:, 1], ij[:, 0]] / scene.exposure
-    g = exact_frequency_ratio(_disc_points(rad, phi), cam.position)
+    got = (image @ LUMA)[ij[:, 1], ij[:, 0]] / scene.exposure
+    g = exact_frequency_ratio(disc_points(rad, phi), cam.position)
     temp = disc_temperature(rad)
     want = planck_luminance(g * temp) / planck_luminance(6500.0)
     probes = [{"probe": lab, "r": float(a), "phi_deg": float(np.degrees(b)), "pixel": [int(x) for x in p],
