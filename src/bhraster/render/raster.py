@@ -78,20 +78,18 @@ class Raster:
                                     {"color": add, "alpha": add}, frame_layout),
         }
         module = device.create_shader_module(code=render_source("shadow.wgsl", blackbody=False))
-        self.shadow = device.create_render_pipeline(
-            layout=device.create_pipeline_layout(bind_group_layouts=[frame_layout]),
-            vertex={"module": module, "entry_point": "vs_main", "buffers": []},
-            primitive={"topology": "triangle-list", "cull_mode": "none"},
-            depth_stencil={"format": DEPTH_FORMAT, "depth_write_enabled": True, "depth_compare": "less"},
-            multisample={"count": self.samples},
-            fragment={"module": module, "entry_point": "fs_main", "targets": [{"format": COLOR_FORMAT}]})
-        self.mask = device.create_render_pipeline(
-            layout=device.create_pipeline_layout(bind_group_layouts=[frame_layout]),
-            vertex={"module": module, "entry_point": "vs_main", "buffers": []},
-            primitive={"topology": "triangle-list", "cull_mode": "none"},
-            depth_stencil={"format": DEPTH_FORMAT, "depth_write_enabled": False, "depth_compare": "less"},
-            multisample={"count": self.samples},
-            fragment={"module": module, "entry_point": "fs_mask", "targets": [{"format": COLOR_FORMAT}]})
+        shadow_layout = device.create_pipeline_layout(bind_group_layouts=[frame_layout])
+
+        def fullscreen(entry: str, depth_write: bool):  # one triangle over the picture (shadow.wgsl)
+            return device.create_render_pipeline(
+                layout=shadow_layout, vertex={"module": module, "entry_point": "vs_main", "buffers": []},
+                primitive={"topology": "triangle-list", "cull_mode": "none"},
+                depth_stencil={"format": DEPTH_FORMAT, "depth_write_enabled": depth_write, "depth_compare": "less"},
+                multisample={"count": self.samples},
+                fragment={"module": module, "entry_point": entry, "targets": [{"format": COLOR_FORMAT}]})
+
+        self.shadow = fullscreen("fs_main", True)  # behind everything, drawn first
+        self.mask = fullscreen("fs_mask", False)  # the exact mask, after the meshes
         # triangle list -> index buffer (triangle_indices.wgsl), run before the render pass; triangles
         # covering no pixel centre become zero-area ones (only with one sample per pixel)
         self.index_layout = device.create_bind_group_layout(entries=[
@@ -199,14 +197,12 @@ class Raster:
             depth_stencil_attachment={"view": dview, "depth_load_op": "clear", "depth_store_op": "store",
                                       "depth_clear_value": 1.0})
         if not self.shadow_mask:
-            rp.set_pipeline(self.shadow)  # the hole's shadow, behind everything
-            rp.set_bind_group(0, frame_group)
-            rp.draw(3, 1)
+            self._draw_fullscreen(rp, self.shadow, frame_group)
         order = {"tri": 0, "tri_indexed": 0, "line": 1, "point": 2}
-        masked = not self.shadow_mask
+        masked = not self.shadow_mask  # the mask goes between the meshes and the lines and points
         for kind, g1, g2, nv, ni, *index in sorted(draws, key=lambda d: order[d[0].split("/")[0]]):
             if not masked and order[kind.split("/")[0]] > 0:
-                self._draw_mask(rp, frame_group)
+                self._draw_fullscreen(rp, self.mask, frame_group)
                 masked = True
             if nv == 0 or ni == 0:
                 continue
@@ -220,13 +216,14 @@ class Raster:
             else:
                 rp.draw(nv, ni)
         if not masked:
-            self._draw_mask(rp, frame_group)
+            self._draw_fullscreen(rp, self.mask, frame_group)
         rp.end()
         self.device.queue.submit([enc.finish()])
 
-    def _draw_mask(self, rp, frame_group) -> None:
-        """The exact shadow mask (shadow.wgsl fs_mask): after the meshes, before lines and points."""
-        rp.set_pipeline(self.mask)
+    @staticmethod
+    def _draw_fullscreen(rp, pipeline, frame_group) -> None:
+        """One full-screen pass of shadow.wgsl: the shadow behind everything, or the exact mask."""
+        rp.set_pipeline(pipeline)
         rp.set_bind_group(0, frame_group)
         rp.draw(3, 1)
 
