@@ -1,4 +1,4 @@
-"""The paper's figure scenes as data: a camera (the TOML ``[camera]`` keys of BRIEF.md) and the
+"""The paper's figure scenes as data: a camera (the TOML ``[camera]`` keys of docs/conventions.md) and the
 geometry of each object, built lazily from the generators of this package.
 
 Only the captions are given in the paper (horizontal field of view, viewer radius v, object

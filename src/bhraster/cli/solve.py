@@ -1,4 +1,5 @@
-"""`bhraster solve [--method exact|table]`: light rays for CSV rows on standard input (BRIEF contract).
+"""`bhraster solve [--method exact|table]`: light rays for CSV rows on standard input
+(the documented contract, docs/conventions.md).
 
 Input header `p,phi_deg,v,order`; output header adds psi_deg, gamma_deg, length, time, redshift,
 magnification.  A ray that does not exist (radii outside 1.01…500) gives empty fields.  Malformed

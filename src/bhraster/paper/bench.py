@@ -6,7 +6,7 @@ and the subdivision statistics (primitives in → out).  The viewer moves slowly
 (0.5° of azimuth per frame, as in the paper); warm-up frames are excluded; medians are reported.
 Every frame is complete: projection, subdivision, raster and the read-back of the image.
 
-`ratio` = black-hole frame time / flat frame time (BRIEF). The two frames do not draw the same thing:
+`ratio` = black-hole frame time / flat frame time. The two frames do not draw the same thing:
 black-hole mode draws every image order of the scene (`orders`, 0 and 1 for the paper's scenes), each
 subdivided, flat mode one undistorted image, so the projection and subdivision work is about twice
 that of one image (the raster work is not: secondary images are small). Extra keys per scene:

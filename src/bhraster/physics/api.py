@@ -11,7 +11,7 @@ from .solver import solve_many
 class RaySolution:
     """Rays from P to a static viewer V for one image order (arrays, float64; NaN: no ray).
 
-    psi, gamma: radians (BRIEF: ψ at V from the direction to the hole, γ at P from outward radial);
+    psi, gamma: radians (docs/conventions.md: ψ at V from the direction to the hole, γ at P from outward radial);
     length: affine length with unit energy at infinity; time: coordinate time; redshift ν_V/ν_P of
     static emitter and viewer; magnification |dΩ'/dΩ|; impact: impact parameter b = L/E.
     """

@@ -5,7 +5,7 @@ root-finder (Anderson–Björck) on the closed-form azimuth (Carlson R_F), then 
 or by smooth quadrature: ψ, γ, the affine length, the coordinate time, the redshift and the
 magnification |dΩ'/dΩ| (implicit-function theorem on the azimuth, not finite differences).
 
-Conventions: ../shared/BRIEF.md (units of the Schwarzschild radius, angles in radians here).
+Conventions: docs/conventions.md (units of the Schwarzschild radius, angles in radians here).
 """
 
 import math

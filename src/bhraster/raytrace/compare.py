@@ -71,7 +71,7 @@ def static_directions(camera, d) -> np.ndarray:
 
 
 def shadow_cone(camera) -> np.ndarray:
-    """(H, W) bool: pixel centres whose direction lies inside the hole's shadow (BRIEF / shadow.wgsl)."""
+    """(H, W) bool: pixel centres whose direction lies inside the hole's shadow (shadow.wgsl)."""
     d = static_directions(camera, camera.pixel_directions())  # a moving viewer's pixel directions -> the static frame at V
     V = np.asarray(camera.position, float)
     v = float(np.linalg.norm(V))

@@ -1,7 +1,7 @@
 """numba kernels of the reference ray tracer: exact Schwarzschild orbits traced back from the viewer,
 straight chords between orbit points intersected with the scene (triangles, line tubes, point discs).
 
-Per pixel (BRIEF camera formula inverted at the pixel centre) the world direction d fixes the orbit
+Per pixel (camera's pixel formula inverted at the pixel centre) the world direction d fixes the orbit
 plane (spanned by V̂ and d) and ψ = angle(d, −V̂). In that plane, with X̂ = V̂ and Ŷ = the unit part of
 d ⟂ V̂, the ray is x(φ) = (cos φ X̂ + sin φ Ŷ)/u(φ), where (units a = 1)
 
@@ -180,7 +180,7 @@ def _to_static(d, cam):
 @_jit
 def _image_pixel(qx, qy, qz, k, cam, params, sol, full):
     """Exact image of the world point Q = (qx, qy, qz) of order k (physics.solver.solve_one, not a table)
-    in BRIEF pixel coordinates: returns (px, py, ok); sol[0:6] = (ψ, γ, length, time, magnification, b)
+    in image pixel coordinates: returns (px, py, ok); sol[0:6] = (ψ, γ, length, time, magnification, b)
     (length and magnification only when full). ok is False when Q has no ray of order k, lies on the axis
     O–V (its image is a ring), or its image is behind the camera."""
     V = cam[0:3]
@@ -559,7 +559,7 @@ def _trace_pixel(d, cam, params, omask, tri_p, tri_n, tri_single, tb, seg_a, seg
     gv = cam[15]
     kv = gv * gv / (gv + 1.0)
     fpx = W / (2.0 * tanh)
-    # the ray's own pixel coordinates (BRIEF formula; NaN behind the camera: no line or sprite there)
+    # the ray's own pixel coordinates (the camera's pixel formula; NaN behind the camera: no line or sprite there)
     xpix = math.nan
     ypix = math.nan
     if z > 0.0:

@@ -11,7 +11,7 @@ order k of the scene gives one image: its exact pixel position and magnification
 (the colour-only black body of tracer.blackbody carries Y(g·T)/Y(T) and the colour of g·T; the
 magnification is clamped to [0, 1e4] as on the GPU, and is 1 when the scene turns it off), spread over
 a pixel-integrated Gaussian of σ = max(PSF_SIGMA_PER_SIZE × size_px, 0.3) px: pixel (col, row), which
-spans [col, col + 1] × [row, row + 1] in BRIEF pixel coordinates, receives
+spans [col, col + 1] × [row, row + 1] in image pixel coordinates (docs/conventions.md), receives
 (Φ((col + 1 − x)/σ) − Φ((col − x)/σ)) × (Φ((row + 1 − y)/σ) − Φ((row − y)/σ)) of it, within 4σ + 1 px
 of the image as the rasterizer's quad. The weights sum to 1 (the star's pixel sum is F).
 
@@ -40,7 +40,7 @@ MAG_MAX = 1e4
 @K._jit
 def _star_images(P, orders, cam, params, magnify, out):
     """Exact images of the world points P (N, 3) for each image order in `orders`: out (N, len(orders),
-    7) = (x, y, magnification, γ, ok, swept azimuth, 0) in BRIEF pixel coordinates; ok = 0 where the
+    7) = (x, y, magnification, γ, ok, swept azimuth, 0) in image pixel coordinates; ok = 0 where the
     order has no image, lies on the axis or behind the camera."""
     sol = np.empty(6)
     V = cam[0:3]
@@ -116,7 +116,7 @@ def flux_star_image(scene, camera, out_f, kind, dop, blackbody, shift, velocity)
 
 
 def _splat(img, x, y, sigma, reach, flux, swept, surface_swept) -> None:
-    """Adds each star's flux (N, 3) at BRIEF pixel position (x, y) (N,) over the pixel-integrated Gaussian
+    """Adds each star's flux (N, 3) at image pixel position (x, y) (N,) over the pixel-integrated Gaussian
     of σ px into img (H, W, 3), except in pixels whose surface hit lies at a smaller swept azimuth."""
     H, W = img.shape[:2]
     off = np.arange(-reach, reach + 1)

@@ -67,7 +67,7 @@ def shadow_cos(v: float) -> float:
 
 
 def frame_uniform(camera, subdivision_px: float, cull_px: float, flat: bool = False, worldlines=()) -> bytes:
-    """Pack struct Frame (project.wgsl) for a camera (BRIEF) and the subdivision thresholds (pixels),
+    """Pack struct Frame (project.wgsl) for a camera and the subdivision thresholds (pixels),
     1424 bytes = 89 vec4<f32>, little-endian float32:
 
         0 eye        xyz V (world), w v = |V|

@@ -428,7 +428,7 @@ class Renderer:
         """Run only the projection pass on world points (N, 3) for one image order (with `motion`, a
         world line bound to them: the points at t = 0, seen at camera.time); returns float arrays:
         sky (N, 3) unit image directions on the viewer's sky, view (N, 3) directions in which the light
-        leaves P towards V, redshift, magnification, length, pixel (N, 2) BRIEF pixel coordinates (NaN
+        leaves P towards V, redshift, magnification, length, pixel (N, 2) image pixel coordinates (NaN
         behind the camera) and drawable (bool)."""
         d = self.device
         self._ensure_tables((order,))

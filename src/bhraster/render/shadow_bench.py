@@ -14,7 +14,7 @@ outside that region (hairlines between ring images), in pixels.
 Theory (computed here, independently of the renderer): the static shadow is the cone of half-angle
 psi_c about the hole, sin psi_c = (3√3/2)(1/v)sqrt(1 − 1/v). A moving viewer (velocity β in the static
 frame) sees it aberrated, cos θ' = (cos θ + β)/(1 + β cos θ) for a direction at θ from β̂. The cone's
-boundary is mapped through the BRIEF pinhole formula and its image's area taken as a polygon of
+boundary is mapped through the camera's pinhole formula and its image's area taken as a polygon of
 BOUNDARY_POINTS vertices (an ellipse off-axis, a circle on-axis: exact to ~1e-6). `sampled` counts the
 sample centres whose directions lie inside the cone: the area that a perfect renderer would give on
 this sample grid (free of the grid's ±√r counting noise).

@@ -1,4 +1,4 @@
-"""The BRIEF pinhole camera, carried by a static viewer or by a moving one.
+"""The pinhole camera of docs/conventions.md, carried by a static viewer or by a moving one.
 
 A moving viewer at V has a 3-velocity β (units of c) measured in the static orthonormal frame at V,
 world axes; its 4-velocity in that frame is (γ, γβ), γ = 1/sqrt(1 − β²). Its camera frame (right, up,
@@ -68,7 +68,7 @@ def fall_velocity(position, fall_from=None) -> np.ndarray:
 @dataclass
 class Camera:
     """Pinhole camera of a viewer at `position` V (world, units of a), looking at `look_at`, with
-    `up` and a horizontal field of view `fov_deg` across `width` × `height` pixels (BRIEF).
+    `up` and a horizontal field of view `fov_deg` across `width` × `height` pixels.
 
     Motion of the viewer (default static; directions are then taken in the static frame at V,
     identified with world directions): `velocity` = 3-velocity β in the static frame at V (world axes,
@@ -174,7 +174,7 @@ class Camera:
     @property
     def basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(right, up, forward): orthonormal world unit vectors, right-handed (right × up = −forward...
-        i.e. camera components (x, y, z) = (right, up, forward) as in BRIEF)."""
+        i.e. camera components (x, y, z) = (right, up, forward) as in docs/conventions.md)."""
         return self._basis
 
     @property
@@ -182,7 +182,7 @@ class Camera:
         return math.tan(math.radians(self.fov_deg) / 2.0)
 
     def pixel_of_direction(self, d) -> np.ndarray:
-        """BRIEF formula: pixel coordinates (px, py) of world directions d (..., 3) with z > 0."""
+        """Pixel formula (docs/conventions.md): pixel coordinates (px, py) of world directions d (..., 3) with z > 0."""
         right, up, fwd = self._basis
         d = np.asarray(d, float)
         x, y, z = d @ right, d @ up, d @ fwd

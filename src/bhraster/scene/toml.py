@@ -1,4 +1,4 @@
-"""Scene files (TOML), the BRIEF core plus a few extra keys; see README for the whole schema.
+"""Scene files (TOML), the core schema of docs/conventions.md plus a few extra keys; see README for the whole schema.
 
     [camera]   position, look_at, up, fov_deg, width, height, velocity*, motion*, fall_from*, orbit_axis*,
                time*
@@ -10,7 +10,7 @@
                color*, ambient*, diffuse*, specular*, shininess*, subdivisions*, double_sided*, radiance*
     motion*    in [[points]], [[lines]], [[mesh]]: a world line {kind = "orbit" | "fall" | "linear" |
                "keyframes" | "rotation", ...}
-    [[lights]]* direction, color, intensity            (* = extra keys, not in BRIEF)
+    [[lights]]* direction, color, intensity            (* = extra keys, not in that core)
 
 Mesh files (OBJ / PLY / STL / glTF / GLB) are read with trimesh; file and texture paths are relative
 to the scene file. Every problem raises InputError with a one-line message naming it.

@@ -7,7 +7,7 @@
     render_video(scene, orbit(camera, seconds=8), "orbit.mp4", fps=24)
 
 Camera paths (`paths`): `orbit`, `fall`, `load_keyframes` (TOML [[keyframe]] tables), `camera_path`
-(a name or a file). Frames are seen by static viewers (BRIEF's camera); see `paths` for units.
+(a name or a file). Frames are seen by static viewers (the documented camera); see `paths` for units.
 Writing (`writer`): `render_video`, `VideoWriter` (H.264 yuv420p through imageio-ffmpeg, atomic).
 The command line is `bhraster video` (bhraster.cli.video).
 """

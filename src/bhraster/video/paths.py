@@ -1,7 +1,7 @@
 """Camera paths for videos: functions of time (seconds) -> Camera.
 
-Units: time `t` in seconds of video time; positions in units of the Schwarzschild radius a (BRIEF);
-angles in degrees. `orbit` and keyframe paths give *static* viewers at their positions (BRIEF's
+Units: time `t` in seconds of video time; positions in units of the Schwarzschild radius a;
+angles in degrees. `orbit` and keyframe paths give *static* viewers at their positions (the documented
 camera: the path tours the scene, its pace is not a physical speed). `fall` gives the viewer of a
 radial free fall: each camera carries the geodesic's velocity at its radius (aberration and Doppler
 shift, scene/camera.py) and its coordinate time.

@@ -2,7 +2,7 @@
 
 The controller turns input events (rendercanvas / jupyter_rfb event dicts: `event_type`, `key`, `x`,
 `y`, `buttons`, `modifiers`, `dx`, `dy`) into a camera and a scene for the next frame. Frames: world
-= Cartesian, hole at the origin, lengths in units of a = 2GM/c²; the viewer is static (BRIEF), and
+= Cartesian, hole at the origin, lengths in units of a = 2GM/c²; the viewer is static , and
 every move keeps it inside R_MIN ≤ |V| ≤ R_MAX by sliding it radially onto that shell.
 
     orbit:  a rigid rotation of the viewer (position and gaze) about the hole: yaw about the scene's

@@ -1,7 +1,7 @@
 // Projection of one world point P by one image order k (library, concatenated after rays_*.wgsl).
 //
 // Frames: world = Cartesian, hole at the origin, lengths in units of a = 2GM/c². The viewer's static
-// local frame is identified with world directions at V (BRIEF). The light ray from P to V lies in the
+// local frame is identified with world directions at V. The light ray from P to V lies in the
 // plane O–V–P; in that plane (basis  -V̂  and  ŵ = unit ⟂ V̂ towards P) the image is seen at angle psi
 // from the hole's centre, on P's side (ŵ) for even k and on the opposite side for odd k.
 //
@@ -107,7 +107,7 @@ fn rotz(v: vec3<f32>, a: f32) -> vec3<f32> {
 }
 
 // Clip position of the viewer's sky direction `sky` (unit, world axes) at normalised depth `depth`: the
-// BRIEF pinhole camera, px = (1 + x·c/z)·W/2, py = (1 − y·c·W/(z·H))·H/2 with (x, y, z) its camera
+// Pinhole camera, px = (1 + x·c/z)·W/2, py = (1 − y·c·W/(z·H))·H/2 with (x, y, z) its camera
 // components and c = 1/tan(fov/2); clip.z = depth·z so that the depth test sees `depth`.
 fn pinhole_clip(sky: vec3<f32>, depth: f32) -> vec4<f32> {
   let x = dot(sky, frame.right.xyz);
@@ -345,7 +345,7 @@ fn shift_of(w: WVert, q: PVert) -> f32 {
   return q.view.w * sqrt(max(1.0 - dot(b, b), 0.0)) / max(1.0 - dot(b, q.view.xyz), 1e-6);
 }
 
-// Pixel coordinates (BRIEF convention, (0,0) = top-left corner) of a projected vertex with clip.w > 0.
+// Pixel coordinates (docs/conventions.md, (0,0) = top-left corner) of a projected vertex with clip.w > 0.
 fn pixel_of(q: PVert) -> vec2<f32> {
   let ndc = q.clip.xy / q.clip.w;
   return vec2<f32>((1.0 + ndc.x) * 0.5 * frame.screen.x, (1.0 - ndc.y) * 0.5 * frame.screen.y);

@@ -42,7 +42,7 @@ fn horizon_length(v: f32, b: f32) -> f32 {
   return (v - 1.0) + sum * h;
 }
 
-// Static-frame direction of the pixel at in.pos (inverse of the BRIEF formula; a moving viewer's pixel
+// Static-frame direction of the pixel at in.pos (inverse of the camera's pixel formula; a moving viewer's pixel
 // direction is brought back to the static frame at V, where the cone lies) and its cosine from −V̂.
 fn pixel_cos_psi(pos: vec4<f32>) -> f32 {
   let c = frame.screen.z;

@@ -37,7 +37,7 @@ fn narrow_row(iv: vec2<f32>, a: vec2<f32>, d: vec2<f32>, y: f32, s: f32) -> vec2
   return iv;
 }
 
-// True when the triangle with pixel coordinates (BRIEF: (0, 0) = top-left corner, pixel centres at
+// True when the triangle with pixel coordinates ((0, 0) = top-left corner, pixel centres at
 // i + ½) p0, p1, p2 covers no pixel centre of the picture: on every line of pixel centres across its
 // shorter extent, the triangle widened by EDGE_EPS holds no centre. False when unsure. (Written without
 // local arrays, which lavapipe indexes per lane through memory.)
