@@ -482,12 +482,10 @@ def write_png(linear: np.ndarray, path, scene=None) -> None:
     `scene`, through its tone-map stage first (bhraster.render.tonemap; ordinary scenes: unchanged)."""
     from PIL import Image
 
-    if scene is not None:
-        from .tonemap import tonemap
+    from .tonemap import display_srgb
 
-        linear = tonemap(linear, scene)
     with atomic_open(path, suffix=".png") as fh:
-        Image.fromarray(encode_srgb(linear), "RGB").save(fh, format="PNG")
+        Image.fromarray(display_srgb(linear, scene), "RGB").save(fh, format="PNG")
 
 
 def render_to_png(scene, camera, path, flat: bool = False, renderer: Renderer | None = None) -> FrameStats:

@@ -83,3 +83,11 @@ def tonemap(linear: np.ndarray, scene=None, tonemap: str | None = None, auto_exp
     if curve == "aces":
         return aces_fitted(img).astype(np.float32)
     raise ValueError(f"unknown tone curve {curve!r}")
+
+
+def display_srgb(linear: np.ndarray, scene=None) -> np.ndarray:
+    """(H, W, 3) uint8 sRGB of a linear frame through the scene's tone-map stage: what a PNG, a video
+    frame and the viewer show."""
+    from .renderer import encode_srgb
+
+    return encode_srgb(tonemap(linear, scene))

@@ -23,8 +23,7 @@ import numpy as np
 
 from .. import interrupt
 from ..errors import InputError
-from ..render.renderer import encode_srgb
-from ..render.tonemap import tonemap
+from ..render.tonemap import display_srgb
 from ..scene.camera import Camera
 from .paths import CameraPath
 
@@ -138,14 +137,14 @@ def render_video(scene, path: CameraPath, output, fps: float = 24.0, renderer=No
     renderer = renderer or Renderer()
     from tqdm import tqdm
 
-    first_frame = encode_srgb(tonemap(renderer.render(scene, cameras[0]), scene))  # before the bar: may build the ray tables
+    first_frame = display_srgb(renderer.render(scene, cameras[0]), scene)  # before the bar: may build the ray tables
     with VideoWriter(out, w, h, fps) as writer:
         writer.write(first_frame)
         with tqdm(total=len(cameras), initial=1, desc=f"video {path.name}", unit="frame", file=sys.stderr,
                   disable=not progress) as bar:
             for cam in cameras[1:]:
                 interrupt.check()  # a SIGINT/SIGTERM that a callback swallowed still stops the video
-                writer.write(encode_srgb(tonemap(renderer.render(scene, cam), scene)))
+                writer.write(display_srgb(renderer.render(scene, cam), scene))
                 bar.update(1)
     return {"frames": writer.frames, "width": w, "height": h, "fps": fps, "seconds": path.duration,
             "path": str(out)}

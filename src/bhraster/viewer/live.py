@@ -113,10 +113,9 @@ class LiveView:
     def frame(self, width: int, height: int, overlay: bool = True) -> np.ndarray:
         """Render and compose one bitmap: (h, w, 4) uint8 sRGB with the overlay drawn in (the linear
         image through the scene's tone-map stage, bhraster.render.tonemap, as `bhraster render`)."""
-        from ..render import encode_srgb
-        from ..render.tonemap import tonemap
+        from ..render.tonemap import display_srgb
 
-        rgb = encode_srgb(tonemap(self.render(width, height), self.controller.base_scene))
+        rgb = display_srgb(self.render(width, height), self.controller.base_scene)
         rgba = np.empty(rgb.shape[:2] + (4,), np.uint8)
         rgba[..., :3] = rgb
         rgba[..., 3] = 255
