@@ -137,12 +137,20 @@ def _disc(center, radius, n_rim):
 
 
 @pytest.mark.gpu
+def _equivalent_radius(px) -> float:
+    """sqrt(area / π) of the polygon with vertices px (N, 2), pixels."""
+    area = 0.5 * abs(np.dot(px[:, 0], np.roll(px[:, 1], -1)) - np.dot(px[:, 1], np.roll(px[:, 0], -1)))
+    return math.sqrt(area / math.pi)
+
+
 def test_two_chord_outline_edges_keep_a_boundary_on_its_exact_image(gpu_device, test_tables):
     """A 16-sided disc behind the hole (order 0): its image is lensed round the shadow, the outer outline
     being the images of its 16 straight rim edges (mesh boundary) — curves that the exact solver gives
-    point by point (64 per edge, BRIEF pixel formula). Drawn as one chord per edge, the outline lies
-    inside them by about Δ/2 on average; with two chords per bending outline edge (EDGE_CHORDS) by
-    about Δ/8. Equivalent radii of the area inside the outline, rendered vs exact."""
+    point by point (64 per edge, the pixel formula of docs/conventions.md). Drawn as one chord per edge,
+    the outline lies inside them by about Δ/2 on average; with two chords per bending edge through its
+    moved midpoint (EDGE_CHORDS, chord_middle) it has no mean offset. Equivalent radii of the area
+    inside the outline, rendered vs exact; the same curves through the renderer's own projection (the
+    coarse test tables) separate the chords' offset from the tables' error."""
     from scipy import ndimage
 
     from test_render_helpers import brief_pixel, sky_direction
@@ -161,8 +169,7 @@ def test_two_chord_outline_edges_keep_a_boundary_on_its_exact_image(gpu_device, 
     phi = np.arctan2(np.linalg.norm(np.cross(P, V), axis=1), P @ V)
     sol = solve_rays(np.linalg.norm(P, axis=1), phi, 30.0, 0)
     px = brief_pixel(np.array([sky_direction(p, V, a, 0) for p, a in zip(P, sol.psi)]), **cam)
-    area = 0.5 * abs(np.dot(px[:, 0], np.roll(px[:, 1], -1)) - np.dot(px[:, 1], np.roll(px[:, 0], -1)))
-    exact = math.sqrt(area / math.pi)
+    exact = _equivalent_radius(px)
     bias = {}
     for chords in (True, False):
         r = Renderer(tables=test_tables, device=gpu_device)
@@ -171,5 +178,7 @@ def test_two_chord_outline_edges_keep_a_boundary_on_its_exact_image(gpu_device, 
         img = r.render(Scene(orders=(0,)).add(disc), Camera(**cam))
         lit = ndimage.binary_fill_holes(img.sum(axis=2) > 0.0)
         bias[chords] = math.sqrt(lit.sum() / math.pi) - exact
-    assert abs(bias[True]) < 0.08, bias  # (measured: -0.002 px)
-    assert bias[False] < -0.15, bias  # negative control, one chord per edge (measured: -0.23 px)
+    tables = _equivalent_radius(r.project_points(P, Camera(**cam), order=0)["pixel"]) - exact
+    assert abs(tables) < 0.1, tables  # the test tables' own offset on these curves (measured: +0.08 px)
+    assert abs(bias[True] - tables) < 0.05, (bias, tables)  # (measured: +0.006 px; default tables: +0.02)
+    assert bias[False] - tables < -0.15, (bias, tables)  # negative control, one chord per edge (-0.31 px)

@@ -24,8 +24,8 @@ MOVING = "teapot-fast"  # a teapot crossing behind the hole at 0.87 c (world lin
 VIEWER_BETA = (-0.4, 0.2, 0.1)  # a moving viewer's 3-velocity (units of c, world axes)
 FLOW = "disc"  # the accretion disc as a stationary rotating flow (when the package models it so)
 FALL = "fall"  # a free-falling viewer at r = 5, fov 100°: vertices near the camera plane, far off-screen
-SHELL = (16, 4.0)  # the bright shell (shadow_bench.bright_shell): latitude rings, Δ in pixels; coarse enough
-# that chords of the order-0/1 ring images cut ~90 pixels into the shadow cone unless the mask paints them
+SHELL = (16, 8.0)  # the bright shell (shadow_bench.bright_shell): latitude rings, Δ in pixels; coarse enough
+# that the order-1 ring image's chords cut ~45 pixels into the shadow cone unless the mask paints them
 
 
 def _cli(*args, timeout=300):
@@ -245,7 +245,7 @@ def test_page_matches_python_renderer(site, bh_renderer, tmp_path):
     # the same subdivision, within a few primitives (float rounding differs between GPUs)
     st = bh_renderer.last_stats
     assert abs(info["stats"]["primitivesOut"] - st.primitives_out) <= 0.01 * st.primitives_out
-    py = np.frombuffer(frame_uniform(camera, scene.subdivision_px, bh_renderer.cull_px, False), np.float32)
+    py = np.frombuffer(frame_uniform(camera, scene.subdivision_px, bh_renderer.cull_px, False, (), scene.orders), np.float32)
     assert np.allclose(np.asarray(info["frame"], np.float32), py, rtol=1e-6, atol=1e-7)
 
 
@@ -270,7 +270,7 @@ def test_page_moving_objects_match_python_renderer(site, bh_renderer, tmp_path):
     assert b["requiredLimits"] == ({"maxStorageBuffersPerShaderStage": need} if need > 8 else {}), b
     ref = _python_image(bh_renderer, scene, camera)
     lines = world_lines([o for o in scene.objects if o.n_primitives > 0])[0]
-    py = np.frombuffer(frame_uniform(camera, scene.subdivision_px, bh_renderer.cull_px, False, lines), np.float32)
+    py = np.frombuffer(frame_uniform(camera, scene.subdivision_px, bh_renderer.cull_px, False, lines, scene.orders), np.float32)
     assert np.allclose(np.asarray(info["frame"], np.float32), py, rtol=1e-6, atol=1e-7)
     obj_page, obj_ref = _drawn(page), _drawn(ref)
     assert obj_ref.mean() > 0.01
@@ -374,7 +374,7 @@ def test_page_animates_moving_objects(site, bh_renderer):
     assert t_start < t <= t_start + rate * info["elapsed_ms"] / 1000.0, (t, info["elapsed_ms"])
     lines = world_lines([o for o in scene.objects if o.n_primitives > 0])[0]
     py = np.frombuffer(frame_uniform(dataclasses.replace(camera, time=t), scene.subdivision_px, bh_renderer.cull_px,
-                                     False, lines), np.float32)
+                                     False, lines, scene.orders), np.float32)
     assert np.allclose(np.asarray(info["frame"], np.float32), py, rtol=1e-6, atol=1e-6)
 
 
@@ -403,18 +403,18 @@ def test_page_orbit_turns_moving_viewer_velocity(site, bh_renderer):
     assert np.allclose(cam["position"], look + rot(np.asarray(camera.position) - look), atol=1e-9), cam
     assert np.allclose(cam["velocity"], rot(VIEWER_BETA), atol=1e-12), cam
     moved = Camera(cam["position"], camera.look_at, camera.up, camera.fov_deg, W, H, velocity=cam["velocity"])
-    py = np.frombuffer(frame_uniform(moved, scene.subdivision_px, bh_renderer.cull_px, False), np.float32)
+    py = np.frombuffer(frame_uniform(moved, scene.subdivision_px, bh_renderer.cull_px, False, (), scene.orders), np.float32)
     assert np.allclose(np.asarray(info["frame"], np.float32), py, rtol=1e-5, atol=1e-6)
 
 
 @needs_browser
 @pytest.mark.slow
 def test_page_draws_exact_shadow_mask_as_python_renderer(site, bh_renderer, tmp_path):
-    """A viewer at r = 30 inside an emissive sphere of radius 400 (orders 0–1, coarse Δ = 4 px): the only
+    """A viewer at r = 30 inside an emissive sphere of radius 400 (orders 0–1, coarse Δ = 8 px): the only
     dark region is the shadow cone (computed here from sin ψ = (3√3/2)·sqrt(1 − 1/v)/v, not by the
     renderer) plus the sliver inside order 1's ring. The page, like the Python renderer, draws the mask
     after the meshes: no bright pixel inside the cone, and the two dark regions agree within a few pixels.
-    Negative control: the Python renderer with the shadow drawn first (shadow_mask off) leaks > 50 ring
+    Negative control: the Python renderer with the shadow drawn first (shadow_mask off) leaks > 20 ring
     pixels into the cone."""
     from bhraster.render.shadow_bench import VIEWER_R, bright_shell, inside_cone, shadow_psi, shell_camera
 
@@ -432,7 +432,7 @@ def test_page_draws_exact_shadow_mask_as_python_renderer(site, bh_renderer, tmp_
         leak = int((_drawn(_python_image(bh_renderer, scene, camera)) & cone).sum())
     finally:
         bh_renderer.raster.shadow_mask = True
-    assert leak > 50, leak
+    assert leak > 20, leak
 
 
 @needs_browser

@@ -90,9 +90,14 @@ export function shadowCos(v: number): number {
   return v >= 1.5 ? c : -c;
 }
 
+/** The image orders drawn in a frame as Frame.clock.w holds them: bit k for order k. */
+export function orderBits(orders: number[]): number {
+  return [...new Set(orders)].reduce((bits, k) => bits + 2 ** k, 0);
+}
+
 /** struct Frame for a camera and the subdivision / cull thresholds (pixels), as frame_uniform(). */
 export function packFrame(cam: CameraDesc, subdivisionPx: number, cullPx: number, flat: boolean,
-                          worldlines: number[][] = [], keyframes: number[][] = [],
+                          worldlines: number[][] = [], keyframes: number[][] = [], orders: number[] = [],
                           src: string = PROJECT_WGSL): Float32Array<ArrayBuffer> {
   const layout = structLayout("Frame", src);
   const [right, up, fwd] = cameraBasis(cam);
@@ -120,7 +125,7 @@ export function packFrame(cam: CameraDesc, subdivisionPx: number, cullPx: number
   const moving = beta.some((x) => x !== 0) || (cam.time ?? 0) !== 0 || worldlines.length > 0;
   const has = (f: string) => layout.fields!.has(f);
   if (has("boost")) put("boost", [...beta, 1 / Math.sqrt(1 - dot(beta, beta))]);
-  if (has("clock")) put("clock", [cam.time ?? 0, flat ? 0 : 1, worldlines.length, 0]);
+  if (has("clock")) put("clock", [cam.time ?? 0, flat ? 0 : 1, worldlines.length, orderBits(orders)]);
   if (worldlines.length) put("lines", worldlines.flat());
   if (keyframes.length) put("keys", keyframes.flat()); // (t, X) rows of the keyframed world lines
   if (moving && !has("boost")) throw new Error("this page's project.wgsl has no moving viewer (struct Frame lacks boost)");

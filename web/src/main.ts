@@ -115,7 +115,7 @@ async function main() {
   [scene] = await Promise.all([loadScene(`${dataUrl}scenes/${sceneName}/`, status), tables.load(tablesUrl, status)]);
   const bb = scene.doc.blackbody;
   const renderer = new Renderer(device, tables, scene.lut, bb.t_min, bb.t_max, format);
-  api.packFrame = (cam) => Array.from(packFrame(cam, scene.doc.render.subdivision_px, renderer.cullPx, renderer.flat, scene.doc.worldlines ?? [], scene.doc.keyframes ?? []));
+  api.packFrame = (cam) => Array.from(packFrame(cam, scene.doc.render.subdivision_px, renderer.cullPx, renderer.flat, scene.doc.worldlines ?? [], scene.doc.keyframes ?? [], renderer.lastOrders));
   api.readPverts = async (job, count) => Array.from(await renderer.readPverts(job, count));
   api.readLinear = async () => { const r = await renderer.readLinear(); return { width: r.width, height: r.height, data: Array.from(r.data) }; };
 

@@ -148,6 +148,8 @@ export class Renderer {
   private passes = new Map<string, ComputePass>();
   /** Flat space (straight rays, image order 0 only), for comparison. */
   flat = false;
+  /** The image orders of the last frame drawn (packFrame's `orders`). */
+  lastOrders: number[] = [];
   private emptyLayout: GPUBindGroupLayout;
   private emptyGroup: GPUBindGroup;
   private styleLayout: GPUBindGroupLayout;
@@ -348,7 +350,9 @@ export class Renderer {
     const d = this.device;
     const r = scene.doc.render;
     const t0 = performance.now();
-    d.queue.writeBuffer(this.frameBuf, 0, packFrame(camera, r.subdivision_px, this.cullPx, this.flat, scene.doc.worldlines ?? [], scene.doc.keyframes ?? []));
+    this.lastOrders = [...orders];
+    d.queue.writeBuffer(this.frameBuf, 0, packFrame(camera, r.subdivision_px, this.cullPx, this.flat, scene.doc.worldlines ?? [],
+                                                   scene.doc.keyframes ?? [], orders));
     const objs = scene.objects.filter((o) => o.desc.primitives > 0 && o.desc.vertices > 0);
     const ogs = objs.map((o) => this.object(o, orders));
     const stats: FrameStats = { primitivesIn: 0, primitivesOut: 0, culled: 0, levels: 0, budgetHits: 0, verticesProjected: 0,

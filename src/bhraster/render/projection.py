@@ -66,7 +66,8 @@ def shadow_cos(v: float) -> float:
     return c if v >= 1.5 else -c
 
 
-def frame_uniform(camera, subdivision_px: float, cull_px: float, flat: bool = False, worldlines=()) -> bytes:
+def frame_uniform(camera, subdivision_px: float, cull_px: float, flat: bool = False, worldlines=(),
+                  orders=()) -> bytes:
     """Pack struct Frame (project.wgsl) for a camera and the subdivision thresholds (pixels),
     1424 bytes = 89 vec4<f32>, little-endian float32:
 
@@ -79,12 +80,12 @@ def frame_uniform(camera, subdivision_px: float, cull_px: float, flat: bool = Fa
         6 axis_perp  xyz fixed unit vector ⟂ V̂; w cos of the shadow's radius, static frame (2: none, flat)
         7 boost      xyz viewer's 3-velocity β in the static frame at V (units of c; 0 static), w γ
         8 clock      x t_obs (coordinate time of the frame at V = camera.time), y 1 curved / 0 flat,
-                     z number of world lines, w 0
+                     z number of world lines, w the image orders drawn (bit k: order k)
         9..24 lines  8 × WorldLine {kind, dir} (2 vec4 each): scene/motion.py pack(), zeros unused
         25..88 keys  64 keyframes (t, X) shared by the Keyframes world lines (kind.y = first, z = count)
 
     `worldlines`: at most 8 bound world lines (Orbit / Fall / Linear); a vertex with WVert.vel.w = i
-    follows worldlines[i − 1]."""
+    follows worldlines[i − 1]. `orders`: the image orders this frame draws (0..23)."""
     right, up, fwd = camera.basis
     V = np.asarray(camera.position, float)
     v = float(np.linalg.norm(V))
@@ -106,7 +107,7 @@ def frame_uniform(camera, subdivision_px: float, cull_px: float, flat: bool = Fa
     a[6, 3] = 2.0 if flat else shadow_cos(v)
     a[7, :3] = camera.velocity
     a[7, 3] = camera.gamma
-    a[8] = (camera.time, 0.0 if flat else 1.0, len(worldlines), 0.0)
+    a[8] = (camera.time, 0.0 if flat else 1.0, len(worldlines), float(sum(1 << int(k) for k in set(orders))))
     a[9: 9 + 2 * len(packed)] = packed.reshape(-1, 4)
     a[9 + 2 * MAX_WORLDLINES: 9 + 2 * MAX_WORLDLINES + len(keys)] = keys
     return a.tobytes()

@@ -358,7 +358,7 @@ class Renderer:
         worldlines, line_ids = world_lines(objs)
         wl_mode = world_line_mode(worldlines)  # the pipeline variant every pass of this frame uses
         d.queue.write_buffer(self.frame_buf, 0, frame_uniform(camera, scene.subdivision_px, self.cull_px, self.flat,
-                                                              worldlines))
+                                                              worldlines, orders))
         ogs = [self._object(o, orders, i) for o, i in zip(objs, line_ids)]
         keep = {id(o) for o in objs}
         for key in [k for k in self._objects if k not in keep]:  # objects of earlier scenes
@@ -434,7 +434,7 @@ class Renderer:
         self._ensure_tables((order,))
         pts = np.asarray(positions, float).reshape(-1, 3)
         lines = [] if motion is None else [motion]
-        d.queue.write_buffer(self.frame_buf, 0, frame_uniform(camera, 1.0, self.cull_px, self.flat, lines))
+        d.queue.write_buffer(self.frame_buf, 0, frame_uniform(camera, 1.0, self.cull_px, self.flat, lines, (order,)))
         job = Job(d, Budget(1 << 30, max_binding_size(), 16), "point", order, _wverts(pts, line_id=len(lines)), None)
         d.queue.write_buffer(job.info, 0, struct.pack("4I", len(pts), order, 0, 0))
         enc = d.create_command_encoder()

@@ -330,9 +330,9 @@ class Subdivider:
                         final = LEVEL_FINAL_BUDGET
                         j.budget_hit = True
                 if final != LEVEL_CONTINUE:  # the last level must fit whatever is left (beyond the budget)
-                    if j.kind == "tri" and j.src == "base":
-                        new_verts = 0  # a final level 0 makes no vertex (subdivide_edges.wgsl: no midpoints)
-                    j.ensure("verts", j.n_verts + new_verts * j.n_in, j.n_verts, force=True)
+                    # (a final level 0 adds at most the midpoint of each edge that bends, subdivide_edges.wgsl)
+                    need = j.n_edges if j.kind == "tri" and j.src == "base" else new_verts * j.n_in
+                    j.ensure("verts", j.n_verts + need, j.n_verts, force=True)
                     j.ensure("done", j.n_done + drawn * j.n_in, j.n_done, force=True)
                 finals.append(final)
                 device.queue.write_buffer(j.info, 0, struct.pack("4I", j.n_in, j.order, final, j.n_edges))

@@ -31,7 +31,8 @@ struct Frame {
   boost: vec4<f32>,      // xyz: viewer's 3-velocity β in the static frame at V (world axes, units of c,
                          //      |β| < 1; 0 = static viewer); w: γ = 1/sqrt(1 − β²)
   clock: vec4<f32>,      // x: t_obs, Schwarzschild coordinate time of the frame at the viewer;
-                         // y: 1 = curved space (tables), 0 = flat; z: number of world lines used; w: 0
+                         // y: 1 = curved space (tables), 0 = flat; z: number of world lines used;
+                         // w: the image orders drawn in this frame, bit k for order k (order_drawn)
   lines: array<WorldLine, 8>,  // world lines of moving objects (WVert.vel.w = index + 1)
   keys: array<vec4<f32>, 64>,  // keyframes (t, translation X) of the kind-4 world lines
 };
@@ -172,6 +173,12 @@ fn project_polar(p: f32, phi: f32, w: vec3<f32>, singular: bool, k: u32, psi_ref
   out.view = vec4<f32>(view, redshift(p, v) * ab.w);
   out.extra = vec4<f32>(ray.magnification / (ab.w * ab.w), ray.length, phi, 0.0);
   return out;
+}
+
+// True when image order k is drawn in this frame (frame.clock.w holds one bit per order).
+fn order_drawn(k: i32) -> bool {
+  if (k < 0 || k > 23) { return false; }
+  return (u32(frame.clock.w) & (1u << u32(k))) != 0u;
 }
 
 // Coordinate time T = length + delay of this pass's ray from world point P to V.

@@ -45,20 +45,38 @@ fn edge_delta(a: PVert, b: PVert, m: PVert) -> f32 {
   return atan2(length(cross(m.sky.xyz, c)), dot(m.sky.xyz, c)) * 0.5 * frame.screen.x * frame.screen.z;
 }
 
-// Two-chord boundary edges. A finished edge is a chord of its curved image, within delta (< Δ) of it but
-// always on the inner side of the bend: where it is part of an outline the image is biased by up to
-// delta that way. An edge on the mesh's boundary (work entry flags) whose delta is between EDGE_BEND Δ
-// and Δ is drawn as the two chords through its projected midpoint m (within about delta/4 of the
-// curve): its triangle is cut there when drawn (put_pieces). Interior edges keep one chord, folds (where
-// the surface turns away from the ray) included. (An edge left at Δ or more by the last level also
-// keeps its one chord.) Pipeline constant: false draws every finished edge as one chord.
+// Two-chord edges. A finished edge is a chord of its curved image, within delta (< Δ) of it but always
+// on the inner side of the bend. Wherever the edge's image is part of an outline (the mesh's boundary,
+// a fold where the surface turns away from the ray, the ring-hugging edges next to an Einstein ring's
+// fan) the picture would be biased by up to delta that way, one-sidedly. So every finished edge whose
+// delta is between EDGE_BEND Δ and Δ is drawn as the two chords through its projected midpoint m, moved
+// on by chord_middle (within about delta/3 of the curve, with no mean offset): its triangle is cut there
+// when drawn (put_pieces). The decision and the moved midpoint depend on the edge alone (its end points'
+// projections, in either order), so the two triangles sharing an interior edge cut it at the same
+// vertex. (An edge left at Δ or more by the last level keeps its one chord.) Pipeline constant: false
+// draws every finished edge as one chord.
 override EDGE_CHORDS: bool = true;
 const EDGE_BEND: f32 = 0.25;
 
-// Edge a–b (projected end points a, b; midpoint m, deviation delta; on the mesh's boundary or not) drawn
-// as two chords.
-fn edge_bends(a: PVert, b: PVert, m: PVert, delta: f32, boundary: bool) -> bool {
-  if (!EDGE_CHORDS || !boundary || delta < EDGE_BEND * frame.screen.w || delta >= frame.screen.w) { return false; }
+// The middle vertex of a two-chord outline a–m–b, m on the curve (the projected midpoint of an edge, or
+// the middle of a fan's ring arc), moved on from the chord a–b by CHORD_BULGE times its deviation
+// d = m − (a + b)/2 (screen space). The two chords through m itself lie on the curve's concave side
+// by up to |d|/4 (mean |d|/6: the edge one-sidedly inside a convex outline, outside a concave one);
+// through the moved point they enclose the curve's own area (parabolic arc: (2/3)|d| per unit chord
+// = ½ (1 + 1/3)|d|), so the outline deviates by −|d|/12 to +|d|/3 about it, with no mean offset.
+const CHORD_BULGE: f32 = 1.0 / 3.0;
+fn chord_middle(m: PVert, a: PVert, b: PVert) -> PVert {
+  if (min(min(a.clip.w, b.clip.w), m.clip.w) <= 0.05) { return m; }  // (near the camera plane: m itself)
+  let c = 0.5 * (a.clip.xy / a.clip.w + b.clip.xy / b.clip.w);
+  let nm = m.clip.xy / m.clip.w;
+  var out = m;
+  out.clip = vec4<f32>((nm + CHORD_BULGE * (nm - c)) * m.clip.w, m.clip.zw);
+  return out;
+}
+
+// Edge a–b (projected end points a, b; midpoint m, deviation delta) drawn as two chords.
+fn edge_bends(a: PVert, b: PVert, m: PVert, delta: f32) -> bool {
+  if (!EDGE_CHORDS || delta < EDGE_BEND * frame.screen.w || delta >= frame.screen.w) { return false; }
   return a.sky.w > 0.5 && b.sky.w > 0.5 && m.sky.w > 0.5;
 }
 
@@ -166,6 +184,16 @@ const FAN_MARGIN: f32 = 0.15;
 fn fan_overlap() -> f32 {
   return (FAN_ARC * frame.screen.w + FAN_MARGIN) / (0.5 * frame.screen.x * frame.screen.z);
 }
+
+// The image order whose fan about apex x shares order k's ring (the ring's rays sweep the same angle
+// n π about the hole; order k sweeps phi + k π for even k, (k + 1) π − phi for odd k): behind the hole
+// (phi = π) k ^ 1, in front of it (phi = 0) ((k + 1) ^ 1) − 1. The fan's inner corners overlap the
+// ring (fan_overlap) only when that order is drawn too; otherwise the ring is the image's edge, drawn
+// unshifted (overlap would widen the image by fan_overlap: a one-sided offset of the edge).
+fn ring_partner(x: WVert, k: u32) -> i32 {
+  let behind = dot(x.pos.xyz, frame.eye.xyz) < 0.0;
+  return select(i32((k + 1u) ^ 1u) - 1, i32(k ^ 1u), behind);
+}
 // A fan is made when X lies inside the triangle, or beyond one edge by at most FAN_INSIDE (barycentric)
 // and FAN_EXTEND |X| (world): a pierce point next to an edge (a symmetry plane through the axis) then
 // fans the triangles on both sides, instead of leaving one of them to the isotropic refinement down to
@@ -190,8 +218,10 @@ fn axis_pierce(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, k: u32, boundary: vec3<
   if (!(s < 0.0 || k >= 1u) || abs(s) < frame.params.y) { return none; }
   let X = s * vhat;
   let l = vec3<f32>(dot(n, cross(c - b, X - b)), dot(n, cross(a - c, X - c)), dot(n, cross(b - a, X - a))) / dot(n, n);
-  // inside, or beyond one edge only, by little: (l_j < 0 for at most one j)
-  let beyond = l < vec3<f32>(0.0);
+  // inside, or beyond one edge only, by little: (l_j < 0 for at most one j; |l_j| <= FAN_EDGE counts as on
+  // edge e_{j+1}, so that X at a vertex or on an edge, the mesh's boundary included, fans every triangle
+  // about it whatever the rounding: a vertex on the axis, the seam of a UV sphere through it)
+  let beyond = l < vec3<f32>(-FAN_EDGE);
   let n_beyond = dot(select(vec3<u32>(0u), vec3<u32>(1u), beyond), vec3<u32>(1u));
   let lo = min(l.x, min(l.y, l.z));
   if (n_beyond > 1u || lo < -FAN_INSIDE) { return none; }

@@ -6,7 +6,7 @@
 // edges split (orientation kept), whose new midpoint vertices are interpolated in world space and
 // projected at once; the children go to work_out for the next level. At the last level
 // (final_level != 0) every triangle goes to `done` unless edge_culls() finds it has no continuous image.
-// A finished triangle's boundary edges that bend are drawn as two chords (edge_bends, put_triangle_done).
+// A finished triangle's edges that bend are drawn as two chords (edge_bends, put_triangle_done).
 // A triangle whose image is outside the picture (off_screen3) is culled at any level. A triangle that a
 // singular half-axis crosses becomes a fan of sectors instead (Einstein-ring fans, subdivide_common.wgsl).
 // (Level 0 of a base mesh runs in subdivide_edges.wgsl + subdivide_triangles0.wgsl instead.)
@@ -37,7 +37,7 @@ fn side_projection(x: WVert, v: WVert, mw: WVert, qv: PVert, mode: u32) -> PVert
   if (mode == SECTOR) {
     q = polar_radial(x, v, inner_t(x, v));
     psi_v = acos(clamp(dot(to_static(qv.sky.xyz), -frame.eye.xyz / frame.eye.w), -1.0, 1.0));
-    shift = fan_overlap();
+    shift = select(0.0, fan_overlap(), order_drawn(ring_partner(x, info.order)));
   } else if (mode == SECTOR_INWARD) {
     q = polar_radial(x, v, 0.5);
   }
@@ -58,16 +58,16 @@ fn put_side_points(e0: Edge, e2: Edge) -> u32 {
 // when its arc is less than a half turn) and its outer edge e1 through e1's projected midpoint m when it
 // bends (edge_bends): the polygon (k, v1, [m], v2, k + 1, [M]) as a fan of 2 to 4 triangles about M
 // (or k).
-fn put_quad_done(k: u32, tri: vec4<u32>, e0: Edge, e1: Edge, e2: Edge, q1: PVert, q2: PVert, boundary: bool) {
-  let bend = edge_bends(q1, q2, e1.mq, e1.delta, boundary);
+fn put_quad_done(k: u32, tri: vec4<u32>, e0: Edge, e1: Edge, e2: Edge, q1: PVert, q2: PVert) {
+  let bend = edge_bends(q1, q2, e1.mq, e1.delta);
   let arc = ring_arc_middle(e0.mq, e2.mq);
   let mid_arc = arc.sky.w > 0.5;
   let n_new = select(0u, 1u, bend) + select(0u, 1u, mid_arc);
   var v = atomicAdd(&counters.verts, n_new);
   var m = tri.z;  // the outer side: v1, (m,) v2
-  if (bend) { m = v; put_vertex(v, e1.mw, e1.mq); v++; }
+  if (bend) { m = v; put_vertex(v, e1.mw, chord_middle(e1.mq, q1, q2)); v++; }
   if (mid_arc) {
-    put_vertex(v, mid_vertex(e0.mw, e2.mw), arc);
+    put_vertex(v, mid_vertex(e0.mw, e2.mw), chord_middle(arc, e0.mq, e2.mq));
     let d = atomicAdd(&counters.done, select(3u, 4u, bend));
     put_done(d, vec4<u32>(v, k, tri.y, 0u));
     put_done(d + 1u, vec4<u32>(v, tri.y, m, 0u));
@@ -81,11 +81,11 @@ fn put_quad_done(k: u32, tri: vec4<u32>, e0: Edge, e1: Edge, e2: Edge, q1: PVert
   if (bend) { put_done(d + 2u, vec4<u32>(k + 1u, m, tri.z, 0u)); }
 }
 
-// Draws finished triangle `tri` (boundary flags bnd), its boundary edges that bend (edge_bends) as two chords
+// Draws finished triangle `tri` (boundary flags bnd), its edges that bend (edge_bends) as two chords
 // through their projected midpoints (put_pieces).
 fn put_triangle_done(tri: vec4<u32>, bnd: vec3<bool>, e0: Edge, e1: Edge, e2: Edge, q0: PVert, q1: PVert, q2: PVert) {
-  let bend = vec3<bool>(edge_bends(q0, q1, e0.mq, e0.delta, bnd.x), edge_bends(q1, q2, e1.mq, e1.delta, bnd.y),
-                        edge_bends(q2, q0, e2.mq, e2.delta, bnd.z));
+  let bend = vec3<bool>(edge_bends(q0, q1, e0.mq, e0.delta), edge_bends(q1, q2, e1.mq, e1.delta),
+                        edge_bends(q2, q0, e2.mq, e2.delta));
   let n_bend = dot(select(vec3<u32>(0u), vec3<u32>(1u), bend), vec3<u32>(1u));
   if (n_bend == 0u) {
     put_done(atomicAdd(&counters.done, 1u), tri);
@@ -93,9 +93,9 @@ fn put_triangle_done(tri: vec4<u32>, bnd: vec3<bool>, e0: Edge, e1: Edge, e2: Ed
   }
   var m = vec3<u32>(0u);
   var k = atomicAdd(&counters.verts, n_bend);
-  if (bend.x) { m.x = k; put_vertex(k, e0.mw, e0.mq); k++; }
-  if (bend.y) { m.y = k; put_vertex(k, e1.mw, e1.mq); k++; }
-  if (bend.z) { m.z = k; put_vertex(k, e2.mw, e2.mq); }
+  if (bend.x) { m.x = k; put_vertex(k, e0.mw, chord_middle(e0.mq, q0, q1)); k++; }
+  if (bend.y) { m.y = k; put_vertex(k, e1.mw, chord_middle(e1.mq, q1, q2)); k++; }
+  if (bend.z) { m.z = k; put_vertex(k, e2.mw, chord_middle(e2.mq, q2, q0)); }
   put_pieces(tri.xyz, m, bend, n_bend, bnd, true);
 }
 
@@ -153,7 +153,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (!drawable || cull) { atomicAdd(&counters.culled, 1u); return; }
     let k = put_side_points(e0, e2);
     if (last) {
-      put_quad_done(k, tri, e0, e1, e2, q1, q2, bnd.y);
+      put_quad_done(k, tri, e0, e1, e2, q1, q2);
     } else {
       let w = atomicAdd(&counters.work, 3u);
       put_work(w, vec4<u32>(tri.x, k, k + 1u, entry_w(SECTOR, vec3<bool>(false))));
@@ -168,7 +168,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     } else if (!sector) {
       put_triangle_done(tri, bnd, e0, e1, e2, q0, q1, q2);
     } else {  // the quad (X_v1, v1, v2, X_v2)
-      put_quad_done(put_side_points(e0, e2), tri, e0, e1, e2, q1, q2, bnd.y);
+      put_quad_done(put_side_points(e0, e2), tri, e0, e1, e2, q1, q2);
     }
     return;
   }

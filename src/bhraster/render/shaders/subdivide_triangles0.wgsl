@@ -34,9 +34,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
   }
   if (info.final_level != 0u || n_split == 0u) {  // finished: drawn, or culled
     if (!drawable || cull) { atomicAdd(&counters.culled, 1u); return; }
-    // edges on the mesh's boundary that bend are drawn as two chords through their midpoint vertices
-    // (edge_bends)
-    let bend = ((flags & vec3<u32>(8u)) != vec3<u32>(0u)) & entry_boundary(tri.w);
+    // edges that bend are drawn as two chords through their midpoint vertices (edge_bends)
+    let bend = (flags & vec3<u32>(8u)) != vec3<u32>(0u);
     let n_bend = dot(select(vec3<u32>(0u), vec3<u32>(1u), bend), vec3<u32>(1u));
     if (n_bend == 0u) {
       put_done(atomicAdd(&counters.done, 1u), tri);
