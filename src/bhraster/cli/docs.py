@@ -1,5 +1,7 @@
-"""`bhraster docs [-o DIR]`: the API reference of the public modules, generated from their docstrings
-with pdoc (HTML, default docs/api/ next to the package's source, or ./docs-api when installed).
+"""`bhraster docs [api] [-o DIR]`: the API reference of the public modules, generated from their
+docstrings with pdoc (HTML, default docs/api/ next to the package's source, or ./docs-api when
+installed). `bhraster docs benchmarks [--check]`: the measured tables in docs/*.md, generated from
+docs/benchmarks/*.json (bhraster.cli.docs_benchmarks).
 
 The output folder is replaced as a whole (written beside it, then renamed). Any warning pdoc raises
 (an import failure, a broken reference) is printed and makes the exit status 1.
@@ -16,6 +18,7 @@ import warnings
 from pathlib import Path
 
 from ..errors import InputError
+from . import docs_benchmarks
 
 #: The public API: packages documented with what their __all__ exports.
 PUBLIC_MODULES = ("bhraster.scene", "bhraster.render", "bhraster.physics", "bhraster.tables", "bhraster.video",
@@ -28,10 +31,17 @@ def default_output() -> Path:
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("docs", help="generate the API reference (HTML) from the docstrings with pdoc",
-                       description="Generate the HTML API reference of bhraster's public modules ("
-                                   + ", ".join(PUBLIC_MODULES) + ") with pdoc.")
-    p.add_argument("-o", "--output", help="output folder (default: docs/api in a checkout)")
+    p = sub.add_parser("docs", help="generate the API reference (HTML, pdoc) or the benchmark tables of docs/",
+                       description="api (default): generate the HTML API reference of bhraster's public "
+                                   "modules (" + ", ".join(PUBLIC_MODULES) + ") with pdoc. benchmarks: "
+                                   "rewrite the tables between '<!-- begin bench NAME -->' markers in "
+                                   "docs/*.md from the JSON files in docs/benchmarks/.")
+    p.add_argument("what", nargs="?", choices=("api", "benchmarks"), default="api",
+                   help="what to generate (default: api)")
+    p.add_argument("-o", "--output", help="api: output folder (default: docs/api in a checkout)")
+    p.add_argument("--check", action="store_true",
+                   help="benchmarks: write nothing; exit status 1 if a page differs from its JSON")
+    p.add_argument("--docs", metavar="DIR", help="benchmarks: the docs folder (default: docs/ in a checkout)")
     p.set_defaults(func=run)
     return p
 
@@ -68,6 +78,8 @@ def build_api_docs(output) -> list[str]:
 
 
 def run(args) -> int:
+    if args.what == "benchmarks":
+        return docs_benchmarks.run(args)
     out = Path(args.output) if args.output else default_output()
     problems = build_api_docs(out)
     for line in problems:

@@ -1,0 +1,254 @@
+"""`bhraster docs benchmarks [--check]`: the measured figures in the docs pages, generated from the
+JSON files that the benchmark commands write into docs/benchmarks/.
+
+A docs page marks each generated table with a pair of comments naming one entry of SECTIONS:
+
+    <!-- begin bench table3 -->
+    ... (replaced by the table; do not edit by hand)
+    <!-- end bench table3 -->
+
+`bhraster docs benchmarks` rewrites the text between every such pair in docs/*.md from the JSON file
+that SECTIONS names, so that a rerun of a benchmark (`bhraster bench ... --json >
+docs/benchmarks/FILE.json`) updates its page by one command. `--check` writes nothing and exits with
+status 1 if a page differs from what the JSON gives (0 if every page is up to date).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import sys
+from pathlib import Path
+from typing import Callable
+
+from ..atomic import write_atomic
+from ..errors import InputError
+
+# ------------------------------------------------------------------------------------------------
+# Number formats (one place, so that a table reads the same wherever it is generated)
+
+
+def _int(x) -> str:
+    """An integer with thousands separators: 27188 -> '27,188'."""
+    return f"{int(x):,}"
+
+
+def _fix(x, digits: int) -> str:
+    """A number with `digits` decimals."""
+    return f"{float(x):.{digits}f}"
+
+
+def _sig(x) -> str:
+    """Three significant digits, as Python's 'g' format writes them: 0.004202 -> '0.0042'."""
+    return f"{float(x):.3g}"
+
+
+def _row(cells) -> str:
+    return "| " + " | ".join(str(c) for c in cells) + " |"
+
+
+def _table(header, rows) -> list[str]:
+    """A Markdown table: the header cells, a rule, one line per row."""
+    return [_row(header), "|" + "---|" * len(header)] + [_row(r) for r in rows]
+
+
+# ------------------------------------------------------------------------------------------------
+# One function per generated table: the parsed JSON -> Markdown lines
+
+
+def table3(d: dict) -> list[str]:
+    """`bhraster bench --json`: the paper's Table 3 scenes, black hole and flat space (fps = frames
+    per second, Mpps = million input primitives per second, ratio = black-hole / flat frame time)."""
+    frames = sorted({s["frames"] for s in d["scenes"]})
+    orders = sorted({tuple(s["orders"]) for s in d["scenes"]})
+    head = (f"{d['device']}, {d['width']}×{d['height']}, medians over "
+            f"{', '.join(map(str, frames))} frames, image orders "
+            f"{'; '.join(', '.join(map(str, o)) for o in orders)}:")
+    rows = [(s["scene"], _int(s["primitives"]), _fix(s["fps"], 2), _fix(s["mpps"], 3),
+             _fix(s["flat_fps"], 2), _fix(s["ratio"], 2),
+             f"{_int(s['primitives_in'])} → {_int(s['primitives_out'])}", s["subdivision_levels"],
+             _fix(s["paper_pc2_fps"], 1) if s.get("paper_pc2_fps") is not None else "–")
+            for s in d["scenes"]]
+    return [head, ""] + _table(("scene", "primitives", "fps", "Mpps", "flat fps", "black hole / flat",
+                                "primitives in → out", "levels", "paper fps"), rows)
+
+
+def table3_stages(d: dict) -> list[str]:
+    """`bhraster bench --json`: the median time of each stage of a frame, black hole / flat (ms)."""
+    stages = list(d["scenes"][0]["stage_ms"])
+    rows = [[s["scene"]] + [f"{s['stage_ms'][k]:.1f} / {s['flat_stage_ms'][k]:.1f}" for k in stages]
+            for s in d["scenes"]]
+    return _table(["scene"] + [f"{k} ms" for k in stages], rows)
+
+
+def solver(d: dict) -> list[str]:
+    """`bhraster bench solver --json`: exact solves per second, per image order and quantities."""
+    by = {}
+    for r in d["results"]:
+        by.setdefault(r["order"], {})[r["quantities"]] = r
+    rays = sorted({r["rays"] for r in d["results"]})
+    head = (f"{d['device']}, {d['threads']} threads, {', '.join(_int(n) for n in rays)} rays per run, "
+            "million solves per second:")
+    rows = [(k, _fix(q["psi,gamma"]["solves_per_s"] / 1e6, 2), _fix(q["all"]["solves_per_s"] / 1e6, 2))
+            for k, q in sorted(by.items())]
+    return [head, ""] + _table(("order", "ψ, γ (and b)", "all quantities"), rows)
+
+
+_ODE_QUANTITIES = (("psi", "ψ", "rad"), ("gamma", "γ", "rad"), ("length", "length", "relative"),
+                   ("time", "time", "relative"), ("redshift", "redshift", "relative"),
+                   ("magnification", "magnification", "relative"))
+
+
+def solver_vs_ode(d: dict) -> list[str]:
+    """`python -m tests.reference.ode --compare N --json`: the exact solver against the independent
+    ODE-shooting reference, largest error per quantity and where it occurs."""
+    rows = []
+    for key, name, unit in _ODE_QUANTITIES:
+        err = d[f"max_abs_{key}"] if unit == "rad" else d[f"max_rel_{key}"]
+        worst = d[f"worst_{key}"]
+        where = f"({_sig(worst[0])}, {_sig(worst[1])} rad, {_sig(worst[2])}, {int(worst[3])})"
+        rows.append((name, f"{float(err):.2g} {unit}" if err else "0", f"{d['limits'][key]:g}",
+                     d[f"n_fail_{key}"], where))
+    head = (f"{_int(d['n'])} points; the solver took {_fix(d['solver_seconds'], 1)} s, the reference "
+            f"{_fix(d['reference_seconds'], 0)} s:")
+    return [head, ""] + _table(("quantity", "largest error", "limit", "points over the limit",
+                                "where (p, φ, v, k)"), rows)
+
+
+def tables_build(d: dict) -> list[str]:
+    """`bhraster bench tables --json`: a table build in a fresh process, with and without numba's cache."""
+    rows = [(label, _fix(d[key]["build_seconds"], 1), _fix(d[key]["process_seconds"], 1),
+             _fix(d[key]["cpu_seconds"], 1))
+            for key, label in (("fresh", "fresh (numba JIT included)"), ("rebuild", "rebuild (numba cache warm)"))]
+    return _table(("run", "build s", "process s", "CPU s"), rows)
+
+
+_REPORT_QUANTITIES = (("psi", "°"), ("gamma", "°"), ("length", "rel."), ("time", "rel."),
+                      ("magnification", "rel."))
+
+
+def tables_report(d: dict) -> list[str]:
+    """`bhraster tables report --json`: table − exact per image order and quantity."""
+    rows = [(k, q, _sig(o[q]["max"]), _sig(o[q]["p99"]), _sig(o[q]["mean"]), _sig(o[q]["mean_3sigma"]), unit)
+            for k, o in d["orders"].items() for q, unit in _REPORT_QUANTITIES]
+    return _table(("order", "quantity", "max", "p99", "mean", "mean + 3σ", "unit"), rows)
+
+
+def tables_report_photon_sphere(d: dict) -> list[str]:
+    """`bhraster tables report --json`: the samples with the viewer or the vertex next to r = 1.5."""
+    rows = []
+    for k, o in d["orders"].items():
+        for key, label in (("photon_sphere_v", "viewer within 0.003 of 1.5"),
+                           ("photon_sphere_p", "vertex within 0.003 of 1.5")):
+            s = o[key]
+            rows.append((k, label, _sig(s["psi"]["max"]), _sig(s["psi"]["p99"]), _sig(s["gamma"]["max"]),
+                         _sig(s["length"]["max"]), _sig(s["magnification"]["max"])))
+    return _table(("order", "sample", "ψ max", "ψ p99", "γ max", "length max", "magnification max"), rows)
+
+
+def shadow(d: dict) -> list[str]:
+    """`bhraster bench shadow --json`: the shadow's equivalent radius in a bright shell against theory."""
+    head = f"{d['device']}, viewer at r = {d['viewer_r']:g} inside a shell of radius {d['shell_r']:g}:"
+    rows = [(", ".join(map(str, r["orders"])), f"{r['speed']:g} c", f"{r['width']}×{r['height']}",
+             _fix(r["r_eq_px"], 3), _fix(r["r_theory_px"], 3), f"{r['error_pct']:+.4f} %",
+             _int(r["primitives_out"]), r["levels"])
+            for r in d["results"]]
+    return [head, ""] + _table(("orders", "viewer speed", "pixels", "radius px", "theory px", "error",
+                                "primitives", "levels"), rows)
+
+
+def fuzz(d: dict) -> list[str]:
+    """`bhraster bench fuzz --json`: fuzzed inputs per loader, loaded, refused in one line, or broken."""
+    rows = [(r["loader"], _int(r["cases"]), _int(r["ok"]), _int(r["errors"]), _int(r["failures"]),
+             _fix(r["seconds"], 0))
+            for r in d["loaders"]]
+    return [f"`{d['command']}`; {d['machine']}:", ""] + _table(
+        ("loader", "cases", "loaded", "refused (one line)", "broken", "seconds"), rows)
+
+
+#: Section name -> (JSON file in docs/benchmarks/, the function that writes its table).
+SECTIONS: dict[str, tuple[str, Callable[[dict], list[str]]]] = {
+    "table3": ("table3-cpu-lavapipe.json", table3),
+    "table3-stages": ("table3-cpu-lavapipe.json", table3_stages),
+    "solver": ("solver-cpu.json", solver),
+    "solver-vs-ode": ("solver-vs-ode.json", solver_vs_ode),
+    "tables-build": ("tables-build-cpu.json", tables_build),
+    "tables-report": ("tables-report-orders0123-cpu.json", tables_report),
+    "tables-report-photon-sphere": ("tables-report-orders0123-cpu.json", tables_report_photon_sphere),
+    "shadow": ("shadow-cpu-lavapipe.json", shadow),
+    "fuzz": ("fuzz-cpu.json", fuzz),
+}
+
+_BLOCK = re.compile(r"(<!-- begin bench ([\w-]+) -->\n)(.*?)(<!-- end bench ([\w-]+) -->)", re.S)
+
+
+def render_page(text: str, bench_dir: Path, page: str = "page") -> str:
+    """The Markdown `text` with every marked section regenerated from the JSON files in `bench_dir`.
+    An unknown section name, a begin without its end, or a missing or malformed JSON file is an
+    InputError naming the page and the section."""
+    cache: dict[str, dict] = {}
+
+    def load(name: str) -> dict:
+        if name not in cache:
+            path = bench_dir / name
+            try:
+                cache[name] = json.loads(path.read_text(encoding="utf-8"))
+            except OSError as e:
+                raise InputError(f"{page}: cannot read {path} ({e.strerror})") from None
+            except json.JSONDecodeError as e:
+                raise InputError(f"{page}: {path} is not valid JSON ({e.msg}, line {e.lineno})") from None
+        return cache[name]
+
+    def block(m: re.Match) -> str:
+        name, end = m.group(2), m.group(5)
+        if name != end:
+            raise InputError(f"{page}: section {name!r} ends with the marker of {end!r}")
+        if name not in SECTIONS:
+            raise InputError(f"{page}: unknown benchmark section {name!r} (known: {', '.join(SECTIONS)})")
+        file, make = SECTIONS[name]
+        try:
+            lines = make(load(file))
+        except (KeyError, TypeError, ValueError, IndexError) as e:
+            raise InputError(f"{page}: {bench_dir / file} lacks what section {name!r} needs "
+                             f"({type(e).__name__}: {e})") from None
+        return m.group(1) + "\n".join(lines) + "\n" + m.group(4)
+
+    out = _BLOCK.sub(block, text)
+    if out.count("<!-- begin bench ") != out.count("<!-- end bench "):
+        raise InputError(f"{page}: a '<!-- begin bench NAME -->' marker has no matching end marker")
+    return out
+
+
+def docs_dir() -> Path:
+    """docs/ of the checkout this module runs from (src/bhraster/cli/ -> the checkout)."""
+    return Path(__file__).resolve().parents[3] / "docs"
+
+
+def generate(docs: Path) -> dict[Path, tuple[str, str]]:
+    """Every page docs/*.md with a marked section -> (its text, its regenerated text)."""
+    if not (docs / "benchmarks").is_dir():
+        raise InputError(f"no benchmark folder {docs / 'benchmarks'} (run this in a checkout)")
+    pages = {}
+    for path in sorted(docs.glob("*.md")):
+        text = path.read_text(encoding="utf-8")
+        if "<!-- begin bench " in text:
+            pages[path] = (text, render_page(text, docs / "benchmarks", page=path.name))
+    return pages
+
+
+def run(args) -> int:
+    """Rewrite (or, with --check, compare) the generated sections of docs/*.md."""
+    docs = Path(args.docs) if getattr(args, "docs", None) else docs_dir()
+    stale = []
+    for path, (old, new) in generate(docs).items():
+        if old == new:
+            continue
+        stale.append(path)
+        if not args.check:
+            write_atomic(path, new.encode("utf-8"))
+    verb = "out of date" if args.check else "rewritten"
+    for path in stale:
+        print(f"bhraster docs benchmarks: {path.name} {verb}", file=sys.stderr)
+    if not stale:
+        print("bhraster docs benchmarks: every page is up to date", file=sys.stderr)
+    return 1 if (args.check and stale) else 0
