@@ -1,5 +1,5 @@
 """The documentation pages: the benchmark tables are what `bhraster docs benchmarks` generates from the
-committed JSON."""
+committed JSON, and every relative link in README.md and docs/*.md reaches a file (and a heading)."""
 
 from __future__ import annotations
 
@@ -80,3 +80,43 @@ def test_bad_markers_and_json_are_one_line_errors(tmp_path, capsys):
     assert main(["docs", "benchmarks", "--docs", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("bhraster: error: page.md: unknown benchmark section")
+
+
+# ------------------------------------------------------------------------------------------------
+# Links between the pages
+
+_LINK = re.compile(r"\]\(([^)\s]+)\)")
+
+
+def _anchor(heading: str) -> str:
+    """GitHub's anchor of a Markdown heading: lower case, punctuation dropped, spaces -> '-'."""
+    text = re.sub(r"[`*_]", "", heading.strip().lower())
+    return re.sub(r"\s", "-", re.sub(r"[^\w\s-]", "", text))
+
+
+def broken_links(page: Path) -> list[str]:
+    """The relative links of the Markdown file `page` whose target file, or heading, does not exist."""
+    bad = []
+    text = re.sub(r"```.*?```", "", page.read_text(encoding="utf-8"), flags=re.S)
+    for target in _LINK.findall(text):
+        if re.match(r"[a-z]+:", target):
+            continue  # http(s), mailto: outside the check
+        file, _, anchor = target.partition("#")
+        dest = (page.parent / file).resolve() if file else page
+        if not dest.exists():
+            bad.append(target)
+        elif anchor and dest.suffix == ".md":
+            heads = {_anchor(h) for h in re.findall(r"^#+ (.+)$", dest.read_text(encoding="utf-8"), re.M)}
+            if anchor not in heads:
+                bad.append(target)
+    return bad
+
+
+def test_links_between_pages_resolve(tmp_path):
+    pages = [ROOT / "README.md", ROOT / "CHANGELOG.md", *sorted(DOCS.glob("*.md"))]
+    bad = {p.name: broken_links(p) for p in pages}
+    assert not {k: v for k, v in bad.items() if v}
+    # negative control: a missing file and a missing heading are both found
+    probe = tmp_path / "probe.md"
+    probe.write_text("# Here\n[a](nowhere.md) [b](probe.md#here) [c](probe.md#not-here) [d](#here)\n")
+    assert broken_links(probe) == ["nowhere.md", "probe.md#not-here"]
