@@ -1,5 +1,7 @@
 """The documentation pages: the benchmark tables are what `bhraster docs benchmarks` generates from the
-committed JSON, and every relative link in README.md and docs/*.md reaches a file (and a heading)."""
+committed JSON, every relative link in README.md and docs/*.md reaches a file (and a heading), and the
+pages and sources speak of what the program is, not of its development or of files outside the
+repository."""
 
 from __future__ import annotations
 
@@ -120,3 +122,29 @@ def test_links_between_pages_resolve(tmp_path):
     probe = tmp_path / "probe.md"
     probe.write_text("# Here\n[a](nowhere.md) [b](probe.md#here) [c](probe.md#not-here) [d](#here)\n")
     assert broken_links(probe) == ["nowhere.md", "probe.md#not-here"]
+
+
+# ------------------------------------------------------------------------------------------------
+# Wording: what the program is, never its history or files outside the repository
+
+#: Phrases that only ever describe the project's development or point outside the repository.
+HISTORY_OR_OUTSIDE = ("../shared", "BRIEF", "notes/", "pitfall", "issue 7", "at the last stop",
+                      "this session", "used to ", "was tried", "previously", "no GPU was available")
+
+
+def _sources():
+    yield ROOT / "README.md"
+    yield from sorted(DOCS.glob("*.md"))
+    for folder, exts in ((ROOT / "src" / "bhraster", ("*.py", "*.wgsl", "*.md")),
+                         (ROOT / "web" / "src", ("*.ts",)), (ROOT / "examples", ("*.py", "*.toml"))):
+        for ext in exts:
+            yield from sorted(folder.rglob(ext))
+
+
+def test_no_history_or_outside_references():
+    hits = []
+    for path in _sources():
+        for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+            hits += [f"{path.relative_to(ROOT)}:{n}: {w!r}" for w in HISTORY_OR_OUTSIDE if w in line]
+    assert not hits, "\n".join(hits)
+    assert any(w in "see ../shared/BRIEF.md" for w in HISTORY_OR_OUTSIDE)  # the check can see one

@@ -1,5 +1,5 @@
 // Orbit controls (mouse, touch, wheel, pinch) around the scene camera's look_at, with the camera's up as
-// the pole; the viewer stays within the valid radii 1.01 <= |V| <= 500 (BRIEF).
+// the pole; the viewer stays within the valid radii 1.01 <= |V| <= 500 (docs/conventions.md).
 import { add, cross, dot, norm, normalize, R_MAX, R_MIN, scale, sub, type CameraDesc, type Vec3 } from "./frame";
 
 export class Orbit {

@@ -1,7 +1,7 @@
 // The per-frame uniform `struct Frame` of render/shaders/project.wgsl, packed as
 // bhraster.render.projection.frame_uniform() packs it. The layout (field offsets, total size) is read
 // from the WGSL source itself with the uniform address-space rules, so fields appended to Frame need no
-// change here: unknown ones stay zero. The moving-viewer fields of issue 7 (boost: β, γ; clock: t_obs,
+// change here: unknown ones stay zero. The moving-viewer fields (boost: β, γ; clock: t_obs,
 // curved, world-line count; lines: world lines; keys: keyframes) are filled as frame_uniform() fills
 // them; β = 0, γ = 1 is the static viewer (all-zero would not be: γ = 0, clock.y = 0 = flat space).
 import { PROJECT_WGSL } from "./shaders";
@@ -76,7 +76,7 @@ export const cross = (a: Vec3, b: Vec3): Vec3 =>
 export const norm = (a: Vec3): number => Math.sqrt(dot(a, a));
 export const normalize = (a: Vec3): Vec3 => scale(a, 1 / norm(a));
 
-/** (right, up, forward) world unit vectors of the BRIEF camera (scene/camera.py _make_basis). */
+/** (right, up, forward) world unit vectors of the camera of docs/conventions.md (scene/camera.py _make_basis). */
 export function cameraBasis(c: CameraDesc): [Vec3, Vec3, Vec3] {
   const fwd = normalize(sub(c.look_at, c.position));
   const right = normalize(cross(fwd, c.up));

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import os
 
-os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")  # silences a harmless EGL probe warning (pitfall 8)
+os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")  # silences a harmless EGL probe warning
 
 import wgpu  # noqa: E402
 

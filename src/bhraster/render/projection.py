@@ -7,7 +7,7 @@ here, as is the WGSL assembly shared by every pass:
 
 In black-hole mode the table lookup is tables/lookup.wgsl's `ray_lookup`, which interpolates with an
 explicit fp32 8-tap trilinear scheme over textureLoad (no sampler, no float32-filterable feature):
-hardware filtering quantises the weights to 8 bits (notes/interpolation.md §5).
+hardware filtering quantises the weights to 8 bits (docs/tables.md).
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ def _read(name: str) -> str:
 
 
 def lookup_source() -> str:
-    """tables/lookup.wgsl (the lead's table interface)."""
+    """The WGSL source of tables/lookup.wgsl (the table lookup of the black-hole passes)."""
     from ..tables import lookup_wgsl
 
     return lookup_wgsl()

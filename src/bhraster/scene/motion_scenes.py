@@ -1,6 +1,6 @@
 """Built-in scenes with relativistic motion: `bhraster render NAME`, `bhraster video NAME`.
 
-    fall         the default scene seen by a viewer falling freely from rest at r = 30, now at r = 5
+    fall         the default scene seen by a viewer falling freely from rest at r = 30, seen at r = 5
                  (0.43 c); `bhraster video fall --path fall` plays the whole fall from 30 to 1.05
     orbit-ship   the space shuttle on the circular geodesic orbit at r = 3.5 (0.45 c, period 58 a/c),
                  nose forwards, seen from r = 20 with its light delay and Doppler colour (a 6500 K body)

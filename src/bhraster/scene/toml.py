@@ -1,4 +1,4 @@
-"""Scene files (TOML), the core schema of docs/conventions.md plus a few extra keys; see README for the whole schema.
+"""Scene files (TOML), the core schema of docs/conventions.md plus a few extra keys; see docs/scene-format.md for the whole schema.
 
     [camera]   position, look_at, up, fov_deg, width, height, velocity*, motion*, fall_from*, orbit_axis*,
                time*

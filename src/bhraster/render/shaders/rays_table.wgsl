@@ -1,6 +1,6 @@
 // Curved rays: the precomputed table of this pass's image order (group 1, bound once per order),
 // read by tables/lookup.wgsl's ray_lookup (explicit fp32 8-tap trilinear interpolation, textureLoad only:
-// hardware filtering would quantise the weights to 8 bits, see notes/interpolation.md §5).
+// hardware filtering would quantise the weights to 8 bits, see docs/tables.md).
 
 // (read-only storage, not uniform: lavapipe recompiles a shader whenever uniform values that steer its
 // branches change, here at every switch between image orders)

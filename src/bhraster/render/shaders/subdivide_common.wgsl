@@ -3,7 +3,7 @@
 // The paper's criterion (§4.2, Fig. 10): an edge P_a P_b is split when the projection S_m of its world
 // midpoint lies Δ pixels or more from the midpoint of the projected end points (S_a + S_b)/2. It is
 // decided from the edge's own end points only, with commutative arithmetic, so the two primitives that
-// share an edge always agree (crack-free, notes pitfall 12).
+// share an edge always agree (crack-free).
 
 struct Counters { verts: atomic<u32>, work: atomic<u32>, done: atomic<u32>, culled: atomic<u32> };
 
