@@ -125,6 +125,46 @@ def test_links_between_pages_resolve(tmp_path):
 
 
 # ------------------------------------------------------------------------------------------------
+# The README's first scene: one scene written as TOML and as Python
+
+
+def _readme_block(lang: str) -> str:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = text[text.index("## A first scene"):]
+    return re.search(rf"```{lang}\n(.*?)```", section, re.S).group(1)
+
+
+def test_readme_first_scene_is_the_same_in_toml_and_python(bh_renderer, tmp_path, monkeypatch):
+    """The TOML block and the Python block of the README draw the same picture (at 96×54, test
+    tables); negative control: the Python scene with another radius differs."""
+    import numpy as np
+
+    import bhraster.render
+    from bhraster.scene.toml import load_scene
+
+    (tmp_path / "first.toml").write_text(_readme_block("toml"))
+    toml_scene, toml_camera = load_scene(tmp_path / "first.toml")
+    made = []
+    monkeypatch.setattr(bhraster.render, "render_to_png", lambda scene, camera, path, **kw: made.append((scene, camera)))
+
+    def python_scene(code):
+        made.clear()
+        exec(compile(code, "README.md", "exec"), {})
+        (scene, camera), = made
+        return scene, camera
+
+    py_scene, py_camera = python_scene(_readme_block("python"))
+    assert (py_camera.width, py_camera.height) == (toml_camera.width, toml_camera.height)
+    small = dict(width=96, height=54)
+    toml_image = bh_renderer.render(toml_scene, toml_camera.moved(**small))
+    py_image = bh_renderer.render(py_scene, py_camera.moved(**small))
+    assert (toml_image.max(axis=-1) > 0).mean() > 0.02  # the sphere's images are in the picture
+    assert np.array_equal(toml_image, py_image)
+    other_scene, other_camera = python_scene(_readme_block("python").replace("radius=2.5", "radius=2.2"))
+    assert not np.array_equal(toml_image, bh_renderer.render(other_scene, other_camera.moved(**small)))
+
+
+# ------------------------------------------------------------------------------------------------
 # Wording: what the program is, never its history or files outside the repository
 
 #: Phrases that only ever describe the project's development or point outside the repository.
