@@ -145,7 +145,8 @@ def test_readme_first_scene_is_the_same_in_toml_and_python(bh_renderer, tmp_path
     (tmp_path / "first.toml").write_text(_readme_block("toml"))
     toml_scene, toml_camera = load_scene(tmp_path / "first.toml")
     made = []
-    monkeypatch.setattr(bhraster.render, "render_to_png", lambda scene, camera, path, **kw: made.append((scene, camera)))
+    monkeypatch.setattr(bhraster.render, "render_to_png",
+                        lambda scene, camera, path, **kw: made.append((scene, camera)))
 
     def python_scene(code):
         made.clear()
