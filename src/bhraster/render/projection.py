@@ -8,13 +8,14 @@ here, as is the WGSL assembly shared by every pass:
 In black-hole mode the table lookup is tables/lookup.wgsl's `ray_lookup`, which interpolates with an
 explicit fp32 8-tap trilinear scheme over textureLoad (no sampler, no float32-filterable feature):
 hardware filtering quantises the weights to 8 bits (notes/interpolation.md §5).
+
+Struct sizes, field offsets and binding numbers are read from the WGSL (bhraster.wgsl_layout): the
+host packs Frame and PassInfo by field name and binds resources by their variable names.
 """
 
 from __future__ import annotations
 
 import math
-from functools import lru_cache
-from pathlib import Path
 
 import numpy as np
 import wgpu
@@ -22,25 +23,27 @@ import wgpu
 from .. import R_MAX, R_MIN
 from ..errors import InputError
 from ..scene.motion import MAX_KEYFRAMES, MAX_WORLDLINES
+from ..wgsl_layout import bind_entries, layout_entries, pack_struct, shader_text, struct_layout
 
-SHADERS = Path(__file__).with_name("shaders")
 WORKGROUP = 64
-FRAME_BYTES = 9 * 16 + 8 * 32 + 64 * 16  # struct Frame (project.wgsl): 9 vec4 + 8 WorldLine + 64 keys
-PASSINFO_BYTES = 16
-WVERT_BYTES = 80   # struct WVert (project.wgsl)
-PVERT_BYTES = 64   # struct PVert (project.wgsl)
+PROJECT_WGSL = shader_text("project.wgsl")
+FRAME = struct_layout("Frame", PROJECT_WGSL)        # the per-frame parameters (group 0, `frame`)
+PASS_INFO = struct_layout("PassInfo", PROJECT_WGSL)  # per-pass parameters of a job (`info`)
+FRAME_BYTES = FRAME.size
+WVERT_BYTES = struct_layout("WVert", PROJECT_WGSL).size
+PVERT_BYTES = struct_layout("PVert", PROJECT_WGSL).size
+_read = shader_text
 
 
-@lru_cache(maxsize=None)
-def _read(name: str) -> str:
-    return (SHADERS / name).read_text()
+def pass_info(n: int, order: int, final_level: int = 0, n_edges: int = 0) -> bytes:
+    """struct PassInfo (project.wgsl) of one pass over a job: n primitives (or vertices) in, image
+    order, final_level (LEVEL_* of subdivision.py), unique edges of a mesh (its level 0)."""
+    return pack_struct(PASS_INFO, PROJECT_WGSL, n=n, order=order, final_level=final_level, n_edges=n_edges)
 
 
 def lookup_source() -> str:
-    """tables/lookup.wgsl (the lead's table interface)."""
-    from ..tables import lookup_wgsl
-
-    return lookup_wgsl()
+    """tables/lookup.wgsl (the table interface)."""
+    return shader_text("lookup.wgsl")
 
 
 def compute_source(pass_files: tuple[str, ...], flat: bool) -> str:
@@ -68,21 +71,22 @@ def shadow_cos(v: float) -> float:
 
 def frame_uniform(camera, subdivision_px: float, cull_px: float, flat: bool = False, worldlines=(),
                   orders=()) -> bytes:
-    """Pack struct Frame (project.wgsl) for a camera and the subdivision thresholds (pixels),
-    1424 bytes = 89 vec4<f32>, little-endian float32:
+    """Pack struct Frame (project.wgsl) for a camera and the subdivision thresholds (pixels), field by
+    field at the offsets the WGSL declares (little-endian, each field in its declared scalar type):
 
-        0 eye        xyz V (world), w v = |V|
-        1 right      camera right (world unit vector; the moving viewer's rest frame)
-        2 up         camera up
-        3 fwd        camera forward
-        4 screen     width, height (px), 1/tan(fov/2), subdivision threshold Δ (px)
-        5 params     depth scale L0 = max(v, 1), r_min, r_max, cull length (px)
-        6 axis_perp  xyz fixed unit vector ⟂ V̂; w cos of the shadow's radius, static frame (2: none, flat)
-        7 boost      xyz viewer's 3-velocity β in the static frame at V (units of c; 0 static), w γ
-        8 clock      x t_obs (coordinate time of the frame at V = camera.time), y 1 curved / 0 flat,
-                     z number of world lines, w the image orders drawn (bit k: order k)
-        9..24 lines  8 × WorldLine {kind, dir} (2 vec4 each): scene/motion.py pack(), zeros unused
-        25..88 keys  64 keyframes (t, X) shared by the Keyframes world lines (kind.y = first, z = count)
+        eye            xyz V (world), w v = |V|
+        right, up, fwd camera right, up, forward (world unit vectors; the moving viewer's rest frame)
+        screen         width, height (px), 1/tan(fov/2)
+        subdivision_px the subdivision threshold Δ (px)
+        params         depth scale L0 = max(v, 1), r_min, r_max, cull length (px)
+        axis_perp      xyz fixed unit vector ⟂ V̂; w cos of the shadow's radius, static frame (2: none, flat)
+        boost          xyz viewer's 3-velocity β in the static frame at V (units of c; 0 static), w γ
+        t_obs          coordinate time of the frame at V (camera.time)
+        curved         1 curved space, 0 flat
+        n_world_lines  number of world lines
+        orders_drawn   the image orders drawn (bit k: order k)
+        lines          WorldLine {kind, dir} each: scene/motion.py pack(), zeros unused
+        keys           keyframes (t, X) shared by the Keyframes world lines (kind.y = first, z = count)
 
     `worldlines`: at most 8 bound world lines (Orbit / Fall / Linear); a vertex with WVert.vel.w = i
     follows worldlines[i − 1]. `orders`: the image orders this frame draws (0..23)."""
@@ -98,19 +102,13 @@ def frame_uniform(camera, subdivision_px: float, cull_px: float, flat: bool = Fa
     perp = np.cross(perp, vhat)
     perp /= np.linalg.norm(perp)
     packed, keys = pack_world_lines(worldlines)
-    a = np.zeros((9 + 2 * MAX_WORLDLINES + MAX_KEYFRAMES, 4), np.float32)
-    a[0, :3], a[0, 3] = V, v
-    a[1, :3], a[2, :3], a[3, :3] = right, up, fwd
-    a[4] = (camera.width, camera.height, 1.0 / camera.tan_half_fov, subdivision_px)
-    a[5] = (max(v, 1.0), R_MIN, R_MAX, cull_px)
-    a[6, :3] = perp
-    a[6, 3] = 2.0 if flat else shadow_cos(v)
-    a[7, :3] = camera.velocity
-    a[7, 3] = camera.gamma
-    a[8] = (camera.time, 0.0 if flat else 1.0, len(worldlines), float(sum(1 << int(k) for k in set(orders))))
-    a[9: 9 + 2 * len(packed)] = packed.reshape(-1, 4)
-    a[9 + 2 * MAX_WORLDLINES: 9 + 2 * MAX_WORLDLINES + len(keys)] = keys
-    return a.tobytes()
+    return pack_struct(
+        FRAME, PROJECT_WGSL, eye=[*V, v], right=[*right, 0.0], up=[*up, 0.0], fwd=[*fwd, 0.0],
+        screen=[camera.width, camera.height, 1.0 / camera.tan_half_fov], subdivision_px=subdivision_px,
+        params=[max(v, 1.0), R_MIN, R_MAX, cull_px], axis_perp=[*perp, 2.0 if flat else shadow_cos(v)],
+        boost=[*camera.velocity, camera.gamma], t_obs=camera.time, curved=0 if flat else 1,
+        n_world_lines=len(worldlines), orders_drawn=sum(1 << int(k) for k in set(orders)),
+        lines=packed, keys=keys)
 
 
 def world_lines(objs) -> tuple[list, list[int]]:
@@ -139,6 +137,11 @@ def pack_world_lines(worldlines) -> tuple[np.ndarray, np.ndarray]:
     return packed, np.asarray(keys, np.float32).reshape(-1, 4)
 
 
+_TABLES_WGSL = shader_text("lookup.wgsl") + "\n" + shader_text("rays_table.wgsl")
+_TABLE_MAP = struct_layout("TableMap", _TABLES_WGSL)
+_TABLE_VARS = ("table_map", "psi_tex", "aux_tex")  # group 1: TableMap, ψ and auxiliary 3D textures
+
+
 class TableBindings:
     """Group 1 of the compute passes for each image order: TableMap uniform, psi and aux 3D textures
     (uploaded once). In flat mode the group is empty."""
@@ -146,14 +149,7 @@ class TableBindings:
     def __init__(self, device, flat: bool):
         self.device = device
         self.flat = flat
-        entries = []
-        if not flat:
-            tex = {"sample_type": wgpu.TextureSampleType.unfilterable_float, "view_dimension": "3d"}
-            entries = [
-                {"binding": 0, "visibility": wgpu.ShaderStage.COMPUTE, "buffer": {"type": "read-only-storage"}},
-                {"binding": 1, "visibility": wgpu.ShaderStage.COMPUTE, "texture": tex},
-                {"binding": 2, "visibility": wgpu.ShaderStage.COMPUTE, "texture": tex},
-            ]
+        entries = [] if flat else layout_entries(_TABLES_WGSL, _TABLE_VARS, wgpu.ShaderStage.COMPUTE)
         self.layout = device.create_bind_group_layout(entries=entries)
         self.groups = {}
         if flat:
@@ -166,14 +162,13 @@ class TableBindings:
                 continue
             t = tables[k]
             m = bytes(t.map_uniform())
+            if len(m) != _TABLE_MAP.size:
+                raise InputError(f"a ray table's TableMap has {len(m)} bytes, the shaders declare {_TABLE_MAP.size}")
             ubuf = self.device.create_buffer_with_data(data=m, usage=wgpu.BufferUsage.STORAGE)  # see rays_table.wgsl
             psi = self._texture3d(np.ascontiguousarray(t.psi, np.float32), "r32float", 4)
             aux = self._texture3d(np.ascontiguousarray(t.aux, np.float32), "rgba32float", 16)
-            self.groups[k] = self.device.create_bind_group(layout=self.layout, entries=[
-                {"binding": 0, "resource": {"buffer": ubuf, "offset": 0, "size": len(m)}},
-                {"binding": 1, "resource": psi.create_view()},
-                {"binding": 2, "resource": aux.create_view()},
-            ])
+            self.groups[k] = self.device.create_bind_group(layout=self.layout, entries=bind_entries(
+                _TABLES_WGSL, {"table_map": ubuf, "psi_tex": psi.create_view(), "aux_tex": aux.create_view()}))
 
     def _texture3d(self, data: np.ndarray, fmt: str, texel_bytes: int):
         d, h, w = data.shape[:3]
@@ -185,15 +180,6 @@ class TableBindings:
 
     def group(self, order: int):
         return self.groups[0] if self.flat else self.groups[order]
-
-
-def storage_entry(binding: int, read_only: bool, visibility=wgpu.ShaderStage.COMPUTE) -> dict:
-    kind = "read-only-storage" if read_only else "storage"
-    return {"binding": binding, "visibility": visibility, "buffer": {"type": kind}}
-
-
-def uniform_entry(binding: int, visibility=wgpu.ShaderStage.COMPUTE) -> dict:
-    return {"binding": binding, "visibility": visibility, "buffer": {"type": "uniform"}}
 
 
 #: world_lines mode of frames whose world lines are all stationary flows (scene.motion.Rotation: the disc)
@@ -220,13 +206,20 @@ class ProjectionPass:
     """Compute pipeline of project_vertices.wgsl: pverts[i] = project_vertex(wverts[i], order);
     pipeline_for(world_lines) gives the variant with or without the moving-object code."""
 
+    VARS = ("info", "wverts", "pverts")  # group 2: pass parameters, world and projected vertices
+
     def __init__(self, device, frame_layout, tables: TableBindings, flat: bool):
         self.device = device
-        self.layout = device.create_bind_group_layout(entries=[
-            storage_entry(0, True), storage_entry(1, True), storage_entry(2, False)])
-        self._module = device.create_shader_module(code=compute_source(("project_vertices.wgsl",), flat))
+        self.source = compute_source(("project_vertices.wgsl",), flat)
+        self.layout = device.create_bind_group_layout(entries=layout_entries(
+            self.source, self.VARS, wgpu.ShaderStage.COMPUTE))
+        self._module = device.create_shader_module(code=self.source)
         self._playout = device.create_pipeline_layout(bind_group_layouts=[frame_layout, tables.layout, self.layout])
         self._pipelines = {}
+
+    def group_entries(self, info, wverts, pverts) -> list[dict]:
+        """Bind-group entries of group 2 for a job's PassInfo, WVert and PVert buffers."""
+        return bind_entries(self.source, {"info": info, "wverts": wverts, "pverts": pverts})
 
     def pipeline_for(self, world_lines):
         key = world_lines if world_lines == FLOW else bool(world_lines)

@@ -18,12 +18,22 @@ import numpy as np
 import wgpu
 
 from ..colour import LUT_T_MAX, LUT_T_MIN, blackbody_lut
-from .projection import _read, dispatch_size, storage_entry
+from ..wgsl_layout import bind_entries, layout_entries, struct_layout
+from .projection import _read, dispatch_size
 
 COLOR_FORMAT = wgpu.TextureFormat.rgba16float
 DEPTH_FORMAT = wgpu.TextureFormat.depth32float
 _VS = wgpu.ShaderStage.VERTEX
 _VF = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
+
+
+#: Group 2 of the draws: world vertices, projected vertices and the drawn list, by variable name.
+_DRAW_WGSL = {"point": "points.wgsl", "line": "lines.wgsl", "tri": "mesh.wgsl"}
+_DRAW_VARS = {"point": ("wverts", "pverts"), "line": ("wverts", "pverts", "segs"), "tri": ("wverts", "pverts", "tris")}
+_DRAW_WGSL = {k: _read(f) for k, f in _DRAW_WGSL.items()}
+#: Group 1 of the draws: a mesh's struct Material, a point sprite's struct PointStyle.
+MATERIAL = struct_layout("Material", _DRAW_WGSL["tri"])
+POINT_STYLE = struct_layout("PointStyle", _DRAW_WGSL["point"])
 
 
 def render_source(name: str, blackbody: bool = True) -> str:
@@ -49,15 +59,17 @@ class Raster:
         device.queue.write_texture({"texture": self.lut}, lut.astype(np.float32),
                                    {"bytes_per_row": len(lut) * 16}, (len(lut), 1, 1))
         self.lut_view = self.lut.create_view()
-        lut_entry = {"binding": 1, "visibility": _VF,
-                     "texture": {"sample_type": "unfilterable-float", "view_dimension": "1d"}}
-        self.style_layout = device.create_bind_group_layout(entries=[storage_entry(0, True, _VF), lut_entry])
-        self.material_layout = device.create_bind_group_layout(entries=[
-            storage_entry(0, True, _VF), lut_entry,
-            {"binding": 2, "visibility": wgpu.ShaderStage.FRAGMENT, "texture": {"sample_type": "float"}},
-            {"binding": 3, "visibility": wgpu.ShaderStage.FRAGMENT, "sampler": {"type": "filtering"}}])
-        self.data3_layout = device.create_bind_group_layout(entries=[storage_entry(i, True, _VS) for i in range(3)])
-        self.data2_layout = device.create_bind_group_layout(entries=[storage_entry(i, True, _VS) for i in range(2)])
+        # group 1: style (points, lines) or material (meshes) and the black-body LUT; group 2: the vertices
+        # and the drawn list, at the bindings points.wgsl / lines.wgsl / mesh.wgsl declare
+        self.style_layout = device.create_bind_group_layout(entries=layout_entries(
+            _read("points.wgsl"), ("style", "lut"), _VF))
+        _FS = wgpu.ShaderStage.FRAGMENT
+        self.material_layout = device.create_bind_group_layout(entries=layout_entries(
+            _read("mesh.wgsl"), ("mat", "lut", "tex", "samp"), {"mat": _VF, "lut": _VF, "tex": _FS, "samp": _FS}))
+        self.data3_layout = device.create_bind_group_layout(entries=layout_entries(
+            _read("mesh.wgsl"), _DRAW_VARS["tri"], _VS))
+        self.data2_layout = device.create_bind_group_layout(entries=layout_entries(
+            _read("points.wgsl"), _DRAW_VARS["point"], _VS))
         self.sampler = device.create_sampler(mag_filter="linear", min_filter="linear",
                                              address_mode_u="repeat", address_mode_v="clamp-to-edge")
         white = device.create_texture(size=(1, 1, 1), format="rgba8unorm-srgb",
@@ -92,8 +104,8 @@ class Raster:
         self.mask = fullscreen("fs_mask", False)  # the exact mask, after the meshes
         # triangle list -> index buffer (triangle_indices.wgsl), run before the render pass; triangles
         # covering no pixel centre become zero-area ones (only with one sample per pixel)
-        self.index_layout = device.create_bind_group_layout(entries=[
-            storage_entry(0, True), storage_entry(1, True), storage_entry(2, False), storage_entry(3, True)])
+        self.index_layout = device.create_bind_group_layout(entries=layout_entries(
+            _read("triangle_indices.wgsl"), ("tris", "counters", "indices", "pverts"), wgpu.ShaderStage.COMPUTE))
         index_src = "\n".join([_read("rays_flat.wgsl"), _read("project.wgsl"),
                                f"const CULL_EMPTY: bool = {'true' if self.samples == 1 else 'false'};",
                                _read("triangle_indices.wgsl")])
@@ -169,10 +181,24 @@ class Raster:
         triangle), its counters (the final `done` count is read on the GPU) and projected vertices."""
         buf = self.device.create_buffer(size=max(12 * (done.size // 16), 12), usage=wgpu.BufferUsage.STORAGE |
                                         wgpu.BufferUsage.INDEX | wgpu.BufferUsage.COPY_SRC)
-        group = self.device.create_bind_group(layout=self.index_layout, entries=[
-            {"binding": i, "resource": {"buffer": b, "offset": 0, "size": b.size}}
-            for i, b in enumerate((done, counters, buf, pverts))])
+        group = self.device.create_bind_group(layout=self.index_layout, entries=bind_entries(
+            _read("triangle_indices.wgsl"), {"tris": done, "counters": counters, "indices": buf, "pverts": pverts}))
         return group, buf
+
+    def style_entries(self, style) -> list[dict]:
+        """Bind-group entries of group 1 of a point or line draw: its style buffer and the black-body LUT."""
+        return bind_entries(_read("points.wgsl"), {"style": style, "lut": self.lut_view})
+
+    def material_entries(self, material, texture_view) -> list[dict]:
+        """Bind-group entries of group 1 of a mesh draw: material buffer, LUT, texture view, sampler."""
+        return bind_entries(_read("mesh.wgsl"), {"mat": material, "lut": self.lut_view, "tex": texture_view,
+                                                 "samp": self.sampler})
+
+    def draw_entries(self, kind: str, wverts, pverts, drawn=None) -> list[dict]:
+        """Bind-group entries of group 2 of a draw of `kind` ('point', 'line' or 'tri'): world and projected
+        vertices and (lines, meshes) the list of drawn primitives."""
+        names = _DRAW_VARS[kind]
+        return bind_entries(_DRAW_WGSL[kind], dict(zip(names, (wverts, pverts, drawn))))
 
     def draw(self, frame_group, draws, width: int, height: int, background) -> None:
         """draws: (kind, group1, group2, vertex_count, instance_count[, index]), meshes and lines before

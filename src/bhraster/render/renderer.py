@@ -23,9 +23,10 @@ from ..colour import RADIANCE_CODES
 from ..errors import InputError
 from ..scene.objects import DirectionalLight, Lines, Mesh, Points
 from .gpu import GPUFault, get_device, gpu_fault, max_binding_size
-from .projection import (FRAME_BYTES, ProjectionPass, TableBindings, dispatch_size, frame_uniform, storage_entry,
-                         world_line_mode, world_lines)
-from .raster import Raster
+from ..wgsl_layout import bind_entries, layout_entries
+from .projection import (FRAME_BYTES, PROJECT_WGSL, ProjectionPass, TableBindings, dispatch_size, frame_uniform,
+                         pass_info, world_line_mode, world_lines)
+from .raster import MATERIAL, POINT_STYLE, Raster
 from .subdivision import Budget, Job, Subdivider
 
 _ALL = wgpu.ShaderStage.COMPUTE | wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
@@ -136,7 +137,7 @@ class _ObjectGPU:
             wv = _wverts(obj.positions, t, obj.normals if obj.normals is not None else _vertex_normals(obj),
                          obj.uvs, obj.colors, obj.velocities, line_id)
             prims = obj.faces.astype(np.uint32)
-            self.material = d.create_buffer(size=12 * 16, usage=_STYLE_USAGE)
+            self.material = d.create_buffer(size=MATERIAL.size, usage=_STYLE_USAGE)
             self.texture, view = r.raster.texture(obj.material.texture)
             self.group1 = r.raster_material_group(self.material, view)
         else:
@@ -200,9 +201,8 @@ class _ObjectGPU:
         g = self._draw_groups.get(id(job))
         if g is None or g[0] != key:
             layout = r.raster.data2_layout if job.kind == "point" else r.raster.data3_layout
-            grp = r.device.create_bind_group(layout=layout, entries=[
-                {"binding": i, "resource": {"buffer": b[n], "offset": 0, "size": b[n].size}}
-                for i, n in enumerate(names)])
+            grp = r.device.create_bind_group(layout=layout, entries=r.raster.draw_entries(
+                job.kind, *(b[n] for n in names)))
             self._draw_groups[id(job)] = g = (key, grp)
         return g[1]
 
@@ -245,10 +245,10 @@ class Renderer:
         d = self.device
         self.budget = Budget(memory_budget_mib * (1 << 20), max_binding_size(), min_capacity)
         # read-only storage, not uniform (project.wgsl: lavapipe recompiles shaders when inlined uniforms change)
-        self.frame_layout = d.create_bind_group_layout(entries=[storage_entry(0, True, _ALL)])
+        self.frame_layout = d.create_bind_group_layout(entries=layout_entries(PROJECT_WGSL, ("frame",), _ALL))
         self.frame_buf = d.create_buffer(size=FRAME_BYTES, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST)
-        self.frame_group = d.create_bind_group(layout=self.frame_layout, entries=[
-            {"binding": 0, "resource": {"buffer": self.frame_buf, "offset": 0, "size": FRAME_BYTES}}])
+        self.frame_group = d.create_bind_group(layout=self.frame_layout,
+                                               entries=bind_entries(PROJECT_WGSL, {"frame": self.frame_buf}))
         self.tables = TableBindings(d, self.flat)
         self.projection = ProjectionPass(d, self.frame_layout, self.tables, self.flat)
         self.subdivider = Subdivider(d, self.frame_layout, self.tables, self.flat, self.level_cap,
@@ -272,18 +272,13 @@ class Renderer:
     # -- bind groups used by _ObjectGPU ----------------------------------------------------------------
     def raster_style_group(self, buf):
         """(internal) Bind group 1 of a point or line draw: its style buffer (read-only storage) and the black-body LUT."""
-        return self.device.create_bind_group(layout=self.raster.style_layout, entries=[
-            {"binding": 0, "resource": {"buffer": buf, "offset": 0, "size": buf.size}},
-            {"binding": 1, "resource": self.raster.lut_view}])
+        return self.device.create_bind_group(layout=self.raster.style_layout, entries=self.raster.style_entries(buf))
 
     def raster_material_group(self, buf, texture_view):
         """(internal) Bind group 1 of a mesh draw: material buffer (read-only storage), LUT, texture view,
         sampler."""
-        return self.device.create_bind_group(layout=self.raster.material_layout, entries=[
-            {"binding": 0, "resource": {"buffer": buf, "offset": 0, "size": buf.size}},
-            {"binding": 1, "resource": self.raster.lut_view},
-            {"binding": 2, "resource": texture_view},
-            {"binding": 3, "resource": self.raster.sampler}])
+        return self.device.create_bind_group(layout=self.raster.material_layout,
+                                             entries=self.raster.material_entries(buf, texture_view))
 
     # -- frame -----------------------------------------------------------------------------------------
     def orders_for(self, scene) -> tuple[int, ...]:
@@ -371,13 +366,13 @@ class Renderer:
         jobs = []
         for og in ogs:
             if og.kind == "point":
-                d.queue.write_buffer(og.style, 16, struct.pack("f", og.obj.size_px) +
+                d.queue.write_buffer(og.style, POINT_STYLE.offset("size"), struct.pack("f", og.obj.size_px) +
                                      struct.pack("f", 1.0 if scene.magnification else 0.0))
             stats.primitives_in += og.obj.n_primitives * len(orders)
             for j in (j for k in orders for j in og.jobs[k]):
                 j.reset()
                 jobs.append(j)
-                d.queue.write_buffer(j.info, 0, struct.pack("4I", j.n_base_verts, j.order, 0, 0))
+                d.queue.write_buffer(j.info, 0, pass_info(j.n_base_verts, j.order))
                 cp.set_bind_group(0, self.frame_group)
                 cp.set_bind_group(1, self.tables.group(j.order))
                 cp.set_bind_group(2, self._project_group(j))
@@ -436,7 +431,7 @@ class Renderer:
         lines = [] if motion is None else [motion]
         d.queue.write_buffer(self.frame_buf, 0, frame_uniform(camera, 1.0, self.cull_px, self.flat, lines, (order,)))
         job = Job(d, Budget(1 << 30, max_binding_size(), 16), "point", order, _wverts(pts, line_id=len(lines)), None)
-        d.queue.write_buffer(job.info, 0, struct.pack("4I", len(pts), order, 0, 0))
+        d.queue.write_buffer(job.info, 0, pass_info(len(pts), order))
         enc = d.create_command_encoder()
         cp = enc.begin_compute_pass()
         cp.set_pipeline(self.projection.pipeline_for(world_line_mode(lines)))
@@ -462,10 +457,8 @@ class Renderer:
         g = job.project_group
         if g is None or g[0] != key:
             b = job.bufs
-            grp = self.device.create_bind_group(layout=self.projection.layout, entries=[
-                {"binding": 0, "resource": {"buffer": job.info, "offset": 0, "size": 16}},
-                {"binding": 1, "resource": {"buffer": b["wverts"], "offset": 0, "size": b["wverts"].size}},
-                {"binding": 2, "resource": {"buffer": b["pverts"], "offset": 0, "size": b["pverts"].size}}])
+            grp = self.device.create_bind_group(layout=self.projection.layout,
+                                                entries=self.projection.group_entries(job.info, b["wverts"], b["pverts"]))
             job.project_group = g = (key, grp)
         return g[1]
 

@@ -25,22 +25,25 @@ moving-object projection): the passes are specialised with the WORLD_LINES pipel
 
 from __future__ import annotations
 
-import struct
-
 import numpy as np
 import wgpu
 
-from .projection import (FLOW, PVERT_BYTES, WVERT_BYTES, compute_source, dispatch_size, pipeline_constants,
-                         storage_entry)
+from ..wgsl_layout import bind_entries, layout_entries, pack_struct, shader_const, shader_text, struct_layout, type_layout
+from .projection import FLOW, PVERT_BYTES, WVERT_BYTES, compute_source, dispatch_size, pass_info, pipeline_constants
 
-PRIM_BYTES = 16  # vec4<u32>
+_COMMON_WGSL = shader_text("subdivide_common.wgsl")
+PRIM_BYTES = type_layout("vec4<u32>", _COMMON_WGSL).size  # a primitive of the work and done lists
+COUNTERS = struct_layout("Counters", _COMMON_WGSL)  # the atomics a pass bumps, read back after each level
+CAPS = struct_layout("Caps", _COMMON_WGSL)          # capacities (entries) of the lists
 _USAGE = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST
 #: Per-pass parameters (PassInfo, Caps): bound as read-only storage, not as uniforms. Lavapipe inlines
 #: uniform values that steer branches into the shader and recompiles it (milliseconds for these shaders)
 #: whenever they change: with uniforms, every level of every job cost one shader compilation.
 _PARAMS = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST
 
-LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP = 0, 1, 2
+#: PassInfo.final_level: refine further, or the last level (memory budget / level cap), project.wgsl
+LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP = (
+    shader_const("project.wgsl", n) for n in ("LEVEL_CONTINUE", "LEVEL_FINAL_BUDGET", "LEVEL_FINAL_CAP"))
 
 
 def worst_case(kind: str, level0: bool) -> tuple[int, int, int]:
@@ -104,9 +107,9 @@ class Job:
         self.device, self.budget, self.kind, self.order = device, budget, kind, order
         self.n_base_verts = len(wverts)
         self.n_base_prims = 0 if prims is None else len(prims)
-        self.info = device.create_buffer(size=16, usage=_PARAMS)
-        self.caps_buf = device.create_buffer(size=16, usage=_PARAMS)
-        self.counters = device.create_buffer(size=16, usage=_USAGE)
+        self.info = device.create_buffer(size=len(pass_info(0, 0)), usage=_PARAMS)
+        self.caps_buf = device.create_buffer(size=CAPS.size, usage=_PARAMS)
+        self.counters = device.create_buffer(size=COUNTERS.size, usage=_USAGE)
         self.bufs: dict[str, object] = {}
         self.caps = {"verts": 0, "work": 0, "done": 0}
         self.project_group = None  # (buffer key, bind group) of the projection pass (Renderer._project_group)
@@ -131,7 +134,7 @@ class Job:
             self.base = device.create_buffer_with_data(data=p.tobytes(), usage=_USAGE)
             self.edges = device.create_buffer_with_data(data=np.ascontiguousarray(edges, np.uint32).tobytes(),
                                                         usage=_USAGE)
-            self.edge_mid = device.create_buffer(size=16 * max(self.n_edges, 1), usage=_USAGE)
+            self.edge_mid = device.create_buffer(size=_EDGE_MID_BYTES * max(self.n_edges, 1), usage=_USAGE)
         elif kind != "point":
             p = np.zeros((self.n_base_prims, 4), np.uint32)
             p[:, : prims.shape[1]] = prims
@@ -233,6 +236,28 @@ class Job:
         return "work_b" if self.src == "work_a" else "work_a"
 
 
+_EDGE_MID_BYTES = type_layout("vec4<u32>", _COMMON_WGSL).size  # subdivide_edges.wgsl edge_mid entries
+#: Group 2 of each pass: the resource variables it binds (binding numbers from the WGSL); 'work_in' and
+#: 'work_out' are the ping-pong lists of a level, 'edges' / 'edge_mid' the unique edges of level 0.
+_PASS_VARS = {
+    "tri": ("info", "wverts", "pverts", "work_in", "work_out", "done", "counters", "caps"),
+    "line": ("info", "wverts", "pverts", "work_in", "work_out", "done", "counters", "caps"),
+    "edge": ("info", "wverts", "pverts", "counters", "caps", "edges", "edge_mid"),
+    "tri0": ("info", "pverts", "work_in", "work_out", "done", "counters", "caps", "edge_mid"),
+}
+
+
+def counters_bytes(verts: int, work: int, done: int, culled: int) -> bytes:
+    """struct Counters (subdivide_common.wgsl) at the start of a level; fields not named stay 0."""
+    return pack_struct(COUNTERS, _COMMON_WGSL, verts=verts, work=work, done=done, culled=culled)
+
+
+def read_counters(data: bytes) -> dict:
+    """Every field of one struct Counters read back (name -> int)."""
+    words = np.frombuffer(bytes(data), "<u4")
+    return {name: int(words[f.offset // 4]) for name, f in COUNTERS.fields.items()}
+
+
 class Subdivider:
     """Compute pipelines of the two subdivision passes, and the level loop over jobs."""
 
@@ -243,21 +268,18 @@ class Subdivider:
         self.level_cap = int(level_cap)
         self.fans = bool(fans)  # Einstein-ring fans (EINSTEIN_FANS in subdivide_common.wgsl)
         self.edge_chords = bool(edge_chords)  # two-chord finished edges (EDGE_CHORDS, edge_bends)
-        self.layout = device.create_bind_group_layout(entries=[
-            storage_entry(0, True), storage_entry(1, False), storage_entry(2, False), storage_entry(3, True),
-            storage_entry(4, False), storage_entry(5, False), storage_entry(6, False), storage_entry(7, True)])
-        self._playout = device.create_pipeline_layout(bind_group_layouts=[frame_layout, tables.layout, self.layout])
         # tri/line: one level; level 0 of meshes: per unique edge (edge), then per triangle (tri0)
         passes = {"tri": "subdivide_triangles.wgsl", "line": "subdivide_lines.wgsl",
                   "edge": "subdivide_edges.wgsl", "tri0": "subdivide_triangles0.wgsl"}
-        self._modules = {kind: device.create_shader_module(code=compute_source(("subdivide_common.wgsl", name), flat))
-                         for kind, name in passes.items()}
-        self.edge_layout = device.create_bind_group_layout(entries=[
-            storage_entry(0, True), storage_entry(1, False), storage_entry(2, False), storage_entry(6, False),
-            storage_entry(7, True), storage_entry(8, True), storage_entry(9, False)])
-        self.tri0_layout = device.create_bind_group_layout(entries=[
-            storage_entry(0, True), storage_entry(2, False), storage_entry(3, True), storage_entry(4, False),
-            storage_entry(5, False), storage_entry(6, False), storage_entry(7, True), storage_entry(9, True)])
+        self._sources = {kind: compute_source(("subdivide_common.wgsl", name), flat) for kind, name in passes.items()}
+        cs = wgpu.ShaderStage.COMPUTE
+        self.layout = device.create_bind_group_layout(entries=layout_entries(self._sources["tri"], _PASS_VARS["tri"], cs))
+        self._playout = device.create_pipeline_layout(bind_group_layouts=[frame_layout, tables.layout, self.layout])
+        self._modules = {kind: device.create_shader_module(code=src) for kind, src in self._sources.items()}
+        self.edge_layout = device.create_bind_group_layout(entries=layout_entries(
+            self._sources["edge"], _PASS_VARS["edge"], cs))
+        self.tri0_layout = device.create_bind_group_layout(entries=layout_entries(
+            self._sources["tri0"], _PASS_VARS["tri0"], cs))
         self._empty = device.create_bind_group_layout(entries=[])
         self._empty_group = device.create_bind_group(layout=self._empty, entries=[])
         self._layouts = {
@@ -285,9 +307,10 @@ class Subdivider:
         if key not in job.groups:
             b = job.bufs
             src_buf = job.base if src == "base" else b[src]
-            res = [job.info, b["wverts"], b["pverts"], src_buf, b[dst], b["done"], job.counters, job.caps_buf]
-            job.groups[key] = self.device.create_bind_group(layout=self.layout, entries=[
-                {"binding": i, "resource": {"buffer": r, "offset": 0, "size": r.size}} for i, r in enumerate(res)])
+            res = {"info": job.info, "wverts": b["wverts"], "pverts": b["pverts"], "work_in": src_buf,
+                   "work_out": b[dst], "done": b["done"], "counters": job.counters, "caps": job.caps_buf}
+            job.groups[key] = self.device.create_bind_group(layout=self.layout,
+                                                            entries=bind_entries(self._sources[job.kind], res))
         return job.groups[key]
 
     def _level0_groups(self, job: Job):
@@ -297,15 +320,16 @@ class Subdivider:
         if "level0" not in job.groups:
             b = job.bufs
 
-            def group(layout, res):
-                return self.device.create_bind_group(layout=layout, entries=[
-                    {"binding": i, "resource": {"buffer": r, "offset": 0, "size": r.size}} for i, r in res])
+            def group(kind, layout, res):
+                return self.device.create_bind_group(layout=layout, entries=bind_entries(self._sources[kind], res))
 
             job.groups["level0"] = (
-                group(self.edge_layout, [(0, job.info), (1, b["wverts"]), (2, b["pverts"]), (6, job.counters),
-                                         (7, job.caps_buf), (8, job.edges), (9, job.edge_mid)]),
-                group(self.tri0_layout, [(0, job.info), (2, b["pverts"]), (3, job.base), (4, b["work_a"]),
-                                         (5, b["done"]), (6, job.counters), (7, job.caps_buf), (9, job.edge_mid)]))
+                group("edge", self.edge_layout, {"info": job.info, "wverts": b["wverts"], "pverts": b["pverts"],
+                                                 "counters": job.counters, "caps": job.caps_buf, "edges": job.edges,
+                                                 "edge_mid": job.edge_mid}),
+                group("tri0", self.tri0_layout, {"info": job.info, "pverts": b["pverts"], "work_in": job.base,
+                                                 "work_out": b["work_a"], "done": b["done"], "counters": job.counters,
+                                                 "caps": job.caps_buf, "edge_mid": job.edge_mid}))
         return job.groups["level0"]
 
     def run(self, frame_group, jobs: list[Job], world_lines: bool = True) -> None:
@@ -335,11 +359,12 @@ class Subdivider:
                     j.ensure("verts", j.n_verts + need, j.n_verts, force=True)
                     j.ensure("done", j.n_done + drawn * j.n_in, j.n_done, force=True)
                 finals.append(final)
-                device.queue.write_buffer(j.info, 0, struct.pack("4I", j.n_in, j.order, final, j.n_edges))
-                device.queue.write_buffer(j.caps_buf, 0, struct.pack(
-                    "4I", j.caps["verts"], j.caps["work"], j.caps["done"], 0))
-                device.queue.write_buffer(j.counters, 0, struct.pack("4I", j.n_verts, 0, j.n_done, j.n_culled))
-            size = 16 * len(active)
+                device.queue.write_buffer(j.info, 0, pass_info(j.n_in, j.order, final, j.n_edges))
+                device.queue.write_buffer(j.caps_buf, 0, pack_struct(CAPS, _COMMON_WGSL, verts=j.caps["verts"],
+                                                                     work=j.caps["work"], done=j.caps["done"]))
+                device.queue.write_buffer(j.counters, 0, counters_bytes(j.n_verts, 0, j.n_done, j.n_culled))
+            stride = COUNTERS.size
+            size = stride * len(active)
             if gather is None or gather.size < size:
                 if gather is not None:
                     gather.destroy()
@@ -366,16 +391,17 @@ class Subdivider:
                 cp.dispatch_workgroups(*dispatch_size(j.n_in))
             cp.end()
             for i, j in enumerate(active):
-                enc.copy_buffer_to_buffer(j.counters, 0, gather, 16 * i, 16)
+                enc.copy_buffer_to_buffer(j.counters, 0, gather, stride * i, stride)
             device.queue.submit([enc.finish()])
-            counts = np.frombuffer(device.queue.read_buffer(gather, 0, size), np.uint32).reshape(-1, 4)
-            for j, final, c in zip(active, finals, counts):
+            raw = device.queue.read_buffer(gather, 0, size)
+            for i, (j, final) in enumerate(zip(active, finals)):
+                c = read_counters(raw[stride * i: stride * (i + 1)])
                 j.levels = level + 1
-                j.n_verts = min(int(c[0]), j.caps["verts"])
-                j.n_done = min(int(c[2]), j.caps["done"])
-                j.n_culled = int(c[3])
+                j.n_verts = min(c["verts"], j.caps["verts"])
+                j.n_done = min(c["done"], j.caps["done"])
+                j.n_culled = c["culled"]
                 if final != LEVEL_CONTINUE:
                     j.n_in = 0
                 else:
-                    j.n_in = min(int(c[1]), j.caps["work"])
+                    j.n_in = min(c["work"], j.caps["work"])
                     j.src = j.dst()

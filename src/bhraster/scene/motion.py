@@ -43,11 +43,12 @@ import numpy as np
 
 from .. import R_MAX, R_MIN
 from ..errors import InputError
+from ..wgsl_layout import array_length, shader_const, shader_text, struct_layout
 
 #: Most moving objects in one scene (their world lines live in the Frame uniform).
-MAX_WORLDLINES = 8
+MAX_WORLDLINES = array_length(struct_layout("Frame", shader_text("project.wgsl")).field("lines").type)
 #: Most keyframes of all Keyframes world lines of one scene (they share a pool in the Frame uniform).
-MAX_KEYFRAMES = 64
+MAX_KEYFRAMES = array_length(struct_layout("Frame", shader_text("project.wgsl")).field("keys").type)
 #: The slowest-than-light check samples the world line at this many times / radii.
 CHECK_SAMPLES = 257
 
@@ -141,7 +142,7 @@ class Orbit(WorldLine):
     `bind`)."""
 
     omega: float | None = None
-    kind = 1
+    kind = shader_const("project.wgsl", "WORLD_LINE_ORBIT")
 
     def bind(self, positions: np.ndarray, what: str = "orbit") -> "Orbit":
         self = copy.copy(self)  # one world line object may move several meshes
@@ -174,7 +175,7 @@ class Fall(WorldLine):
 
     from_radius: float | None = None
     end_radius: float = 1.1
-    kind = 2
+    kind = shader_const("project.wgsl", "WORLD_LINE_FALL")
 
     def bind(self, positions: np.ndarray, what: str = "fall") -> "Fall":
         self = copy.copy(self)  # one world line object may move several meshes
@@ -218,7 +219,7 @@ class Linear(WorldLine):
     velocity: tuple = (0.0, 0.0, 0.0)
     t_start: float = -1e4
     t_end: float = 1e4
-    kind = 3
+    kind = shader_const("project.wgsl", "WORLD_LINE_LINEAR")
 
     def bind(self, positions: np.ndarray, what: str = "linear motion") -> "Linear":
         self = copy.copy(self)  # one world line object may move several meshes
@@ -251,7 +252,7 @@ class Keyframes(WorldLine):
 
     times: tuple = ()
     translations: tuple = ()
-    kind = 4
+    kind = shader_const("project.wgsl", "WORLD_LINE_KEYFRAMES")
 
     def bind(self, positions: np.ndarray, what: str = "keyframes") -> "Keyframes":
         self = copy.copy(self)  # one world line object may move several meshes
@@ -300,7 +301,7 @@ class Rotation(WorldLine):
     omega1: float = math.sqrt(0.5)
     power: float = 1.5
     direction: int = 1
-    kind = 5
+    kind = shader_const("project.wgsl", "WORLD_LINE_ROTATION")
     stationary = True  # the picture does not change with t: static renderers may draw it
 
     def bind(self, positions: np.ndarray, what: str = "rotation") -> "Rotation":

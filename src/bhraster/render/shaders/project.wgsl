@@ -14,7 +14,7 @@
 //
 // Moving objects: a vertex whose vel.w = i > 0 follows world line frame.lines[i − 1] (a rigid
 // motion of its position at t = 0, scene/motion.py). project_vertex finds its emission time t_e with
-// t_e + T(P(t_e)) = t_obs (T = length + delay of this order's ray, t_obs = frame.clock.x) by a few
+// t_e + T(P(t_e)) = t_obs (T = length + delay of this order's ray, t_obs = frame.t_obs) by a few
 // secant steps (bracketed regula falsi for a fall), projects P(t_e) and multiplies f by the emitter's
 // Doppler factor sqrt(1 − β_e²)/(1 − β_e·n), β_e its velocity in the static frame at P(t_e).
 
@@ -24,20 +24,23 @@ struct Frame {
                          // moving viewer are the static axes boosted by β)
   up: vec4<f32>,         // camera up
   fwd: vec4<f32>,        // camera forward
-  screen: vec4<f32>,     // width, height (pixels), 1/tan(fov/2), subdivision threshold Δ (pixels)
+  screen: vec3<f32>,     // width, height (pixels), 1/tan(fov/2)
+  subdivision_px: f32,   // subdivision threshold Δ (pixels): an edge whose midpoint deviates more splits
   params: vec4<f32>,     // depth scale L0, r_min, r_max, cull length (pixels)
   axis_perp: vec4<f32>,  // xyz: a fixed unit vector ⟂ V̂, used for P on the axis O–V (plane undefined);
                          // w: cos of the shadow's angular radius in the static frame (> 1: no shadow)
   boost: vec4<f32>,      // xyz: viewer's 3-velocity β in the static frame at V (world axes, units of c,
                          //      |β| < 1; 0 = static viewer); w: γ = 1/sqrt(1 − β²)
-  clock: vec4<f32>,      // x: t_obs, Schwarzschild coordinate time of the frame at the viewer;
-                         // y: 1 = curved space (tables), 0 = flat; z: number of world lines used;
-                         // w: the image orders drawn in this frame, bit k for order k (order_drawn)
+  t_obs: f32,            // Schwarzschild coordinate time of the frame at the viewer
+  curved: u32,           // 1: curved space (rays from the tables), 0: flat space (straight rays)
+  n_world_lines: u32,    // number of world lines used in `lines`
+  orders_drawn: u32,     // the image orders drawn in this frame, bit k for order k (order_drawn)
   lines: array<WorldLine, 8>,  // world lines of moving objects (WVert.vel.w = index + 1)
-  keys: array<vec4<f32>, 64>,  // keyframes (t, translation X) of the kind-4 world lines
+  keys: array<vec4<f32>, 64>,  // keyframes (t, translation X) of the WORLD_LINE_KEYFRAMES world lines
 };
 
-// A world line of a rigid moving object (scene/motion.py pack()), positions at t = 0 moved to P(t):
+// A world line of a rigid moving object (scene/motion.py pack()), positions at t = 0 moved to P(t);
+// kind.x holds the kind's code (world_line_kind, the WORLD_LINE_* constants below) as a float:
 //   kind.x = 1 orbit:  rotation about +z, kind.y = Ω (rad per unit t): P = Rz(Ω t) P0
 //   kind.x = 2 fall:   centroid radius r_c falls along a radial geodesic; kind.y = R (at rest there
 //                      before its release; 0: from rest at infinity), kind.z = end radius (gone after),
@@ -54,6 +57,15 @@ struct WorldLine {
   dir: vec4<f32>,
 };
 
+const WORLD_LINE_ORBIT: u32 = 1u;
+const WORLD_LINE_FALL: u32 = 2u;
+const WORLD_LINE_LINEAR: u32 = 3u;
+const WORLD_LINE_KEYFRAMES: u32 = 4u;
+const WORLD_LINE_ROTATION: u32 = 5u;
+
+// The kind of world line m (a WORLD_LINE_* code).
+fn world_line_kind(m: WorldLine) -> u32 { return u32(max(m.kind.x, 0.0) + 0.5); }
+
 // Bound as read-only storage, not as a uniform: lavapipe (CPU Vulkan) inlines uniform values that steer
 // branches and recompiles the shader whenever they change (here: every frame, every pass).
 @group(0) @binding(0) var<storage, read> frame: Frame;
@@ -68,7 +80,13 @@ struct WVert {
                    // w: 0 = no world line, i = follows frame.lines[i − 1] (then xyz = 0)
 };
 
-struct PassInfo { n: u32, order: u32, final_level: u32, pad: u32 };
+// Parameters of one compute pass over a job: n primitives (or vertices) in, image order, whether this
+// level is the last one (LEVEL_*), and the number of unique edges of a mesh (subdivide_edges.wgsl).
+struct PassInfo { n: u32, order: u32, final_level: u32, n_edges: u32 };
+
+const LEVEL_CONTINUE: u32 = 0u;      // refine further
+const LEVEL_FINAL_BUDGET: u32 = 1u;  // last level: the memory budget allows no more
+const LEVEL_FINAL_CAP: u32 = 2u;     // last level: the level cap
 
 
 // A projected vertex, as stored by the compute passes (64 bytes).
@@ -175,10 +193,10 @@ fn project_polar(p: f32, phi: f32, w: vec3<f32>, singular: bool, k: u32, psi_ref
   return out;
 }
 
-// True when image order k is drawn in this frame (frame.clock.w holds one bit per order).
+// True when image order k is drawn in this frame (frame.orders_drawn holds one bit per order).
 fn order_drawn(k: i32) -> bool {
   if (k < 0 || k > 23) { return false; }
-  return (u32(frame.clock.w) & (1u << u32(k))) != 0u;
+  return (frame.orders_drawn & (1u << u32(k))) != 0u;
 }
 
 // Coordinate time T = length + delay of this pass's ray from world point P to V.
@@ -191,7 +209,7 @@ fn travel_time(P: vec3<f32>) -> f32 {
 // 3-velocity (units of c) measured by the static observer at P of the coordinate velocity u = dP/dt:
 // radial part / (1 − 1/p) (proper length / proper time), tangential part / sqrt(1 − 1/p); flat: u.
 fn static_beta(P: vec3<f32>, u: vec3<f32>) -> vec3<f32> {
-  if (frame.clock.y < 0.5) { return u; }
+  if (frame.curved == 0u) { return u; }
   let n = normalize(P);
   let ur = dot(u, n);
   let l2 = max(1.0 - 1.0 / length(P), 1e-6);
@@ -221,8 +239,9 @@ fn wl_keys(m: WorldLine, P0: vec3<f32>, t: f32) -> Emission {
 
 // Orbit, linear or keyframes world line m of the vertex at P0 (t = 0), at coordinate time t.
 fn wl_at(m: WorldLine, P0: vec3<f32>, t: f32) -> Emission {
-  if (m.kind.x > 3.5) { return wl_keys(m, P0, t); }
-  if (m.kind.x < 1.5) {
+  let kind = world_line_kind(m);
+  if (kind == WORLD_LINE_KEYFRAMES) { return wl_keys(m, P0, t); }
+  if (kind == WORLD_LINE_ORBIT) {
     let a = m.kind.y * t;
     let P = rotz(P0, a);
     return Emission(P, m.kind.y * vec3<f32>(-P.y, P.x, 0.0), a, true);
@@ -242,7 +261,7 @@ fn wl_flow(m: WorldLine, P0: vec3<f32>) -> Emission {
 // Emission on an orbit / linear / keyframes world line: t_e + T(P(t_e)) = t_obs, two fixed-point steps
 // t <- t_obs − T(P(t)) then secant steps (d(t + T)/dt > 0 for an emitter slower than light).
 fn emit_timed(m: WorldLine, P0: vec3<f32>) -> Emission {
-  let tobs = frame.clock.x;
+  let tobs = frame.t_obs;
   var t0 = tobs - travel_time(wl_at(m, P0, tobs).P);
   var t1 = tobs - travel_time(wl_at(m, P0, t0).P);
   var g0 = t0 - t1;  // residual g(t0) = t0 + T(P(t0)) − t_obs
@@ -287,7 +306,7 @@ fn wl_fall(m: WorldLine, P0: vec3<f32>, r: f32) -> Emission {
 // Emission on a fall world line: g(r) = t(r) + T(P(r)) − t_obs decreases with r (slower than light);
 // Illinois regula falsi on [end radius, top] (top = R, or r_max from infinity).
 fn emit_fall(m: WorldLine, P0: vec3<f32>) -> Emission {
-  let tobs = frame.clock.x;
+  let tobs = frame.t_obs;
   var a = m.kind.z;
   var b = select(frame.params.z, m.kind.y, m.kind.y > 0.0);
   var ga = fall_time(m, a) + travel_time(wl_fall(m, P0, a).P) - tobs;
@@ -326,12 +345,12 @@ override MOVING_WORLD_LINES: bool = true;
 // its position at the emission time, with the emitter's Doppler factor folded into f (view.w).
 fn project_vertex(w: WVert, k: u32) -> PVert {
   let id = u32(max(w.vel.w, 0.0) + 0.5);
-  if (!WORLD_LINES || id == 0u || f32(id) > frame.clock.z + 0.5) { return project_point(w.pos.xyz, k); }
+  if (!WORLD_LINES || id == 0u || id > frame.n_world_lines) { return project_point(w.pos.xyz, k); }
   let m = frame.lines[id - 1u];
   var e: Emission;
-  if (!MOVING_WORLD_LINES || m.kind.x > 4.5) {
+  if (!MOVING_WORLD_LINES || world_line_kind(m) == WORLD_LINE_ROTATION) {
     e = wl_flow(m, w.pos.xyz);
-  } else if (m.kind.x > 1.5 && m.kind.x < 2.5) {
+  } else if (world_line_kind(m) == WORLD_LINE_FALL) {
     e = emit_fall(m, w.pos.xyz);
   } else {
     e = emit_timed(m, w.pos.xyz);

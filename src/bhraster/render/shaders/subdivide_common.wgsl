@@ -39,7 +39,7 @@ fn edge_delta(a: PVert, b: PVert, m: PVert) -> f32 {
     let d = length(pm - 0.5 * (pa + pb));
     let lo = min(pm, min(pa, pb)) - frame.screen.xy;
     let hi = max(pm, max(pa, pb));
-    if (max(max(lo.x, lo.y), -min(hi.x, hi.y)) <= d + 2.0 * frame.screen.w) { return d; }
+    if (max(max(lo.x, lo.y), -min(hi.x, hi.y)) <= d + 2.0 * frame.subdivision_px) { return d; }
   }
   let c = normalize(a.sky.xyz + b.sky.xyz);
   return atan2(length(cross(m.sky.xyz, c)), dot(m.sky.xyz, c)) * 0.5 * frame.screen.x * frame.screen.z;
@@ -76,7 +76,7 @@ fn chord_middle(m: PVert, a: PVert, b: PVert) -> PVert {
 
 // Edge a–b (projected end points a, b; midpoint m, deviation delta) drawn as two chords.
 fn edge_bends(a: PVert, b: PVert, m: PVert, delta: f32) -> bool {
-  if (!EDGE_CHORDS || delta < EDGE_BEND * frame.screen.w || delta >= frame.screen.w) { return false; }
+  if (!EDGE_CHORDS || delta < EDGE_BEND * frame.subdivision_px || delta >= frame.subdivision_px) { return false; }
   return a.sky.w > 0.5 && b.sky.w > 0.5 && m.sky.w > 0.5;
 }
 
@@ -87,7 +87,7 @@ fn edge_splits(a: PVert, b: PVert, m: PVert) -> bool {
   let ob = b.sky.w > 0.5;
   if (!oa && !ob) { return false; }
   if (oa != ob || m.sky.w < 0.5) { return true; }
-  return edge_delta(a, b, m) >= frame.screen.w;
+  return edge_delta(a, b, m) >= frame.subdivision_px;
 }
 
 // Side of the plane O–V–P of the emission point P of projected vertex q: the part ⟂ V̂ of its image's
@@ -124,7 +124,7 @@ fn straddles_axis(Pa: vec3<f32>, Pb: vec3<f32>, a: PVert, b: PVert, k: u32) -> b
 // continuous image we can draw (or its primitive would smear across the image): the primitive is culled.
 fn edge_culls(Pa: vec3<f32>, Pb: vec3<f32>, a: PVert, b: PVert, m: PVert, k: u32) -> bool {
   if (straddles_axis(Pa, Pb, a, b, k)) { return true; }
-  return info.final_level == 2u && edge_splits(a, b, m) && sky_distance(a, b) > frame.params.w;
+  return info.final_level == LEVEL_FINAL_CAP && edge_splits(a, b, m) && sky_distance(a, b) > frame.params.w;
 }
 
 // World midpoint of two vertices: positions, temperatures, normals, UVs, colours and velocities
@@ -182,7 +182,7 @@ const FAN_MARGIN: f32 = 0.15;
 
 // fan_overlap in radians on the sky (pixels per radian at the image centre: W/2 · 1/tan(fov/2)).
 fn fan_overlap() -> f32 {
-  return (FAN_ARC * frame.screen.w + FAN_MARGIN) / (0.5 * frame.screen.x * frame.screen.z);
+  return (FAN_ARC * frame.subdivision_px + FAN_MARGIN) / (0.5 * frame.screen.x * frame.screen.z);
 }
 
 // The image order whose fan about apex x shares order k's ring (the ring's rays sweep the same angle
@@ -209,7 +209,7 @@ const FAN_EDGE: f32 = 1e-6;
 // or w = 0 for none, within r_min of the hole, or X beyond the triangle otherwise than FAN_INSIDE says.
 fn axis_pierce(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, k: u32, boundary: vec3<bool>) -> vec4<f32> {
   let none = vec4<f32>(0.0);
-  if (!EINSTEIN_FANS || frame.clock.y < 0.5) { return none; }  // (flat space: no rings)
+  if (!EINSTEIN_FANS || frame.curved == 0u) { return none; }  // (flat space: no rings)
   let n = cross(b - a, c - a);
   let vhat = frame.eye.xyz / frame.eye.w;
   let dn = dot(n, vhat);

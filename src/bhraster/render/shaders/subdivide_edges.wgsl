@@ -6,7 +6,7 @@
 // finished triangle whose edge it is draws it as two chords through the midpoint vertex, which is then
 // chord_middle's); the midpoint deviation delta in pixels as f32 bits, 0); subdivide_triangles0.wgsl
 // then builds the children.
-// info.pad = number of edges.
+// info.n_edges = number of unique edges.
 
 const NO_VERTEX: u32 = 0xffffffffu;
 
@@ -16,7 +16,7 @@ const NO_VERTEX: u32 = 0xffffffffu;
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
   let e = gid.x + gid.y * 65535u * 64u;
-  if (e >= info.pad) { return; }
+  if (e >= info.n_edges) { return; }
   let ab = edges[e];
   let wa = wverts[ab.x];
   let wb = wverts[ab.y];
@@ -28,10 +28,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
   var flags = select(0u, 1u, edge_splits(qa, qb, qm)) | select(0u, 4u, qm.sky.w > 0.5)
             | select(0u, 8u, edge_bends(qa, qb, qm, delta));
   var mid = NO_VERTEX;
-  if (info.final_level != 0u) {
+  if (info.final_level != LEVEL_CONTINUE) {
     if (edge_culls(wa.pos.xyz, wb.pos.xyz, qa, qb, qm, info.order)) { flags = flags | 2u; }
   }
-  if ((info.final_level == 0u && flags != 0u) || (flags & 8u) != 0u) {
+  if ((info.final_level == LEVEL_CONTINUE && flags != 0u) || (flags & 8u) != 0u) {
     mid = atomicAdd(&counters.verts, 1u);
     // (an edge that bends does not split: its midpoint vertex is the two-chord outline's, chord_middle)
     var qv = qm;

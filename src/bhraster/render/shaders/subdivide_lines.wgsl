@@ -19,13 +19,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
   let drawable = qa.sky.w > 0.5 && qb.sky.w > 0.5;
   var finish = true;
   var cull = false;
-  if (info.final_level != 0u) {
+  if (info.final_level != LEVEL_CONTINUE) {
     cull = edge_culls(wa.pos.xyz, wb.pos.xyz, qa, qb, qm, info.order);
   } else {
     finish = !edge_splits(qa, qb, qm);
   }
   if (finish) {  // drawn, or culled
-    if (drawable && !cull && info.final_level == 0u && qm.sky.w > 0.5) {
+    if (drawable && !cull && info.final_level == LEVEL_CONTINUE && qm.sky.w > 0.5) {
       // Drawn as two chords through the midpoint, projected for the test anyway: they lie within about
       // Δ/4 of the exact image instead of Δ, so a 1-px line is off by less than a quarter pixel.
       let m = atomicAdd(&counters.verts, 1u);

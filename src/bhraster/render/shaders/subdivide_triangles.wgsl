@@ -5,7 +5,7 @@
 // split it goes to `done` (drawn); otherwise it is split into 2, 3 or 4 triangles according to which
 // edges split (orientation kept), whose new midpoint vertices are interpolated in world space and
 // projected at once; the children go to work_out for the next level. At the last level
-// (final_level != 0) every triangle goes to `done` unless edge_culls() finds it has no continuous image.
+// (final_level != LEVEL_CONTINUE) every triangle goes to `done` unless edge_culls() finds it has no continuous image.
 // A finished triangle's edges that bend are drawn as two chords (edge_bends, put_triangle_done).
 // A triangle whose image is outside the picture (off_screen3) is culled at any level. A triangle that a
 // singular half-axis crosses becomes a fan of sectors instead (Einstein-ring fans, subdivide_common.wgsl).
@@ -116,7 +116,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
   let mode = entry_kind(tri.w);
   let bnd = entry_boundary(tri.w);
   let sector = mode != 0u;
-  let last = info.final_level != 0u;
+  let last = info.final_level != LEVEL_CONTINUE;
   // the three edges e_j = (v_j, v_{j+1}), written out (no local arrays: see rotate3)
   let m0 = side_vertex(w0, w1, mode);
   let m1 = mid_vertex(w1, w2);
@@ -137,13 +137,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
   let drawable = select(all_drawable3(q0, q1, q2), all_drawable3(e0.mq, q1, q2) && e2.mq.sky.w > 0.5, sector);
   // Entirely outside the picture (edge midpoints drawable too, so that the deviations are meaningful):
   // culled now instead of being refined and drawn. (Not sectors: their inner arc may bulge far.)
-  let margin = deviation + 2.0 * frame.screen.w;
+  let margin = deviation + 2.0 * frame.subdivision_px;
   if (!sector && drawable && all_drawable3(e0.mq, e1.mq, e2.mq) && off_screen3(q0, q1, q2, margin)) {
     atomicAdd(&counters.culled, 1u);
     return;
   }
   // a sector whose outer edge does not split but whose inner arc is far from its chord: cut inwards
-  let inward = mode == SECTOR && !e1.split && !last && ring_arc_delta(e0.mq, e2.mq) >= FAN_ARC_MAX * frame.screen.w;
+  let inward = mode == SECTOR && !e1.split && !last && ring_arc_delta(e0.mq, e2.mq) >= FAN_ARC_MAX * frame.subdivision_px;
   if (inward) {
     put_work(atomicAdd(&counters.work, 1u), vec4<u32>(tri.xyz, entry_w(SECTOR_INWARD, bnd)));
     return;

@@ -28,11 +28,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
   let q2 = pverts[tri.z];
   let drawable = all_drawable3(q0, q1, q2);
   // entirely outside the picture: culled (as in subdivide_triangles.wgsl)
-  if (drawable && mids_drawable && off_screen3(q0, q1, q2, deviation + 2.0 * frame.screen.w)) {
+  if (drawable && mids_drawable && off_screen3(q0, q1, q2, deviation + 2.0 * frame.subdivision_px)) {
     atomicAdd(&counters.culled, 1u);
     return;
   }
-  if (info.final_level != 0u || n_split == 0u) {  // finished: drawn, or culled
+  if (info.final_level != LEVEL_CONTINUE || n_split == 0u) {  // finished: drawn, or culled
     if (!drawable || cull) { atomicAdd(&counters.culled, 1u); return; }
     // edges that bend are drawn as two chords through their midpoint vertices (edge_bends)
     let bend = (flags & vec3<u32>(8u)) != vec3<u32>(0u);
