@@ -1,10 +1,11 @@
 // The per-frame uniform `struct Frame` of render/shaders/project.wgsl, packed as
-// bhraster.render.projection.frame_uniform() packs it. The layout (field offsets, total size) is read
-// from the WGSL source itself with the uniform address-space rules, so fields appended to Frame need no
-// change here: unknown ones stay zero. The moving-viewer fields of issue 7 (boost: β, γ; clock: t_obs,
-// curved, world-line count; lines: world lines; keys: keyframes) are filled as frame_uniform() fills
-// them; β = 0, γ = 1 is the static viewer (all-zero would not be: γ = 0, clock.y = 0 = flat space).
+// bhraster.render.projection.frame_uniform() packs it: field by name, at the offsets the WGSL declares
+// (wgsl_layout.ts, uniform address-space rules), each in its declared scalar type (u32 fields through a
+// Uint32Array view), so fields appended to Frame need no change here: unknown ones stay zero. The
+// moving-viewer fields (boost: β, γ; t_obs, n_world_lines; lines: world lines; keys: keyframes) are
+// filled as frame_uniform() fills them; β = 0, γ = 1 is the static viewer (all-zero would not be: γ = 0).
 import { PROJECT_WGSL } from "./shaders";
+import { type Layout, type Rules, scalarOf, structLayout as wgslStructLayout } from "./wgsl_layout";
 
 export type Vec3 = [number, number, number];
 
@@ -22,47 +23,9 @@ export interface CameraDesc {
 export const R_MIN = 1.01; // bhraster.R_MIN / R_MAX: valid radii of viewer and vertices
 export const R_MAX = 500.0;
 
-interface Layout { size: number; align: number; fields?: Map<string, number> }
-
-const roundUp = (k: number, n: number) => Math.ceil(n / k) * k;
-
-export type Rules = "uniform" | "storage";
-
-/** Size, alignment and field offsets of a WGSL type in the uniform (default) or storage address space
- * (uniform: array strides and struct alignments rounded up to 16 bytes). */
-function typeLayout(type: string, src: string, rules: Rules): Layout {
-  const t = type.replace(/\s+/g, "");
-  const scalar = /^(f32|u32|i32|atomic<(u32|i32)>)$/.exec(t);
-  if (scalar) return { size: 4, align: 4 };
-  const vec = /^vec([234])(<(f32|u32|i32)>|[fui])$/.exec(t);
-  if (vec) { const n = Number(vec[1]); return { size: 4 * n, align: n === 2 ? 8 : 16 }; }
-  const mat = /^mat([234])x([234])(<f32>|f)$/.exec(t);
-  if (mat) { const c = Number(mat[1]), r = Number(mat[2]); const a = r === 2 ? 8 : 16; return { size: c * a, align: a }; }
-  const arr = /^array<(.+),(\d+)u?>$/.exec(t);
-  if (arr) {
-    const e = typeLayout(arr[1], src, rules);
-    const stride = roundUp(rules === "uniform" ? 16 : e.align, roundUp(e.align, e.size));
-    return { size: stride * Number(arr[2]), align: rules === "uniform" ? roundUp(16, e.align) : e.align };
-  }
-  return structLayout(t, src, rules);
-}
-
-/** Layout of `struct name` declared in src, under the uniform (default: struct alignment rounded to 16)
- * or storage address space's rules. */
+/** Layout of `struct name` in src (default: project.wgsl) under the uniform (default) or storage rules. */
 export function structLayout(name: string, src: string = PROJECT_WGSL, rules: Rules = "uniform"): Layout {
-  const m = new RegExp(`struct\\s+${name}\\s*\\{([\\s\\S]*?)\\}`).exec(src);
-  if (!m) throw new Error(`the shaders declare no struct ${name}`);
-  const body = m[1].replace(/\/\/.*$/gm, "");
-  let offset = 0, align = rules === "uniform" ? 16 : 4;
-  const fields = new Map<string, number>();
-  for (const f of body.matchAll(/(\w+)\s*:\s*((?:[^,<]|<[^<>]*(?:<[^<>]*>[^<>]*)*>)+?)\s*(?:,|$)/g)) {
-    const l = typeLayout(f[2], src, rules);
-    offset = roundUp(l.align, offset);
-    fields.set(f[1], offset);
-    offset += l.size;
-    align = Math.max(align, l.align);
-  }
-  return { size: roundUp(align, offset), align: rules === "uniform" ? roundUp(16, align) : align, fields };
+  return wgslStructLayout(name, src, rules);
 }
 
 export function frameBytes(src: string = PROJECT_WGSL): number { return structLayout("Frame", src).size; }
@@ -90,7 +53,7 @@ export function shadowCos(v: number): number {
   return v >= 1.5 ? c : -c;
 }
 
-/** The image orders drawn in a frame as Frame.clock.w holds them: bit k for order k. */
+/** The image orders drawn in a frame as Frame.orders_drawn holds them: bit k for order k. */
 export function orderBits(orders: number[]): number {
   return [...new Set(orders)].reduce((bits, k) => bits + 2 ** k, 0);
 }
@@ -109,23 +72,28 @@ export function packFrame(cam: CameraDesc, subdivisionPx: number, cullPx: number
   perp = normalize(cross(perp, vhat));
   const tanHalf = Math.tan((cam.fov_deg * (Math.PI / 180)) / 2); // as math.radians(fov) / 2
   const a = new Float32Array(layout.size / 4);
+  const views = { f32: a, u32: new Uint32Array(a.buffer), i32: new Int32Array(a.buffer) };
   const put = (field: string, values: number[]) => {
     const off = layout.fields!.get(field);
     if (off === undefined) throw new Error(`project.wgsl: struct Frame has no field ${field}`);
-    a.set(values, off / 4);
+    views[scalarOf(layout.types!.get(field)!)].set(values, off / 4);
   };
   put("eye", [...V, v]);
   put("right", [...right, 0]);
   put("up", [...up, 0]);
   put("fwd", [...fwd, 0]);
-  put("screen", [cam.width, cam.height, 1 / tanHalf, subdivisionPx]);
+  put("screen", [cam.width, cam.height, 1 / tanHalf]);
+  put("subdivision_px", [subdivisionPx]);
   put("params", [Math.max(v, 1), R_MIN, R_MAX, cullPx]);
   put("axis_perp", [...perp, flat ? 2 : shadowCos(v)]);
   const beta = cam.velocity ?? [0, 0, 0];
   const moving = beta.some((x) => x !== 0) || (cam.time ?? 0) !== 0 || worldlines.length > 0;
   const has = (f: string) => layout.fields!.has(f);
   if (has("boost")) put("boost", [...beta, 1 / Math.sqrt(1 - dot(beta, beta))]);
-  if (has("clock")) put("clock", [cam.time ?? 0, flat ? 0 : 1, worldlines.length, orderBits(orders)]);
+  put("t_obs", [cam.time ?? 0]);
+  put("curved", [flat ? 0 : 1]);
+  put("n_world_lines", [worldlines.length]);
+  put("orders_drawn", [orderBits(orders)]);
   if (worldlines.length) put("lines", worldlines.flat());
   if (keyframes.length) put("keys", keyframes.flat()); // (t, X) rows of the keyframed world lines
   if (moving && !has("boost")) throw new Error("this page's project.wgsl has no moving viewer (struct Frame lacks boost)");

@@ -3,18 +3,26 @@
 // list, grown ×2 within a memory budget and the per-binding limit; for meshes also the unique edges of
 // the base mesh and their level-0 decisions (subdivide_edges.wgsl -> subdivide_triangles0.wgsl).
 import { structLayout } from "./frame";
+import { PROJECT_WGSL, SHADERS } from "./shaders";
+import { typeLayout, wgslConst } from "./wgsl_layout";
 import type { Piece } from "./scene";
 
 export const WORKGROUP = 64;
 export const WVERT_BYTES = structLayout("WVert").size; // 80 (project.wgsl)
 export const PVERT_BYTES = structLayout("PVert").size; // 64
 if (WVERT_BYTES !== 80) throw new Error("project.wgsl's struct WVert changed size; update scene.ts's packer (renderer._wverts)");
-export const PRIM_BYTES = 16;
+export const PRIM_BYTES = typeLayout("vec4<u32>", PROJECT_WGSL).size; // a work / done list entry
 export const STORAGE = GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC | GPUBufferUsage.COPY_DST;
 /** Per-pass parameters (PassInfo, Caps): bound as storage or uniform (shaders.ts bind mode). */
 export const PARAMS = GPUBufferUsage.UNIFORM | GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST;
 
-export const LEVEL_CONTINUE = 0, LEVEL_FINAL_BUDGET = 1, LEVEL_FINAL_CAP = 2; // PassInfo.final_level
+/** PassInfo.final_level (project.wgsl): refine further, or the last level (memory budget / level cap). */
+export const [LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP] =
+  ["LEVEL_CONTINUE", "LEVEL_FINAL_BUDGET", "LEVEL_FINAL_CAP"].map((n) => wgslConst(n, PROJECT_WGSL) as number);
+/** struct Counters (subdivide_common.wgsl, storage rules): read back after every level. */
+export const COUNTERS = structLayout("Counters", SHADERS["subdivide_common.wgsl"], "storage");
+/** struct PassInfo (project.wgsl) and struct Caps (subdivide_common.wgsl), bound as storage or uniform. */
+export const PASS_INFO = structLayout("PassInfo", PROJECT_WGSL), CAPS = structLayout("Caps", SHADERS["subdivide_common.wgsl"]);
 export type Kind = "tri" | "line" | "point";
 
 /** Workgroups for n invocations (2D beyond 65535 groups; the shaders use i = gid.x + gid.y·65535·64). */
@@ -85,10 +93,10 @@ export class Job {
   constructor(private device: GPUDevice, private budget: Budget, readonly kind: Kind, readonly order: number, p: Piece) {
     this.nBaseVerts = p.nVerts;
     this.nBasePrims = p.nPrims;
-    this.info = device.createBuffer({ size: 16, usage: PARAMS });
+    this.info = device.createBuffer({ size: PASS_INFO.size, usage: PARAMS });
     if (kind !== "point") { // per-level counters (verts, work, done, culled) and list capacities
-      this.capsBuf = device.createBuffer({ size: 16, usage: PARAMS });
-      this.counters = device.createBuffer({ size: 16, usage: STORAGE });
+      this.capsBuf = device.createBuffer({ size: CAPS.size, usage: PARAMS });
+      this.counters = device.createBuffer({ size: COUNTERS.size, usage: STORAGE });
     }
     const grow = kind === "point" ? 1 : 4;
     this.alloc("verts", Math.max(p.nVerts * grow, budget.minEntries), 0, true);
@@ -109,7 +117,7 @@ export class Job {
       }
       this.edges = device.createBuffer({ size: Math.max(16, edges.byteLength), usage: STORAGE });
       device.queue.writeBuffer(this.edges, 0, edges);
-      this.edgeMid = device.createBuffer({ size: 16 * Math.max(this.nEdges, 1), usage: STORAGE });
+      this.edgeMid = device.createBuffer({ size: PRIM_BYTES * Math.max(this.nEdges, 1), usage: STORAGE });
     }
     if (kind !== "point") {
       this.base = device.createBuffer({ size: Math.max(16, base!.byteLength), usage: STORAGE });

@@ -9,10 +9,11 @@
 // Device: WebGPU default limits (128 MiB storage bindings, 8 storage buffers per stage in the "uniform"
 // bind mode, 3D textures up to 2048), no optional feature.
 import { frameBytes, packFrame, structLayout, type CameraDesc } from "./frame";
-import { Budget, dispatchSize, Job, type Kind, LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP, PVERT_BYTES, worstCase } from "./jobs";
+import { Budget, CAPS, COUNTERS, dispatchSize, Job, type Kind, LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP, PASS_INFO, PVERT_BYTES, worstCase } from "./jobs";
 import { COMPUTE_PASSES, computeSource, declared, declaredEntries, projectWgsl, renderSource, shader, usedNames } from "./shaders";
 import type { LoadedScene, SceneObject } from "./scene";
 import type { Tables } from "./tables";
+import { packU32 } from "./wgsl_layout";
 import presentWgsl from "./present.wgsl?raw";
 
 const COLOR_FORMAT: GPUTextureFormat = "rgba16float";
@@ -370,7 +371,7 @@ export class Renderer {
       for (const k of orders) for (const j of og.jobs.get(k)!) {
         j.reset();
         jobs.push(j);
-        d.queue.writeBuffer(j.info, 0, new Uint32Array([j.nBaseVerts, j.order, 0, 0]));
+        d.queue.writeBuffer(j.info, 0, packU32(PASS_INFO, { n: j.nBaseVerts, order: j.order }));
         cp.setBindGroup(0, this.frameGroup);
         cp.setBindGroup(1, this.group1(project, j.order));
         cp.setBindGroup(2, this.group2(project, j));
@@ -458,11 +459,12 @@ export class Renderer {
           j.ensure("done", j.nDone + drawn * j.nIn, j.nDone, true);
         }
         finals.push(final);
-        d.queue.writeBuffer(j.info, 0, new Uint32Array([j.nIn, j.order, final, j.nEdges]));
-        d.queue.writeBuffer(j.capsBuf!, 0, new Uint32Array([j.caps.verts, j.caps.work, j.caps.done, 0]));
-        d.queue.writeBuffer(j.counters!, 0, new Uint32Array([j.nVerts, 0, j.nDone, j.nCulled]));
+        d.queue.writeBuffer(j.info, 0, packU32(PASS_INFO, { n: j.nIn, order: j.order, final_level: final, n_edges: j.nEdges }));
+        d.queue.writeBuffer(j.capsBuf!, 0, packU32(CAPS, { verts: j.caps.verts, work: j.caps.work, done: j.caps.done }));
+        d.queue.writeBuffer(j.counters!, 0, packU32(COUNTERS, { verts: j.nVerts, work: 0, done: j.nDone, culled: j.nCulled }));
       }
-      const size = 16 * active.length;
+      const stride = COUNTERS.size, size = stride * active.length;
+      const at = (i: number, field: string) => (stride * i + COUNTERS.fields!.get(field)!) / 4;
       if (!this.gather || this.gather.size < size) {
         this.gather?.destroy();
         this.gather = d.createBuffer({ size: Math.max(2 * size, 256), usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ });
@@ -484,18 +486,18 @@ export class Renderer {
         } else run(j.kind, j, j.nIn, j.src, j.dst());
       }
       cp.end();
-      active.forEach((j, i) => enc.copyBufferToBuffer(j.counters!, 0, this.gather!, 16 * i, 16));
+      active.forEach((j, i) => enc.copyBufferToBuffer(j.counters!, 0, this.gather!, stride * i, stride));
       d.queue.submit([enc.finish()]);
       await this.gather.mapAsync(GPUMapMode.READ, 0, size);
       const c = new Uint32Array(this.gather.getMappedRange(0, size).slice(0));
       this.gather.unmap();
       active.forEach((j, i) => {
         j.levels = level + 1;
-        j.nVerts = Math.min(c[4 * i], j.caps.verts);
-        j.nDone = Math.min(c[4 * i + 2], j.caps.done);
-        j.nCulled = c[4 * i + 3];
+        j.nVerts = Math.min(c[at(i, "verts")], j.caps.verts);
+        j.nDone = Math.min(c[at(i, "done")], j.caps.done);
+        j.nCulled = c[at(i, "culled")];
         if (finals[i] !== LEVEL_CONTINUE) j.nIn = 0;
-        else { j.nIn = Math.min(c[4 * i + 1], j.caps.work); j.src = j.dst(); }
+        else { j.nIn = Math.min(c[at(i, "work")], j.caps.work); j.src = j.dst(); }
       });
     }
   }

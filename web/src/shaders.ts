@@ -9,7 +9,7 @@
 // exactly those four declarations to `var<uniform>` (6 storage buffers at most per stage); the layouts
 // follow automatically (declaredEntries), and uniformSafe() checks that the structs read the same bytes
 // under the uniform address space's layout rules (16-byte array strides, 16-aligned nested structs).
-import { structLayout } from "./frame";
+import { structLayout } from "./wgsl_layout";
 
 const found = {
   ...import.meta.glob("../../src/bhraster/render/shaders/*.wgsl", { query: "?raw", import: "default", eager: true }),
