@@ -51,10 +51,12 @@ class ObjectGPU {
       this.group1 = r.materialGroup(this.material, obj.texture);
     } else {
       const size = obj.kind === "point" ? desc.size_px! : desc.width_px!;
-      const style = new Float32Array([...desc.color!, 1, size, 0, 0, 0]);
-      this.style = d.createBuffer({ size: 32, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
+      const lay = obj.kind === "point" ? r.pointStyleStruct : r.lineStyleStruct;
+      const style = new Float32Array(lay.size / 4); // PointStyle / LineStyle: colour + radiance code, size
+      style.set([...desc.color!, obj.radiance], lay.fields!.get("color")! / 4);
+      style.set([size], lay.fields!.get("size")! / 4);
+      this.style = d.createBuffer({ size: lay.size, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
       d.queue.writeBuffer(this.style, 0, style);
-      d.queue.writeBuffer(this.style, 12, new Float32Array([obj.radiance])); // style.color.w: the radiance code
       this.group1 = r.styleGroup(this.style);
     }
     this.addOrders(r, orders);
@@ -156,6 +158,8 @@ export class Renderer {
   private styleLayout: GPUBindGroupLayout;
   private materialLayout: GPUBindGroupLayout;
   readonly materialStruct = structLayout("Material", shader("mesh.wgsl"));
+  readonly pointStyleStruct = structLayout("PointStyle", shader("points.wgsl"));
+  readonly lineStyleStruct = structLayout("LineStyle", shader("lines.wgsl"));
   /** Overlay the edges of the drawn (subdivided) triangles, when mesh.wgsl offers it (Material.wire). */
   wireframe = false;
   readonly hasWireframe = this.materialStruct.fields!.has("wire");
@@ -366,7 +370,7 @@ export class Renderer {
     cp.setPipeline(project.pipeline(d, worldLines));
     const jobs: Job[] = [];
     for (const og of ogs) {
-      if (og.obj.kind === "point") d.queue.writeBuffer(og.style!, 16, new Float32Array([og.obj.desc.size_px!, r.magnification ? 1 : 0]));
+      if (og.obj.kind === "point") d.queue.writeBuffer(og.style!, this.pointStyleStruct.fields!.get("size")!, new Float32Array([og.obj.desc.size_px!, r.magnification ? 1 : 0]));
       stats.primitivesIn += og.obj.desc.primitives * orders.length;
       for (const k of orders) for (const j of og.jobs.get(k)!) {
         j.reset();

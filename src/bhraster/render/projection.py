@@ -31,7 +31,8 @@ FRAME = struct_layout("Frame", PROJECT_WGSL)        # the per-frame parameters (
 PASS_INFO = struct_layout("PassInfo", PROJECT_WGSL)  # per-pass parameters of a job (`info`)
 FRAME_BYTES = FRAME.size
 WVERT_BYTES = struct_layout("WVert", PROJECT_WGSL).size
-PVERT_BYTES = struct_layout("PVert", PROJECT_WGSL).size
+PVERT = struct_layout("PVert", PROJECT_WGSL)         # a projected vertex
+PVERT_BYTES = PVERT.size
 _read = shader_text
 
 

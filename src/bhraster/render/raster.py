@@ -32,7 +32,8 @@ _DRAW_WGSL = {"point": "points.wgsl", "line": "lines.wgsl", "tri": "mesh.wgsl"}
 _DRAW_VARS = {"point": ("wverts", "pverts"), "line": ("wverts", "pverts", "segs"), "tri": ("wverts", "pverts", "tris")}
 _DRAW_WGSL = {k: _read(f) for k, f in _DRAW_WGSL.items()}
 #: Group 1 of the draws: a mesh's struct Material, a point sprite's struct PointStyle.
-MATERIAL = struct_layout("Material", _DRAW_WGSL["tri"])
+MESH_WGSL = _DRAW_WGSL["tri"]
+MATERIAL = struct_layout("Material", MESH_WGSL)
 POINT_STYLE = struct_layout("PointStyle", _DRAW_WGSL["point"])
 
 

@@ -23,10 +23,10 @@ from ..colour import RADIANCE_CODES
 from ..errors import InputError
 from ..scene.objects import DirectionalLight, Lines, Mesh, Points
 from .gpu import GPUFault, get_device, gpu_fault, max_binding_size
-from ..wgsl_layout import bind_entries, layout_entries
-from .projection import (FRAME_BYTES, PROJECT_WGSL, ProjectionPass, TableBindings, dispatch_size, frame_uniform,
+from ..wgsl_layout import bind_entries, layout_entries, pack_struct
+from .projection import (FRAME_BYTES, PROJECT_WGSL, PVERT, ProjectionPass, TableBindings, dispatch_size, frame_uniform,
                          pass_info, world_line_mode, world_lines)
-from .raster import MATERIAL, POINT_STYLE, Raster
+from .raster import MATERIAL, MESH_WGSL, POINT_STYLE, Raster
 from .subdivision import Budget, Job, Subdivider
 
 _ALL = wgpu.ShaderStage.COMPUTE | wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
@@ -170,18 +170,17 @@ class _ObjectGPU:
     def update_material(self, device, lights, wire=None):
         """Write the Material buffer (mesh.wgsl); wire: linear RGB of the wireframe overlay, or None."""
         m = self.obj.material
-        a = np.zeros((12, 4), np.float32)
-        a[0] = (*m.color, 1.0 if m.texture is not None else 0.0)
         bb = m.temperature is not None or self.obj.temperatures is not None
-        a[1] = (RADIANCE_CODES[m.radiance] if bb else 0.0, 1.0 if m.emissive else 0.0, m.shininess,
-                0.0 if m.double_sided else 1.0)
-        a[2] = (m.ambient, m.diffuse, m.specular, min(len(lights), 4))
-        for i, light in enumerate(lights[:4]):
-            a[3 + 2 * i, :3] = -np.asarray(light.direction)
-            a[4 + 2 * i, :3] = np.asarray(light.color) * light.intensity
-        if wire is not None:
-            a[11] = (*wire, 1.0)
-        device.queue.write_buffer(self.material, 0, a.tobytes())
+        light_rows = np.zeros((MATERIAL.field("lights").size // 16, 4), np.float32)  # (direction, colour) pairs
+        for i, light in enumerate(lights[: len(light_rows) // 2]):
+            light_rows[2 * i, :3] = -np.asarray(light.direction)
+            light_rows[2 * i + 1, :3] = np.asarray(light.color) * light.intensity
+        device.queue.write_buffer(self.material, 0, pack_struct(
+            MATERIAL, MESH_WGSL, color=[*m.color, 1.0 if m.texture is not None else 0.0],
+            bb=[RADIANCE_CODES[m.radiance] if bb else 0.0, 1.0 if m.emissive else 0.0, m.shininess,
+                0.0 if m.double_sided else 1.0],
+            phong=[m.ambient, m.diffuse, m.specular, min(len(lights), len(light_rows) // 2)], lights=light_rows,
+            wire=[0.0] * 4 if wire is None else [*wire, 1.0]))
 
     def index_buffer(self, r: "Renderer", job: Job):
         """(index-pass bind group, index buffer) of a mesh job's indexed draw (raster.py), rebuilt when its
@@ -441,16 +440,17 @@ class Renderer:
         cp.dispatch_workgroups(*dispatch_size(len(pts)))
         cp.end()
         d.queue.submit([enc.finish()])
-        q = np.frombuffer(d.queue.read_buffer(job.bufs["pverts"]), np.float32).reshape(-1, 16)[: len(pts)]
+        raw = np.frombuffer(d.queue.read_buffer(job.bufs["pverts"]), np.uint8).reshape(-1, PVERT.size)[: len(pts)]
         job.release()
-        clip = q[:, 0:4].astype(float)
+        q = {name: raw[:, f.offset: f.offset + f.size].copy().view("<f4").astype(float) for name, f in PVERT.fields.items()}
+        clip = q["clip"]
         with np.errstate(divide="ignore", invalid="ignore"):
             ndc = clip[:, :2] / clip[:, 3:4]
             pix = np.stack([(1 + ndc[:, 0]) * camera.width / 2, (1 - ndc[:, 1]) * camera.height / 2], -1)
         pix[clip[:, 3] <= 0] = np.nan
-        return {"sky": q[:, 4:7].astype(float), "drawable": q[:, 7] > 0.5, "view": q[:, 8:11].astype(float),
-                "redshift": q[:, 11].astype(float), "magnification": q[:, 12].astype(float),
-                "length": q[:, 13].astype(float), "angle": q[:, 15].astype(float), "pixel": pix}
+        sky, view, extra = q["sky"], q["view"], q["extra"]  # PVert (project.wgsl)
+        return {"sky": sky[:, :3], "drawable": sky[:, 3] > 0.5, "view": view[:, :3], "redshift": view[:, 3],
+                "magnification": extra[:, 0], "length": extra[:, 1], "angle": extra[:, 3], "pixel": pix}
 
     def _project_group(self, job: Job):
         key = ("project", id(job.bufs["wverts"]), id(job.bufs["pverts"]))
