@@ -79,6 +79,7 @@ _FIELD = re.compile(r"(\w+)\s*:\s*((?:[^,<]|<[^<>]*(?:<[^<>]*>[^<>]*)*>)+?)\s*(?
 _BINDING = re.compile(r"@group\((\d+)\)\s*@binding\((\d+)\)\s*var(?:<([^>]*)>)?\s+(\w+)\s*:\s*([\w<>, ]+?)\s*;")
 _CONST = re.compile(r"\bconst\s+(\w+)\s*(?::\s*(\w+)\s*)?=\s*([^;]+);")
 _RULES = ("storage", "uniform")
+_BUILTIN_TYPE = re.compile(r"(vec[234]|mat[234]x[234])[fui]?")
 
 
 def strip_comments(src: str) -> str:
@@ -160,9 +161,10 @@ def scalar_type(type_: str, src: str) -> str:
     fields must all share one)."""
     t = re.sub(r"\s+", "", type_)
     found = set(re.findall(r"(?<![\w])(f32|u32|i32)(?![\w])", t))
-    found |= {{"f": "f32", "u": "u32", "i": "i32"}[s] for s in re.findall(r"\b(?:vec[234]|mat[234]x[234])([fui])\b", t)}
-    for name in re.findall(r"[A-Za-z_]\w*", t):
-        if name not in ("array", "atomic", "f32", "u32", "i32") and not re.fullmatch(r"(vec[234]|mat[234]x[234])[fui]?", name):
+    short = re.findall(r"\b(?:vec[234]|mat[234]x[234])([fui])\b", t)
+    found |= {{"f": "f32", "u": "u32", "i": "i32"}[c] for c in short}
+    for name in re.findall(r"(?<![\w])[A-Za-z_]\w*", t):  # struct names among the identifiers
+        if name not in ("array", "atomic", "f32", "u32", "i32") and not _BUILTIN_TYPE.fullmatch(name):
             found |= {scalar_type(f.type, src) for f in struct_layout(name, src).fields.values()}
     if len(found) != 1:
         raise LayoutError(f"type {type_} is not made of one scalar type ({sorted(found) or 'none'})")

@@ -28,7 +28,8 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from ..wgsl_layout import bind_entries, layout_entries, pack_struct, shader_const, shader_text, struct_layout, type_layout
+from ..wgsl_layout import (bind_entries, layout_entries, pack_struct, shader_const, shader_text, struct_layout,
+                           type_layout)
 from .projection import FLOW, PVERT_BYTES, WVERT_BYTES, compute_source, dispatch_size, pass_info, pipeline_constants
 
 _COMMON_WGSL = shader_text("subdivide_common.wgsl")

@@ -5,17 +5,21 @@ table coordinates (see coords.py), stored as float32 3D textures, built once and
     ts[0].psi, ts[0].aux, ts[0].map_uniform()
 """
 
-import struct
 from dataclasses import dataclass
 from importlib import resources
 
 import numpy as np
 
+from ..wgsl_layout import pack_struct, shader_text, struct_layout
 from .coords import RADIAL_HI, RADIAL_LO
 from .spec import OrderSpec, TableSpec, preset
 from .store import TableFileError, cache_dir, read_tables, write_tables
 
 __all__ = ["get_tables", "lookup_wgsl", "TableSet", "OrderTable", "TableFileError", "preset"]
+
+
+_LOOKUP_WGSL = shader_text("lookup.wgsl")
+_TABLE_MAP = struct_layout("TableMap", _LOOKUP_WGSL)
 
 
 @dataclass
@@ -27,16 +31,14 @@ class OrderTable:
     aux: np.ndarray
 
     def map_uniform(self) -> bytes:
-        """The WGSL `TableMap` uniform block (5 × vec4<f32>, 80 bytes)."""
+        """The WGSL `TableMap` block of lookup.wgsl (grid sizes and coordinate maps), packed by field name."""
         n = self.spec.psi_shape
         m = self.spec.aux_shape
         am = self.spec.angle_map
-        vals = [n[0] - 1, n[1] - 1, n[2] - 1, self.spec.order,
-                m[0] - 1, m[1] - 1, m[2] - 1, 0.0,
-                1.0 - am.c0 - am.c1, am.c0, am.c1, 0.0,
-                am.a / (2 * np.pi), am.e / np.pi, 0.0, 0.0,
-                RADIAL_LO, 1.0 / (RADIAL_HI - RADIAL_LO), self.spec.radial_e / np.pi, 0.0]
-        return struct.pack("<20f", *vals)
+        return pack_struct(_TABLE_MAP, _LOOKUP_WGSL, psi_size=[n[0] - 1, n[1] - 1, n[2] - 1, self.spec.order],
+                           aux_size=[m[0] - 1, m[1] - 1, m[2] - 1, 0.0],
+                           angle=[1.0 - am.c0 - am.c1, am.c0, am.c1, 0.0], angle2=[am.a / (2 * np.pi), am.e / np.pi],
+                           radial=[RADIAL_LO, 1.0 / (RADIAL_HI - RADIAL_LO), self.spec.radial_e / np.pi, 0.0])
 
 
 @dataclass
