@@ -23,9 +23,10 @@ from ..colour import RADIANCE_CODES
 from ..errors import InputError
 from ..scene.objects import DirectionalLight, Lines, Mesh, Points
 from .gpu import GPUFault, get_device, gpu_fault, max_binding_size
-from .projection import (FRAME_BYTES, ProjectionPass, TableBindings, dispatch_size, frame_uniform, storage_entry,
-                         world_line_mode, world_lines)
-from .raster import Raster
+from ..wgsl_layout import bind_entries, layout_entries, pack_struct
+from .projection import (FRAME_BYTES, PROJECT_WGSL, PVERT, ProjectionPass, TableBindings, dispatch_size, frame_uniform,
+                         pass_info, world_line_mode, world_lines)
+from .raster import MATERIAL, MESH_WGSL, POINT_STYLE, Raster
 from .subdivision import Budget, Job, Subdivider
 
 _ALL = wgpu.ShaderStage.COMPUTE | wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
@@ -136,7 +137,7 @@ class _ObjectGPU:
             wv = _wverts(obj.positions, t, obj.normals if obj.normals is not None else _vertex_normals(obj),
                          obj.uvs, obj.colors, obj.velocities, line_id)
             prims = obj.faces.astype(np.uint32)
-            self.material = d.create_buffer(size=12 * 16, usage=_STYLE_USAGE)
+            self.material = d.create_buffer(size=MATERIAL.size, usage=_STYLE_USAGE)
             self.texture, view = r.raster.texture(obj.material.texture)
             self.group1 = r.raster_material_group(self.material, view)
         else:
@@ -169,18 +170,17 @@ class _ObjectGPU:
     def update_material(self, device, lights, wire=None):
         """Write the Material buffer (mesh.wgsl); wire: linear RGB of the wireframe overlay, or None."""
         m = self.obj.material
-        a = np.zeros((12, 4), np.float32)
-        a[0] = (*m.color, 1.0 if m.texture is not None else 0.0)
         bb = m.temperature is not None or self.obj.temperatures is not None
-        a[1] = (RADIANCE_CODES[m.radiance] if bb else 0.0, 1.0 if m.emissive else 0.0, m.shininess,
-                0.0 if m.double_sided else 1.0)
-        a[2] = (m.ambient, m.diffuse, m.specular, min(len(lights), 4))
-        for i, light in enumerate(lights[:4]):
-            a[3 + 2 * i, :3] = -np.asarray(light.direction)
-            a[4 + 2 * i, :3] = np.asarray(light.color) * light.intensity
-        if wire is not None:
-            a[11] = (*wire, 1.0)
-        device.queue.write_buffer(self.material, 0, a.tobytes())
+        light_rows = np.zeros((MATERIAL.field("lights").size // 16, 4), np.float32)  # (direction, colour) pairs
+        for i, light in enumerate(lights[: len(light_rows) // 2]):
+            light_rows[2 * i, :3] = -np.asarray(light.direction)
+            light_rows[2 * i + 1, :3] = np.asarray(light.color) * light.intensity
+        device.queue.write_buffer(self.material, 0, pack_struct(
+            MATERIAL, MESH_WGSL, color=[*m.color, 1.0 if m.texture is not None else 0.0],
+            bb=[RADIANCE_CODES[m.radiance] if bb else 0.0, 1.0 if m.emissive else 0.0, m.shininess,
+                0.0 if m.double_sided else 1.0],
+            phong=[m.ambient, m.diffuse, m.specular, min(len(lights), len(light_rows) // 2)], lights=light_rows,
+            wire=[0.0] * 4 if wire is None else [*wire, 1.0]))
 
     def index_buffer(self, r: "Renderer", job: Job):
         """(index-pass bind group, index buffer) of a mesh job's indexed draw (raster.py), rebuilt when its
@@ -200,9 +200,8 @@ class _ObjectGPU:
         g = self._draw_groups.get(id(job))
         if g is None or g[0] != key:
             layout = r.raster.data2_layout if job.kind == "point" else r.raster.data3_layout
-            grp = r.device.create_bind_group(layout=layout, entries=[
-                {"binding": i, "resource": {"buffer": b[n], "offset": 0, "size": b[n].size}}
-                for i, n in enumerate(names)])
+            grp = r.device.create_bind_group(layout=layout, entries=r.raster.draw_entries(
+                job.kind, *(b[n] for n in names)))
             self._draw_groups[id(job)] = g = (key, grp)
         return g[1]
 
@@ -245,10 +244,10 @@ class Renderer:
         d = self.device
         self.budget = Budget(memory_budget_mib * (1 << 20), max_binding_size(), min_capacity)
         # read-only storage, not uniform (project.wgsl: lavapipe recompiles shaders when inlined uniforms change)
-        self.frame_layout = d.create_bind_group_layout(entries=[storage_entry(0, True, _ALL)])
+        self.frame_layout = d.create_bind_group_layout(entries=layout_entries(PROJECT_WGSL, ("frame",), _ALL))
         self.frame_buf = d.create_buffer(size=FRAME_BYTES, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST)
-        self.frame_group = d.create_bind_group(layout=self.frame_layout, entries=[
-            {"binding": 0, "resource": {"buffer": self.frame_buf, "offset": 0, "size": FRAME_BYTES}}])
+        self.frame_group = d.create_bind_group(layout=self.frame_layout,
+                                               entries=bind_entries(PROJECT_WGSL, {"frame": self.frame_buf}))
         self.tables = TableBindings(d, self.flat)
         self.projection = ProjectionPass(d, self.frame_layout, self.tables, self.flat)
         self.subdivider = Subdivider(d, self.frame_layout, self.tables, self.flat, self.level_cap,
@@ -272,18 +271,13 @@ class Renderer:
     # -- bind groups used by _ObjectGPU ----------------------------------------------------------------
     def raster_style_group(self, buf):
         """(internal) Bind group 1 of a point or line draw: its style buffer (read-only storage) and the black-body LUT."""
-        return self.device.create_bind_group(layout=self.raster.style_layout, entries=[
-            {"binding": 0, "resource": {"buffer": buf, "offset": 0, "size": buf.size}},
-            {"binding": 1, "resource": self.raster.lut_view}])
+        return self.device.create_bind_group(layout=self.raster.style_layout, entries=self.raster.style_entries(buf))
 
     def raster_material_group(self, buf, texture_view):
         """(internal) Bind group 1 of a mesh draw: material buffer (read-only storage), LUT, texture view,
         sampler."""
-        return self.device.create_bind_group(layout=self.raster.material_layout, entries=[
-            {"binding": 0, "resource": {"buffer": buf, "offset": 0, "size": buf.size}},
-            {"binding": 1, "resource": self.raster.lut_view},
-            {"binding": 2, "resource": texture_view},
-            {"binding": 3, "resource": self.raster.sampler}])
+        return self.device.create_bind_group(layout=self.raster.material_layout,
+                                             entries=self.raster.material_entries(buf, texture_view))
 
     # -- frame -----------------------------------------------------------------------------------------
     def orders_for(self, scene) -> tuple[int, ...]:
@@ -371,13 +365,13 @@ class Renderer:
         jobs = []
         for og in ogs:
             if og.kind == "point":
-                d.queue.write_buffer(og.style, 16, struct.pack("f", og.obj.size_px) +
+                d.queue.write_buffer(og.style, POINT_STYLE.offset("size"), struct.pack("f", og.obj.size_px) +
                                      struct.pack("f", 1.0 if scene.magnification else 0.0))
             stats.primitives_in += og.obj.n_primitives * len(orders)
             for j in (j for k in orders for j in og.jobs[k]):
                 j.reset()
                 jobs.append(j)
-                d.queue.write_buffer(j.info, 0, struct.pack("4I", j.n_base_verts, j.order, 0, 0))
+                d.queue.write_buffer(j.info, 0, pass_info(j.n_base_verts, j.order))
                 cp.set_bind_group(0, self.frame_group)
                 cp.set_bind_group(1, self.tables.group(j.order))
                 cp.set_bind_group(2, self._project_group(j))
@@ -436,7 +430,7 @@ class Renderer:
         lines = [] if motion is None else [motion]
         d.queue.write_buffer(self.frame_buf, 0, frame_uniform(camera, 1.0, self.cull_px, self.flat, lines, (order,)))
         job = Job(d, Budget(1 << 30, max_binding_size(), 16), "point", order, _wverts(pts, line_id=len(lines)), None)
-        d.queue.write_buffer(job.info, 0, struct.pack("4I", len(pts), order, 0, 0))
+        d.queue.write_buffer(job.info, 0, pass_info(len(pts), order))
         enc = d.create_command_encoder()
         cp = enc.begin_compute_pass()
         cp.set_pipeline(self.projection.pipeline_for(world_line_mode(lines)))
@@ -446,26 +440,25 @@ class Renderer:
         cp.dispatch_workgroups(*dispatch_size(len(pts)))
         cp.end()
         d.queue.submit([enc.finish()])
-        q = np.frombuffer(d.queue.read_buffer(job.bufs["pverts"]), np.float32).reshape(-1, 16)[: len(pts)]
+        raw = np.frombuffer(d.queue.read_buffer(job.bufs["pverts"]), np.uint8).reshape(-1, PVERT.size)[: len(pts)]
         job.release()
-        clip = q[:, 0:4].astype(float)
+        q = {name: raw[:, f.offset: f.offset + f.size].copy().view("<f4").astype(float) for name, f in PVERT.fields.items()}
+        clip = q["clip"]
         with np.errstate(divide="ignore", invalid="ignore"):
             ndc = clip[:, :2] / clip[:, 3:4]
             pix = np.stack([(1 + ndc[:, 0]) * camera.width / 2, (1 - ndc[:, 1]) * camera.height / 2], -1)
         pix[clip[:, 3] <= 0] = np.nan
-        return {"sky": q[:, 4:7].astype(float), "drawable": q[:, 7] > 0.5, "view": q[:, 8:11].astype(float),
-                "redshift": q[:, 11].astype(float), "magnification": q[:, 12].astype(float),
-                "length": q[:, 13].astype(float), "angle": q[:, 15].astype(float), "pixel": pix}
+        sky, view, extra = q["sky"], q["view"], q["extra"]  # PVert (project.wgsl)
+        return {"sky": sky[:, :3], "drawable": sky[:, 3] > 0.5, "view": view[:, :3], "redshift": view[:, 3],
+                "magnification": extra[:, 0], "length": extra[:, 1], "angle": extra[:, 3], "pixel": pix}
 
     def _project_group(self, job: Job):
         key = ("project", id(job.bufs["wverts"]), id(job.bufs["pverts"]))
         g = job.project_group
         if g is None or g[0] != key:
             b = job.bufs
-            grp = self.device.create_bind_group(layout=self.projection.layout, entries=[
-                {"binding": 0, "resource": {"buffer": job.info, "offset": 0, "size": 16}},
-                {"binding": 1, "resource": {"buffer": b["wverts"], "offset": 0, "size": b["wverts"].size}},
-                {"binding": 2, "resource": {"buffer": b["pverts"], "offset": 0, "size": b["pverts"].size}}])
+            grp = self.device.create_bind_group(layout=self.projection.layout,
+                                                entries=self.projection.group_entries(job.info, b["wverts"], b["pverts"]))
             job.project_group = g = (key, grp)
         return g[1]
 
