@@ -1,4 +1,4 @@
-"""Shared fixtures: the one wgpu device of the test session, renderers, and skips with reasons."""
+"""Shared fixtures: the one wgpu device of the test session, the small ray tables and renderers."""
 
 from __future__ import annotations
 
@@ -33,13 +33,9 @@ def flat_renderer(gpu_device):
 
 @pytest.fixture(scope="session")
 def test_tables():
-    """The small quick ray tables (orders 0 and 1); skips while bhraster.tables is not available."""
-    try:
-        from bhraster.tables import get_tables, lookup_wgsl
+    """The small quick ray tables (orders 0 and 1), built once per test session."""
+    from bhraster.tables import get_tables
 
-        lookup_wgsl()
-    except (ImportError, OSError) as e:
-        pytest.skip(f"bhraster.tables not available yet ({e})")
     return get_tables(orders=(0, 1), size="test")
 
 

@@ -152,7 +152,7 @@ def test_lattice():
 
 # ---------------------------------------------------------------- shapes
 def test_sphere():
-    trimesh = pytest.importorskip("trimesh")
+    import trimesh
     s = shapes.uv_sphere()
     assert s.count == 9800
     r = np.linalg.norm(s.positions - np.array([-20.0, 0.0, 0.0]), axis=1)
@@ -312,7 +312,7 @@ def test_figures_catalogue():
 
 
 def test_save_obj(tmp_path):
-    trimesh = pytest.importorskip("trimesh")
+    import trimesh
     from bhraster.assets import save_obj
 
     s = shapes.uv_sphere()

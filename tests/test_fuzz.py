@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-hypothesis = pytest.importorskip("hypothesis")
+hypothesis = pytest.importorskip("hypothesis", reason="hypothesis not installed (pip install -e '.[test]')")
 from hypothesis import given, settings, strategies as st  # noqa: E402
 
 from bhraster.cli import fuzz  # noqa: E402

@@ -68,7 +68,7 @@ def test_widget_events_reach_the_shared_controller(test_tables, gpu_device, tmp_
 
 
 def test_example_notebook_runs(test_tables, gpu_device):
-    nbformat = pytest.importorskip("nbformat")
+    nbformat = pytest.importorskip("nbformat", reason="nbformat not installed (pip install -e '.[test]')")
     nb = nbformat.read(NOTEBOOK, as_version=4)
     nbformat.validate(nb)
     code = [c for c in nb.cells if c.cell_type == "code"]

@@ -18,8 +18,8 @@ TWO_PI = 2.0 * math.pi
 
 @pytest.fixture(scope="module")
 def solve():
-    physics = pytest.importorskip("bhraster.physics",
-                                  reason="bhraster.physics is not importable yet")
+    from bhraster import physics
+
 
     def _solve(p, phi, v, k):
         s = physics.solve_rays(p, phi, v, k)

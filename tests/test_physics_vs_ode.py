@@ -35,8 +35,8 @@ SEED = 20261212
 
 @pytest.fixture(scope="module")
 def solve_rays():
-    physics = pytest.importorskip("bhraster.physics",
-                                  reason="bhraster.physics is not importable yet")
+    from bhraster import physics
+
     return physics.solve_rays
 
 

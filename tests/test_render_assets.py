@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
-types = pytest.importorskip("bhraster.assets._types")
+from bhraster.assets import _types as types
 
 
 def test_trimesh_uv_flip_and_per_vertex_data():

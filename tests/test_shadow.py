@@ -16,10 +16,8 @@ pytestmark = pytest.mark.gpu
 
 @pytest.fixture(scope="module")
 def tables012():
-    try:
-        from bhraster.tables import get_tables
-    except ImportError as e:
-        pytest.skip(f"bhraster.tables not available ({e})")
+    from bhraster.tables import get_tables
+
     return get_tables(orders=(0, 1, 2), size="test")
 
 

@@ -257,8 +257,6 @@ def test_page_moving_objects_match_python_renderer(site, bh_renderer, tmp_path):
     from bhraster.render.projection import frame_uniform, world_lines
     from bhraster.scene.builtin import BUILTIN
 
-    if MOVING not in BUILTIN:
-        pytest.skip(f"no built-in scene {MOVING!r} in this version")
     url = site[0]
     scene, camera = BUILTIN[MOVING](W, H)
     # bind=storage: the parameter structs bound as the package's WGSL declares them (read-only storage);
@@ -286,8 +284,6 @@ def test_page_falling_viewer_subdivides_as_python_renderer(site, bh_renderer, tm
     primitives, a budget hit, before), and the images agree."""
     from bhraster.scene.builtin import BUILTIN
 
-    if FALL not in BUILTIN:
-        pytest.skip(f"no built-in scene {FALL!r} in this version")
     scene, camera = BUILTIN[FALL](W, H)
     info, page = _screenshot(f"{site[0]}?scene={FALL}&width={W}&height={H}", tmp_path, "fall")
     ref = _python_image(bh_renderer, scene, camera)
@@ -305,10 +301,9 @@ def test_page_stationary_flow_matches_python_renderer(site, bh_renderer, tmp_pat
     subdivision draws the same primitives (± 1 %) and ≥ 99 % of the pixels classify alike."""
     from bhraster.scene.builtin import BUILTIN
 
-    scene, camera = BUILTIN[FLOW](W, H) if FLOW in BUILTIN else (None, None)
-    motions = [getattr(o, "motion", None) for o in scene.objects] if scene else []
-    if not any(getattr(m, "stationary", False) for m in motions):
-        pytest.skip(f"no built-in scene {FLOW!r} with a stationary flow in this version")
+    scene, camera = BUILTIN[FLOW](W, H)
+    motions = [getattr(o, "motion", None) for o in scene.objects]
+    assert any(getattr(m, "stationary", False) for m in motions), f"{FLOW!r} has no stationary flow"
     doc = json.loads(urllib.request.urlopen(f"{site[0]}data/scenes/{FLOW}/scene.json", timeout=30).read())
     assert doc["worldline_stationary"] == [bool(getattr(m, "stationary", False)) for m in motions if m is not None]
     info, page = _screenshot(f"{site[0]}?scene={FLOW}&width={W}&height={H}", tmp_path, "flow")
@@ -362,8 +357,6 @@ def test_page_animates_moving_objects(site, bh_renderer):
     from bhraster.render.projection import frame_uniform, world_lines
     from bhraster.scene.builtin import BUILTIN
 
-    if MOVING not in BUILTIN:
-        pytest.skip(f"no built-in scene {MOVING!r} in this version")
     scene, camera = BUILTIN[MOVING](W, H)
     t_start, rate, wait_s = 40.0, 5.0, 2.5
     info = _page(f"{site[0]}?scene={MOVING}&width={W}&height={H}&t={t_start}&play=1&rate={rate}",
