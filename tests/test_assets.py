@@ -10,7 +10,18 @@ import pytest
 from bhraster.assets import disc, galaxy, lattice, shapes, stars, teapot
 from bhraster.assets._types import TriMesh
 
-SHARED_BSC = Path("/work/shared/data/bsc5.dat")
+# Four records of the Yale Bright Star Catalogue, 5th Revised Ed. (Hoffleit & Warren 1991, NASA ADC /
+# CDS catalogue V/50; a public astronomical catalogue without a formal licence), copied unchanged from
+# the ``bsc5.dat`` that bsc5_extract.npz is made from (assets/data/SOURCES.md), trailing blanks
+# dropped: HR 1, HR 52 (B-V blank), Polaris (HR 424), Sirius (HR 2491); plus HR 92, a non-stellar
+# number without a position, which the parser skips.
+BSC5_RECORDS = (
+    '   1          BD+44 4550      3 36042          46           000001.1+444022000509.9+451345114.44-16.88 6.70  +0.07 +0.08         A1Vn               -0.012-0.018      -018      195  4.2  21.6AC   3',
+    '  52          BD+30   26   1075 53755    I                  000954.9+305848001507.0+313209113.93-30.70 6.45R                     K5                 +0.035-0.005      +002',
+    '  92',
+    ' 424  1Alp UMiBD+88    8   8890   308 907    1477  Alp UMi  012233.7+884626023148.7+891551123.28 26.46 2.02  +0.60 +0.38 +0.31   F7:Ib-II          v+0.038-0.015 +.007-017SBO    17  6.8  18.4AB   5*',
+    '2491  9Alp CMaBD-16 1591  48915151881 257I   5423           064044.6-163444064508.9-164258227.22-08.88-1.46   0.00 -0.05 -0.03   A1Vm               -0.553-1.205 +.375-008SBO    13 10.3  11.2AB   4*',
+)
 
 
 def _unit_normals(m: TriMesh, tol=1e-4):
@@ -84,15 +95,19 @@ def test_star_field():
 
 
 def test_star_extract_is_small_and_regenerable(tmp_path):
+    """build_extract on catalogue records reproduces the shipped extract's rows for those stars."""
     assert stars.EXTRACT_PATH.stat().st_size < 400_000
-    if not SHARED_BSC.exists():
-        pytest.skip("original catalogue not available")
-    out = stars.build_extract(SHARED_BSC, tmp_path / "x.npz")
-    a = stars.load_catalogue(out)
+    src = tmp_path / "bsc5.dat"
+    src.write_text("\n".join(BSC5_RECORDS) + "\n", encoding="latin-1")
+    a = stars.load_catalogue(stars.build_extract(src, tmp_path / "x.npz"))
     b = stars.load_catalogue()
-    assert np.array_equal(a["hr"], b["hr"])
-    assert np.allclose(a["temperature"], b["temperature"])
-    assert int(np.isnan(a["bv"]).sum()) == 310
+    assert a["hr"].tolist() == [1, 52, 424, 2491]  # HR 92 has no position: skipped
+    rows = np.searchsorted(b["hr"], a["hr"])
+    assert np.array_equal(b["hr"][rows], a["hr"])
+    for key in ("ra", "dec", "vmag", "bv", "bv_used", "temperature"):
+        assert np.array_equal(a[key], b[key][rows], equal_nan=True), key
+    assert np.isnan(a["bv"]).tolist() == [False, True, False, False]
+    assert np.isfinite(a["bv_used"]).all()  # the blank B-V comes from the spectral type (K5)
 
 
 # ---------------------------------------------------------------- teapot
