@@ -316,6 +316,7 @@ def test_einstein_ring_fans_match_the_ray_tracer_with_fewer_primitives(gpu_devic
     s_fan = fans.last_stats
     m_iso = compare(scene, cam, renderer=iso, trace=out["trace"])["metrics"]  # the same reference
     s_iso = iso.last_stats
+    assert s_fan.einstein_fans > 0 and s_iso.einstein_fans == 0, (s_fan, s_iso)  # fans made, and none when off
     assert s_iso.levels == iso.level_cap + 1  # isotropic: to the cap at the pierce points
     assert s_fan.levels < fans.level_cap + 1 and s_fan.primitives_out < 0.7 * s_iso.primitives_out, (s_fan, s_iso)
     _assert_targets(m_fan, 0.01)
@@ -335,5 +336,6 @@ def test_einstein_ring_fan_of_a_large_pierced_triangle(gpu_device, test_tables):
     scene = Scene(orders=(0, 1)).add(Mesh(tri, np.array([[0, 1, 2]]), Material(temperature=6500.0, emissive=True)))
     r = Renderer(flat=False, tables=test_tables, device=gpu_device)
     m = compare(scene, cam, renderer=r)["metrics"]
+    assert r.last_stats.einstein_fans > 0, r.last_stats
     assert r.last_stats.primitives_out < 1000 and r.last_stats.levels < r.level_cap + 1, r.last_stats
     _assert_targets(m, 0.005)

@@ -110,17 +110,27 @@ def test_einstein_fans_do_not_reach_over_the_mesh_boundary(gpu_device, test_tabl
     """A lone triangle behind the hole whose edge passes 0.01 from the axis (within the fans' reach over
     an edge towards a neighbour, FAN_INSIDE / FAN_EXTEND): it has no neighbour there, so no fan may cover
     the sliver up to the axis (whose image would close the gap between its arc and the Einstein ring).
-    Its picture with fans agrees with the ray tracer as the paper's isotropic refinement does."""
+    Its picture with fans agrees with the ray tracer as the paper's isotropic refinement does. Control:
+    with its neighbour across that edge (which the axis pierces) the same edge does get fans, and none
+    with the fans switched off (FrameStats.einstein_fans counts them on the GPU)."""
     from bhraster.raytrace.compare import compare
     from bhraster.render import Renderer
 
     cam = Camera((30.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 40.0, 320, 180)
-    tri = np.array([(-12.0, 0.01, -1.0), (-12.0, 0.01, 1.0), (-12.0, 0.6, 0.0)])
-    scene = Scene(orders=(0, 1)).add(Mesh(tri, np.array([[0, 1, 2]]), Material(temperature=6500.0, emissive=True)))
-    m = {}
+    pos = np.array([(-12.0, 0.01, -1.0), (-12.0, 0.01, 1.0), (-12.0, 0.6, 0.0), (-12.0, -0.6, 0.0)])
+    material = Material(temperature=6500.0, emissive=True)
+    scene = Scene(orders=(0, 1)).add(Mesh(pos[:3], np.array([[0, 1, 2]]), material))
+    pair = Scene(orders=(0, 1)).add(Mesh(pos, np.array([[0, 1, 2], [1, 0, 3]]), material))
+    m, n_fans, trace = {}, {}, None
     for fans in (True, False):
         r = Renderer(flat=False, tables=test_tables, device=gpu_device, einstein_fans=fans)
-        m[fans] = compare(scene, cam, renderer=r)["metrics"]
+        out = compare(scene, cam, renderer=r, trace=trace)  # (one ray-traced reference for both)
+        m[fans], trace = out["metrics"], out["trace"]
+        n_fans[fans] = r.last_stats.einstein_fans
+        r.render(pair, cam, read_back=False)
+        n_fans[fans, "pair"] = r.last_stats.einstein_fans
+    assert n_fans[True] == 0 and n_fans[True, "pair"] > 0, n_fans  # no fan over the boundary, one over the edge
+    assert n_fans[False] == 0 and n_fans[False, "pair"] == 0, n_fans
     assert m[True]["object_fraction_trace"] > 0.01
     assert m[True]["class_diff"] <= m[False]["class_diff"] + 1e-4, (m[True], m[False])
 

@@ -69,6 +69,9 @@ export function worstCase(kind: Kind, level0: boolean): [number, number, number]
   return level0 ? [3, 4, 4] : [4, 6, 4];
 }
 
+/** struct Counters (subdivide_common.wgsl): verts, work, done, culled, fans; u32 words. */
+export const COUNTER_WORDS = 5;
+
 /** GPU state of one object chunk for one image order (subdivision.py Job). */
 export class Job {
   readonly info: GPUBuffer;
@@ -78,7 +81,7 @@ export class Job {
   base: GPUBuffer | null = null;
   edges: GPUBuffer | null = null; edgeMid: GPUBuffer | null = null; nEdges = 0; // meshes: level 0 per edge
   readonly nBaseVerts: number; readonly nBasePrims: number;
-  nVerts = 0; nIn = 0; nDone = 0; nCulled = 0; levels = 0; budgetHit = false;
+  nVerts = 0; nIn = 0; nDone = 0; nCulled = 0; nFans = 0; levels = 0; budgetHit = false;
   version = 0; // bumped when buffers are reallocated (bind groups rebuilt)
   groups = new Map<string, GPUBindGroup>();
 
@@ -86,9 +89,9 @@ export class Job {
     this.nBaseVerts = p.nVerts;
     this.nBasePrims = p.nPrims;
     this.info = device.createBuffer({ size: 16, usage: PARAMS });
-    if (kind !== "point") { // per-level counters (verts, work, done, culled) and list capacities
+    if (kind !== "point") { // per-level counters (struct Counters) and list capacities
       this.capsBuf = device.createBuffer({ size: 16, usage: PARAMS });
-      this.counters = device.createBuffer({ size: 16, usage: STORAGE });
+      this.counters = device.createBuffer({ size: 4 * COUNTER_WORDS, usage: STORAGE });
     }
     const grow = kind === "point" ? 1 : 4;
     this.alloc("verts", Math.max(p.nVerts * grow, budget.minEntries), 0, true);
@@ -163,7 +166,7 @@ export class Job {
   }
 
   reset() {
-    this.nVerts = this.nBaseVerts; this.nIn = this.nBasePrims; this.nDone = 0; this.nCulled = 0;
+    this.nVerts = this.nBaseVerts; this.nIn = this.nBasePrims; this.nDone = 0; this.nCulled = 0; this.nFans = 0;
     this.levels = 0; this.budgetHit = false; this.src = "base";
   }
 

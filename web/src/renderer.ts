@@ -9,7 +9,7 @@
 // Device: WebGPU default limits (128 MiB storage bindings, 8 storage buffers per stage in the "uniform"
 // bind mode, 3D textures up to 2048), no optional feature.
 import { frameBytes, packFrame, structLayout, type CameraDesc } from "./frame";
-import { Budget, dispatchSize, Job, type Kind, LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP, PVERT_BYTES, worstCase } from "./jobs";
+import { Budget, COUNTER_WORDS, dispatchSize, Job, type Kind, LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP, PVERT_BYTES, worstCase } from "./jobs";
 import { COMPUTE_PASSES, computeSource, declared, declaredEntries, projectWgsl, renderSource, shader, usedNames } from "./shaders";
 import type { LoadedScene, SceneObject } from "./scene";
 import type { Tables } from "./tables";
@@ -29,7 +29,7 @@ function toneCurve(name: string | undefined): number {
 
 
 export interface FrameStats {
-  primitivesIn: number; primitivesOut: number; culled: number; levels: number; budgetHits: number;
+  primitivesIn: number; primitivesOut: number; culled: number; einsteinFans: number; levels: number; budgetHits: number;
   verticesProjected: number; ms: { projection: number; subdivision: number; raster: number; total: number };
   jobs?: (string | number)[][]; // per job: kind, order, base primitives, drawn, culled, levels, budget hit
 }
@@ -355,7 +355,7 @@ export class Renderer {
                                                    scene.doc.keyframes ?? [], orders));
     const objs = scene.objects.filter((o) => o.desc.primitives > 0 && o.desc.vertices > 0);
     const ogs = objs.map((o) => this.object(o, orders));
-    const stats: FrameStats = { primitivesIn: 0, primitivesOut: 0, culled: 0, levels: 0, budgetHits: 0, verticesProjected: 0,
+    const stats: FrameStats = { primitivesIn: 0, primitivesOut: 0, culled: 0, einsteinFans: 0, levels: 0, budgetHits: 0, verticesProjected: 0,
                                 ms: { projection: 0, subdivision: 0, raster: 0, total: 0 } };
     // 1. projection of the base vertices, every order
     const enc = d.createCommandEncoder();
@@ -394,7 +394,7 @@ export class Renderer {
         if (j.kind === "point") { draws.push(["point", og.group1, this.drawGroup(j), 6, j.nBaseVerts]); stats.primitivesOut += j.nBaseVerts; continue; }
         const [nv, ni] = j.kind === "tri" ? [3 * j.nDone, 1] : [6, j.nDone];
         draws.push([j.kind, og.group1, this.drawGroup(j), nv, ni]);
-        stats.primitivesOut += j.nDone; stats.culled += j.nCulled; stats.levels = Math.max(stats.levels, j.levels);
+        stats.primitivesOut += j.nDone; stats.culled += j.nCulled; stats.einsteinFans += j.nFans; stats.levels = Math.max(stats.levels, j.levels);
         stats.budgetHits += j.budgetHit ? 1 : 0; stats.verticesProjected += j.nVerts - j.nBaseVerts;
       }
     }
@@ -460,9 +460,10 @@ export class Renderer {
         finals.push(final);
         d.queue.writeBuffer(j.info, 0, new Uint32Array([j.nIn, j.order, final, j.nEdges]));
         d.queue.writeBuffer(j.capsBuf!, 0, new Uint32Array([j.caps.verts, j.caps.work, j.caps.done, 0]));
-        d.queue.writeBuffer(j.counters!, 0, new Uint32Array([j.nVerts, 0, j.nDone, j.nCulled]));
+        d.queue.writeBuffer(j.counters!, 0, new Uint32Array([j.nVerts, 0, j.nDone, j.nCulled, j.nFans]));
       }
-      const size = 16 * active.length;
+      const stride = 4 * COUNTER_WORDS;
+      const size = stride * active.length;
       if (!this.gather || this.gather.size < size) {
         this.gather?.destroy();
         this.gather = d.createBuffer({ size: Math.max(2 * size, 256), usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ });
@@ -484,18 +485,19 @@ export class Renderer {
         } else run(j.kind, j, j.nIn, j.src, j.dst());
       }
       cp.end();
-      active.forEach((j, i) => enc.copyBufferToBuffer(j.counters!, 0, this.gather!, 16 * i, 16));
+      active.forEach((j, i) => enc.copyBufferToBuffer(j.counters!, 0, this.gather!, stride * i, stride));
       d.queue.submit([enc.finish()]);
       await this.gather.mapAsync(GPUMapMode.READ, 0, size);
       const c = new Uint32Array(this.gather.getMappedRange(0, size).slice(0));
       this.gather.unmap();
       active.forEach((j, i) => {
         j.levels = level + 1;
-        j.nVerts = Math.min(c[4 * i], j.caps.verts);
-        j.nDone = Math.min(c[4 * i + 2], j.caps.done);
-        j.nCulled = c[4 * i + 3];
+        const w = COUNTER_WORDS * i;
+        j.nVerts = Math.min(c[w], j.caps.verts);
+        j.nDone = Math.min(c[w + 2], j.caps.done);
+        j.nCulled = c[w + 3]; j.nFans = c[w + 4];
         if (finals[i] !== LEVEL_CONTINUE) j.nIn = 0;
-        else { j.nIn = Math.min(c[4 * i + 1], j.caps.work); j.src = j.dst(); }
+        else { j.nIn = Math.min(c[w + 1], j.caps.work); j.src = j.dst(); }
       });
     }
   }

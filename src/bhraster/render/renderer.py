@@ -40,14 +40,16 @@ class FrameStats:
     """What one frame did, summed over image orders (a primitive drawn in two orders counts twice).
     vertices_projected: base vertices × orders + vertices made by the subdivision; primitives_in /
     primitives_out: before / after subdivision (points: sprites); primitives_culled: dropped (invalid
-    radius, no continuous image); levels: deepest subdivision level; budget_hits: jobs that stopped early
-    for lack of memory (drawn coarser but connected). times_ms: projection, subdivision, raster, readback,
+    radius, no continuous image); einstein_fans: triangles cut into a fan of sectors about the pierce
+    point of a singular half-axis (Einstein-ring fans); levels: deepest subdivision level; budget_hits:
+    jobs that stopped early for lack of memory (drawn coarser but connected). times_ms: projection, subdivision, raster, readback,
     total, measured on the host around synchronised GPU work."""
 
     vertices_projected: int = 0
     primitives_in: int = 0
     primitives_out: int = 0
     primitives_culled: int = 0
+    einstein_fans: int = 0
     levels: int = 0
     budget_hits: int = 0
     times_ms: dict = field(default_factory=dict)
@@ -409,6 +411,7 @@ class Renderer:
                         draws.append((og.kind + sided, og.group1, og.draw_group(self, j), nv, ni))
                     stats.primitives_out += j.n_done
                     stats.primitives_culled += j.n_culled
+                    stats.einstein_fans += j.n_fans
                     stats.levels = max(stats.levels, j.levels)
                     stats.budget_hits += int(j.budget_hit)
                     stats.vertices_projected += j.n_verts - j.n_base_verts

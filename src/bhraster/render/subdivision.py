@@ -95,6 +95,10 @@ def boundary_flags(tri_edges: np.ndarray, n_edges: int) -> np.ndarray:
     return (alone.astype(np.uint32) << np.array([2, 3, 4], np.uint32)).sum(axis=1).astype(np.uint32)
 
 
+# struct Counters (subdivide_common.wgsl): verts, work, done, culled, fans; u32 words.
+COUNTER_WORDS = 5
+
+
 class Job:
     """GPU state of one object for one image order: vertex pool (world + projected), base primitives,
     two work lists (ping-pong) and the final list `done`. kind: 'tri', 'line' or 'point'."""
@@ -106,7 +110,7 @@ class Job:
         self.n_base_prims = 0 if prims is None else len(prims)
         self.info = device.create_buffer(size=16, usage=_PARAMS)
         self.caps_buf = device.create_buffer(size=16, usage=_PARAMS)
-        self.counters = device.create_buffer(size=16, usage=_USAGE)
+        self.counters = device.create_buffer(size=4 * COUNTER_WORDS, usage=_USAGE)
         self.bufs: dict[str, object] = {}
         self.caps = {"verts": 0, "work": 0, "done": 0}
         self.project_group = None  # (buffer key, bind group) of the projection pass (Renderer._project_group)
@@ -225,6 +229,7 @@ class Job:
         self.n_in = self.n_base_prims
         self.n_done = 0
         self.n_culled = 0
+        self.n_fans = 0  # Einstein-ring fans made (triangles cut into sectors), all levels
         self.levels = 0
         self.budget_hit = False
         self.src = "base"  # current input list: 'base', 'work_a' or 'work_b'
@@ -338,8 +343,10 @@ class Subdivider:
                 device.queue.write_buffer(j.info, 0, struct.pack("4I", j.n_in, j.order, final, j.n_edges))
                 device.queue.write_buffer(j.caps_buf, 0, struct.pack(
                     "4I", j.caps["verts"], j.caps["work"], j.caps["done"], 0))
-                device.queue.write_buffer(j.counters, 0, struct.pack("4I", j.n_verts, 0, j.n_done, j.n_culled))
-            size = 16 * len(active)
+                device.queue.write_buffer(j.counters, 0, struct.pack(
+                    f"{COUNTER_WORDS}I", j.n_verts, 0, j.n_done, j.n_culled, j.n_fans))
+            stride = 4 * COUNTER_WORDS
+            size = stride * len(active)
             if gather is None or gather.size < size:
                 if gather is not None:
                     gather.destroy()
@@ -366,14 +373,15 @@ class Subdivider:
                 cp.dispatch_workgroups(*dispatch_size(j.n_in))
             cp.end()
             for i, j in enumerate(active):
-                enc.copy_buffer_to_buffer(j.counters, 0, gather, 16 * i, 16)
+                enc.copy_buffer_to_buffer(j.counters, 0, gather, stride * i, stride)
             device.queue.submit([enc.finish()])
-            counts = np.frombuffer(device.queue.read_buffer(gather, 0, size), np.uint32).reshape(-1, 4)
+            counts = np.frombuffer(device.queue.read_buffer(gather, 0, size), np.uint32).reshape(-1, COUNTER_WORDS)
             for j, final, c in zip(active, finals, counts):
                 j.levels = level + 1
                 j.n_verts = min(int(c[0]), j.caps["verts"])
                 j.n_done = min(int(c[2]), j.caps["done"])
                 j.n_culled = int(c[3])
+                j.n_fans = int(c[4])
                 if final != LEVEL_CONTINUE:
                     j.n_in = 0
                 else:

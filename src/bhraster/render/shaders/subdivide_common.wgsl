@@ -5,7 +5,10 @@
 // decided from the edge's own end points only, with commutative arithmetic, so the two primitives that
 // share an edge always agree (crack-free, notes pitfall 12).
 
-struct Counters { verts: atomic<u32>, work: atomic<u32>, done: atomic<u32>, culled: atomic<u32> };
+// Per-level counters of one job: pool vertices, work_out and done entries, primitives culled, and
+// Einstein-ring fans made (triangles cut into sectors about a pierce point; a statistic only).
+struct Counters { verts: atomic<u32>, work: atomic<u32>, done: atomic<u32>, culled: atomic<u32>,
+                  fans: atomic<u32> };
 
 struct Caps { verts: u32, work: u32, done: u32, pad: u32 };
 

@@ -191,6 +191,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var apex = q0;  // X has no image point of its own: never drawn, only interpolated from (inner_vertex)
     apex.sky.w = 0.0;
     put_vertex(k, bary_vertex(w0, w1, w2, pierce.xyz), apex);
+    atomicAdd(&counters.fans, 1u);
     // area: the barycentric coordinate of X opposite each edge e_j (sector_count)
     let area = pierce.zxy;
     var w = atomicAdd(&counters.work, sector_count(split.x, area.x) + sector_count(split.y, area.y)
