@@ -165,7 +165,7 @@ def test_cli_bad_path_name_exits_2_with_one_line(tmp_path):
     out = tmp_path / "x.mp4"
     p = subprocess.run([sys.executable, "-m", "bhraster.cli.main", "video", "default", "--path", "spiral",
                         "--seconds", "1", "--fps", "4", "-o", str(out)], capture_output=True, text=True, env=env,
-                       timeout=60)
+                       timeout=300)
     assert p.returncode == 2
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and "spiral" in lines[0] and lines[0].startswith("bhraster: error:")
@@ -177,5 +177,5 @@ def test_cli_bad_keyframe_file_exits_2(tmp_path):
     kf.write_text("[[keyframe]]\nt = 0\nposition = [30, 0, 0]\nlook_at = [0, 0, 0]\n")
     env = dict(os.environ, PYTHONPATH=f"{SRC}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
     p = subprocess.run([sys.executable, "-m", "bhraster.cli.main", "video", "default", "--path", str(kf),
-                        "-o", str(tmp_path / "x.mp4")], capture_output=True, text=True, env=env, timeout=60)
+                        "-o", str(tmp_path / "x.mp4")], capture_output=True, text=True, env=env, timeout=300)
     assert p.returncode == 2 and "at least two" in p.stderr and len(p.stderr.strip().splitlines()) == 1

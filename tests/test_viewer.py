@@ -125,17 +125,21 @@ def test_keys_toggle_and_zoom():
         assert name in shown, k
 
 
-def test_held_fly_key_moves_until_released():
-    import time as _time
+def test_held_fly_key_moves_until_released(monkeypatch):
+    """The controller's clock is pinned (the key goes down at `now`), so the steps counted do not depend
+    on how long the machine takes between the calls."""
+    from types import SimpleNamespace
 
+    from bhraster.viewer import controller
     from bhraster.viewer.controller import HOLD_DELAY_S, HOLD_STEPS_PER_S, MOVE_FRACTION
 
+    now = 1000.0
+    monkeypatch.setattr(controller, "time", SimpleNamespace(perf_counter=lambda: now))
     c = _controller()
     r0 = c.radius
     c.handle_event({"event_type": "key_down", "key": "W", "modifiers": ("Shift",)})  # one step at once
     step = MOVE_FRACTION * (r0 - 1.0)
     assert c.radius == pytest.approx(r0 - step, rel=1e-3)  # (the gaze points at the hole)
-    now = _time.perf_counter()
     assert c.tick(now) is True and c.radius == pytest.approx(r0 - step, rel=1e-3)  # not yet: the delay
     r1 = c.radius
     c.tick(now + HOLD_DELAY_S + 0.5)  # 0.5 s held past the delay: 5 more steps (each 4 % of r − 1)
@@ -230,7 +234,9 @@ def _xdo(display, *args, timeout=30):
     return r.stdout.strip()
 
 
-def _wait(cond, what, seconds=40.0):
+def _wait(cond, what, seconds=240.0):
+    """Polls cond until it holds; the generous limit only turns a hang into a failure (a loaded machine
+    may take minutes for the viewer's first frame)."""
     t0 = time.monotonic()
     while time.monotonic() - t0 < seconds:
         v = cond()
@@ -286,10 +292,10 @@ def test_window_input_and_screenshots(xdisplay, bh_renderer, tmp_path):
                              "--height", "180", "--tables", "test", "--screenshot-dir", str(shots)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env(DISPLAY=xdisplay))
     try:
-        wid = _xdo(xdisplay, "search", "--sync", "--onlyvisible", "--name", "^bhraster view", timeout=90).split()[0]
+        wid = _xdo(xdisplay, "search", "--sync", "--onlyvisible", "--name", "^bhraster view", timeout=240).split()[0]
         _wait(lambda: "ms/frame" in _xdo(xdisplay, "getwindowname", wid), "the first frame")
-        _xdo(xdisplay, "mousemove", "--window", wid, "100", "90")  # pointer (and X focus) into the window
-        time.sleep(0.3)
+        # pointer (and with it X's keyboard focus) into the window; --sync returns once it is there
+        _xdo(xdisplay, "mousemove", "--sync", "--window", wid, "100", "90")
 
         def shoot(n, *keys):
             _xdo(xdisplay, "key", "--delay", "50", *keys, "p")
@@ -308,9 +314,9 @@ def test_window_input_and_screenshots(xdisplay, bh_renderer, tmp_path):
         # order 1 back on, drag 40 px to the right: the viewer orbits by −10° about z, which shows
         # the scene rotated by +10° about z (rendered here with rotated sphere centres)
         _xdo(xdisplay, "key", "1")
-        _xdo(xdisplay, "mousedown", "1", "mousemove", "--window", wid, "120", "90", "mousemove", "--window", wid,
-             "140", "90", "mouseup", "1")
-        time.sleep(0.2)
+        # (the viewer handles its events in order and saves the frame after the key "p": the drag's)
+        _xdo(xdisplay, "mousedown", "1", "mousemove", "--sync", "--window", wid, "120", "90", "mousemove", "--sync",
+             "--window", wid, "140", "90", "mouseup", "1")
         orbit = shoot(3)
         a = math.radians(10.0)
         rot = lambda p: (p[0] * math.cos(a) - p[1] * math.sin(a), p[0] * math.sin(a) + p[1] * math.cos(a), p[2])

@@ -186,7 +186,7 @@ def site(tmp_path_factory, test_tables):
     server.server_close()
 
 
-def _page(url, *extra, timeout=150):
+def _page(url, *extra, timeout=480):  # (generous: only a hang should reach it)
     env = dict(os.environ, CHROMIUM=_chromium())
     res = subprocess.run(["node", str(WEB / "tests" / "page.mjs"), url, *extra], capture_output=True, text=True,
                          cwd=WEB, env=env, timeout=timeout)
@@ -358,9 +358,9 @@ def test_page_animates_moving_objects(site, bh_renderer):
     from bhraster.scene.builtin import BUILTIN
 
     scene, camera = BUILTIN[MOVING](W, H)
-    t_start, rate, wait_s = 40.0, 5.0, 2.5
+    t_start, rate = 40.0, 5.0
     info = _page(f"{site[0]}?scene={MOVING}&width={W}&height={H}&t={t_start}&play=1&rate={rate}",
-                 "--wait", str(int(wait_s * 1000)), "--min-frames", "3")
+                 "--min-frames", "3")
     assert info["state"] == "ready" and info["frames"] >= 3, info
     t = info["camera"]["time"]
     # time moves on, and not faster than the wall clock allows (the page's clock starts after it loads)

@@ -12,7 +12,7 @@ const args = process.argv.slice(2);
 const url = args[0];
 const opt = (name, dflt) => { const i = args.indexOf(name); return i >= 0 ? args[i + 1] : dflt; };
 const noWebgpu = args.includes("--no-webgpu");
-const timeout = Number(opt("--timeout", "90000"));
+const timeout = Number(opt("--timeout", "240000")); // per wait: generous, so that only a hang fails on a slow machine
 const exe = process.env.CHROMIUM || "/usr/bin/chromium";
 const profile = mkdtempSync(join(tmpdir(), "bhraster-chromium-"));
 const flags = ["--headless=new", "--no-sandbox", "--disable-background-networking", "--disable-component-update",
@@ -27,7 +27,7 @@ else flags.push("--enable-unsafe-webgpu", "--enable-unsafe-swiftshader", "--use-
 const logs = [];
 let browser;
 try {
-  browser = await chromium.launch({ executablePath: exe, ignoreDefaultArgs: true, args: flags, timeout: 60000 });
+  browser = await chromium.launch({ executablePath: exe, ignoreDefaultArgs: true, args: flags, timeout: 120000 });
   const page = await browser.newPage({ viewport: { width: 1000, height: 700 }, deviceScaleFactor: 1 });
   page.on("console", (m) => logs.push(`${m.type()}: ${m.text()}`));
   // --no-gpu-api: a browser without WebGPU at all (navigator.gpu undefined)
