@@ -86,7 +86,7 @@ export class Job {
   base: GPUBuffer | null = null;
   edges: GPUBuffer | null = null; edgeMid: GPUBuffer | null = null; nEdges = 0; // meshes: level 0 per edge
   readonly nBaseVerts: number; readonly nBasePrims: number;
-  nVerts = 0; nIn = 0; nDone = 0; nCulled = 0; levels = 0; budgetHit = false;
+  nVerts = 0; nIn = 0; nDone = 0; nCulled = 0; nFans = 0; levels = 0; budgetHit = false;
   version = 0; // bumped when buffers are reallocated (bind groups rebuilt)
   groups = new Map<string, GPUBindGroup>();
 
@@ -94,7 +94,7 @@ export class Job {
     this.nBaseVerts = p.nVerts;
     this.nBasePrims = p.nPrims;
     this.info = device.createBuffer({ size: PASS_INFO.size, usage: PARAMS });
-    if (kind !== "point") { // per-level counters (verts, work, done, culled) and list capacities
+    if (kind !== "point") { // per-level counters (struct Counters) and list capacities
       this.capsBuf = device.createBuffer({ size: CAPS.size, usage: PARAMS });
       this.counters = device.createBuffer({ size: COUNTERS.size, usage: STORAGE });
     }
@@ -171,7 +171,7 @@ export class Job {
   }
 
   reset() {
-    this.nVerts = this.nBaseVerts; this.nIn = this.nBasePrims; this.nDone = 0; this.nCulled = 0;
+    this.nVerts = this.nBaseVerts; this.nIn = this.nBasePrims; this.nDone = 0; this.nCulled = 0; this.nFans = 0;
     this.levels = 0; this.budgetHit = false; this.src = "base";
   }
 

@@ -30,7 +30,7 @@ function toneCurve(name: string | undefined): number {
 
 
 export interface FrameStats {
-  primitivesIn: number; primitivesOut: number; culled: number; levels: number; budgetHits: number;
+  primitivesIn: number; primitivesOut: number; culled: number; einsteinFans: number; levels: number; budgetHits: number;
   verticesProjected: number; ms: { projection: number; subdivision: number; raster: number; total: number };
   jobs?: (string | number)[][]; // per job: kind, order, base primitives, drawn, culled, levels, budget hit
 }
@@ -360,7 +360,7 @@ export class Renderer {
                                                    scene.doc.keyframes ?? [], orders));
     const objs = scene.objects.filter((o) => o.desc.primitives > 0 && o.desc.vertices > 0);
     const ogs = objs.map((o) => this.object(o, orders));
-    const stats: FrameStats = { primitivesIn: 0, primitivesOut: 0, culled: 0, levels: 0, budgetHits: 0, verticesProjected: 0,
+    const stats: FrameStats = { primitivesIn: 0, primitivesOut: 0, culled: 0, einsteinFans: 0, levels: 0, budgetHits: 0, verticesProjected: 0,
                                 ms: { projection: 0, subdivision: 0, raster: 0, total: 0 } };
     // 1. projection of the base vertices, every order
     const enc = d.createCommandEncoder();
@@ -399,7 +399,7 @@ export class Renderer {
         if (j.kind === "point") { draws.push(["point", og.group1, this.drawGroup(j), 6, j.nBaseVerts]); stats.primitivesOut += j.nBaseVerts; continue; }
         const [nv, ni] = j.kind === "tri" ? [3 * j.nDone, 1] : [6, j.nDone];
         draws.push([j.kind, og.group1, this.drawGroup(j), nv, ni]);
-        stats.primitivesOut += j.nDone; stats.culled += j.nCulled; stats.levels = Math.max(stats.levels, j.levels);
+        stats.primitivesOut += j.nDone; stats.culled += j.nCulled; stats.einsteinFans += j.nFans; stats.levels = Math.max(stats.levels, j.levels);
         stats.budgetHits += j.budgetHit ? 1 : 0; stats.verticesProjected += j.nVerts - j.nBaseVerts;
       }
     }
@@ -465,7 +465,7 @@ export class Renderer {
         finals.push(final);
         d.queue.writeBuffer(j.info, 0, packU32(PASS_INFO, { n: j.nIn, order: j.order, final_level: final, n_edges: j.nEdges }));
         d.queue.writeBuffer(j.capsBuf!, 0, packU32(CAPS, { verts: j.caps.verts, work: j.caps.work, done: j.caps.done }));
-        d.queue.writeBuffer(j.counters!, 0, packU32(COUNTERS, { verts: j.nVerts, work: 0, done: j.nDone, culled: j.nCulled }));
+        d.queue.writeBuffer(j.counters!, 0, packU32(COUNTERS, { verts: j.nVerts, work: 0, done: j.nDone, culled: j.nCulled, fans: j.nFans }));
       }
       const stride = COUNTERS.size, size = stride * active.length;
       const at = (i: number, field: string) => (stride * i + COUNTERS.fields!.get(field)!) / 4;
@@ -499,7 +499,7 @@ export class Renderer {
         j.levels = level + 1;
         j.nVerts = Math.min(c[at(i, "verts")], j.caps.verts);
         j.nDone = Math.min(c[at(i, "done")], j.caps.done);
-        j.nCulled = c[at(i, "culled")];
+        j.nCulled = c[at(i, "culled")]; j.nFans = c[at(i, "fans")];
         if (finals[i] !== LEVEL_CONTINUE) j.nIn = 0;
         else { j.nIn = Math.min(c[at(i, "work")], j.caps.work); j.src = j.dst(); }
       });

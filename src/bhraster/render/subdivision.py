@@ -99,6 +99,7 @@ def boundary_flags(tri_edges: np.ndarray, n_edges: int) -> np.ndarray:
     return (alone.astype(np.uint32) << np.array([2, 3, 4], np.uint32)).sum(axis=1).astype(np.uint32)
 
 
+# struct Counters (subdivide_common.wgsl): verts, work, done, culled, fans; u32 words.
 class Job:
     """GPU state of one object for one image order: vertex pool (world + projected), base primitives,
     two work lists (ping-pong) and the final list `done`. kind: 'tri', 'line' or 'point'."""
@@ -229,6 +230,7 @@ class Job:
         self.n_in = self.n_base_prims
         self.n_done = 0
         self.n_culled = 0
+        self.n_fans = 0  # Einstein-ring fans made (triangles cut into sectors), all levels
         self.levels = 0
         self.budget_hit = False
         self.src = "base"  # current input list: 'base', 'work_a' or 'work_b'
@@ -248,9 +250,9 @@ _PASS_VARS = {
 }
 
 
-def counters_bytes(verts: int, work: int, done: int, culled: int) -> bytes:
-    """struct Counters (subdivide_common.wgsl) at the start of a level; fields not named stay 0."""
-    return pack_struct(COUNTERS, _COMMON_WGSL, verts=verts, work=work, done=done, culled=culled)
+def counters_bytes(verts: int, work: int, done: int, culled: int, fans: int) -> bytes:
+    """struct Counters (subdivide_common.wgsl) at the start of a level."""
+    return pack_struct(COUNTERS, _COMMON_WGSL, verts=verts, work=work, done=done, culled=culled, fans=fans)
 
 
 def read_counters(data: bytes) -> dict:
@@ -363,7 +365,7 @@ class Subdivider:
                 device.queue.write_buffer(j.info, 0, pass_info(j.n_in, j.order, final, j.n_edges))
                 device.queue.write_buffer(j.caps_buf, 0, pack_struct(CAPS, _COMMON_WGSL, verts=j.caps["verts"],
                                                                      work=j.caps["work"], done=j.caps["done"]))
-                device.queue.write_buffer(j.counters, 0, counters_bytes(j.n_verts, 0, j.n_done, j.n_culled))
+                device.queue.write_buffer(j.counters, 0, counters_bytes(j.n_verts, 0, j.n_done, j.n_culled, j.n_fans))
             stride = COUNTERS.size
             size = stride * len(active)
             if gather is None or gather.size < size:
@@ -401,6 +403,7 @@ class Subdivider:
                 j.n_verts = min(c["verts"], j.caps["verts"])
                 j.n_done = min(c["done"], j.caps["done"])
                 j.n_culled = c["culled"]
+                j.n_fans = c["fans"]
                 if final != LEVEL_CONTINUE:
                     j.n_in = 0
                 else:
