@@ -290,25 +290,28 @@ def test_shuttle():
     assert np.linalg.norm(_face_normals(s), axis=1).min() > 0
 
 
-def test_figures_catalogue():
-    from bhraster.assets.figures import FIGURES
+def test_paper_scene_cameras_and_fig17():
+    """The paper's scenes (bhraster.scene.builtin.paper): viewer radii of the captions, Fig. 17's four
+    objects with about Table 3's primitive count, the train clear of the disc."""
+    from bhraster.scene import Mesh, Points
+    from bhraster.scene.builtin import BUILTIN
 
-    keys = {"position", "look_at", "up", "fov_deg", "width", "height"}
-    expect_v = {"fig8": 30, "fig11": 10, "teapot": 10, "fig12": 30, "fig14": 50, "fig15": 30,
-                "fig16": 10, "fig17": 10}
-    for name, fig in FIGURES.items():
-        assert set(fig.camera) == keys
-        assert np.linalg.norm(fig.camera["position"]) == pytest.approx(expect_v[name])
-    objs = FIGURES["fig17"].objects()
-    assert [k for k, _ in objs] == ["points", "mesh", "mesh", "mesh"]
-    total = sum(g.count for _, g in objs)
+    expect_v = {"stars": 30, "teapot-lines": 10, "teapot": 10, "lattice": 30, "triangle": 50, "earth": 30,
+                "shuttle": 10, "fig17": 10, "galaxy": 10, "disc": 10, "train": 10, "disc-classic": 30}
+    for name, v in expect_v.items():
+        _, cam = BUILTIN[name](64, 36)
+        assert np.linalg.norm(cam.position) == pytest.approx(v), name
+    scene, _ = BUILTIN["fig17"](64, 36)
+    objs = scene.objects
+    assert [type(o) for o in objs] == [Points, Mesh, Mesh, Mesh]
+    total = sum(o.n_primitives for o in objs)
     assert abs(total - 482_186) / 482_186 < 0.05  # Table 3 scene 10
-    train = objs[3][1]
+    train = objs[3]
     tc = 0.5 * (train.positions.min(0) + train.positions.max(0))
     assert np.linalg.norm(tc) == pytest.approx(5.0, rel=1e-4)
     assert train.positions[:, 2].min() > 0.0  # clear of the disc plane
-    for _, g in objs:
-        _radii_valid(g.positions)
+    for o in objs:
+        _radii_valid(o.positions)
 
 
 def test_save_obj(tmp_path):

@@ -45,7 +45,7 @@ def classic(bh_renderer):
     """The disc-classic scene (physical radiance) at 320×180 and the four probe points: inner peak and
     outer edge, each on the approaching (φ = −90°) and receding (φ = +90°) side."""
     from bhraster.assets.disc import R_PEAK, disc_temperature
-    from bhraster.paper.scenes import disc_classic
+    from bhraster.scene.builtin.paper import disc_classic
 
     scene, cam = disc_classic(320, 180)
     disc = scene.objects[0]

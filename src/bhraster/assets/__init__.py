@@ -19,7 +19,7 @@ Fig. 17 space train    ``train.space_train()``                     429,332 trian
 Fig. 16 space shuttle  ``shuttle.space_shuttle()``                 27,188 triangles  27,096
 =====================  ==========================================  ================  ===========
 
-``figures.FIGURES`` bundles a camera (docs/conventions.md ``[camera]`` keys) and the objects of each figure.
+The scenes of the figures (camera, objects, materials) are in bhraster.scene.builtin.paper.
 Star colours, brightness, the disc's temperature and velocity and the train's paint are
 documented in their modules. ``save_obj`` writes any TriMesh as a Wavefront OBJ.
 """

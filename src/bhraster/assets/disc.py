@@ -3,7 +3,7 @@
 
 Fig. 17 camera: horizontal field of view 60 deg, viewer at ``v = 10`` (a viewer a little above the
 plane, e.g. ``(10 cos 10deg, 0, 10 sin 10deg)``, sees the disc's far side lensed over the hole;
-``figures.FIGURES["fig17"]`` uses that viewer and ``r_out = 8`` so that the whole disc lies inside
+the built-in scenes disc and fig17 (bhraster.scene.builtin.paper) use that viewer and ``r_out = 8`` so that the whole disc lies inside
 the viewer's radius - with the default ``r_out = 15`` the viewer hovers over the disc).
 
 Geometry: an annulus in the x-y plane (z = 0) from ``r_in = 3`` (the ISCO) to ``r_out`` (default

@@ -95,7 +95,7 @@ def pixel_centre_points(renderer, camera, r, phi, iterations: int = 4):
 def measure(width: int, height: int, size: str = "default") -> dict:
     """Luminances (image and closed form) at the probes and their ratios, for disc-classic at W×H."""
     from ..assets.disc import R_PEAK, disc_temperature
-    from ..paper.scenes import disc_classic
+    from ..scene.builtin.paper import disc_classic
     from ..tables import get_tables
     from .renderer import Renderer
 

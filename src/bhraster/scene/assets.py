@@ -1,5 +1,5 @@
 """Adapters: the geometry of bhraster.assets (PointSet, LineSet, TriMesh) as scene objects; the
-paper's scenes are assembled from them in bhraster.paper.scenes.
+paper's scenes are assembled from them in bhraster.scene.builtin.paper.
 
 Conventions bridged: TriMesh UVs have v = 0 at the image's bottom row (OpenGL), Mesh UVs at the top
 row; TriMesh.texture is a path (loaded here); PointSet.brightness multiplies the sprite colour.

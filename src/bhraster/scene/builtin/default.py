@@ -1,11 +1,12 @@
-"""Built-in scenes for `bhraster render NAME` (small: a few thousand primitives, quick on lavapipe)."""
+"""The built-in scene `default` and its pieces (small: a few thousand primitives, quick on lavapipe)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from .camera import Camera
-from .objects import DirectionalLight, Lines, Material, Mesh, Points, Scene
+from ..camera import Camera
+from ..objects import DirectionalLight, Lines, Material, Mesh, Points, Scene
+from ..registry import builtin_scene
 
 
 def lattice(half: float = 20.0, step: float = 2.0, pieces: int = 8, temperature: float = 6500.0,
@@ -43,6 +44,7 @@ def star_field(n: int = 1500, radius: float = 200.0, seed: int = 7) -> Points:
     return Points(radius * d, temperature=t, size_px=2.0)
 
 
+@builtin_scene("default", family="default")
 def default_scene(width: int = 1280, height: int = 720) -> tuple[Scene, Camera]:
     """A lattice around the hole, a black-body sphere behind it (Einstein-ring lensing), a hot sphere
     in front, a star field; viewer at r ≈ 30 slightly above the equator."""
@@ -58,27 +60,3 @@ def default_scene(width: int = 1280, height: int = 720) -> tuple[Scene, Camera]:
                     width=width, height=height)
     return scene, camera
 
-
-BUILTIN = {"default": default_scene}
-
-
-def _register_paper_scenes():
-    """The paper's scenes (bhraster.paper.scenes) are built-ins too: `bhraster render earth`."""
-    from ..paper.scenes import PAPER_SCENES, disc_sky
-
-    BUILTIN.update(PAPER_SCENES)
-    BUILTIN["disc-sky"] = disc_sky  # (not in the gallery: needs the optional Hipparcos catalogue)
-
-
-_register_paper_scenes()
-
-
-def _register_motion_scenes():
-    """Scenes with a moving viewer or moving objects (bhraster.scene.motion_scenes): fall, orbit-ship,
-    teapot-fast."""
-    from .motion_scenes import MOTION_SCENES
-
-    BUILTIN.update(MOTION_SCENES)
-
-
-_register_motion_scenes()

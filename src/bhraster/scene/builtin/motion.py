@@ -14,9 +14,14 @@ import math
 
 import numpy as np
 
-from .camera import Camera
-from .motion import Linear, Orbit
-from .objects import DirectionalLight, Material, Scene
+from ...assets.shuttle import space_shuttle
+from ...assets.teapot import teapot_mesh
+from ..assets import to_object
+from ..camera import Camera
+from ..motion import Linear, Orbit
+from ..objects import DirectionalLight, Material, Scene
+from ..registry import builtin_scene
+from .default import default_scene, star_field
 
 #: orbit-ship: orbit radius (units of a), between the photon sphere (1.5) and the ISCO (3).
 SHIP_ORBIT_RADIUS = 3.5
@@ -26,19 +31,16 @@ TEAPOT_VELOCITY = (0.45, 0.75, 0.0)
 TEAPOT_X = -12.0
 
 
+@builtin_scene("fall", family="motion")
 def fall_scene(width: int = 1280, height: int = 720) -> tuple[Scene, Camera]:
-    from .builtin import default_scene
-
     scene, cam = default_scene(width, height)
     pos = 5.0 * np.asarray(cam.position) / np.linalg.norm(cam.position)
     return scene, Camera(pos, (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 100.0, width, height, motion="fall",
                          fall_from=30.0)
 
 
+@builtin_scene("orbit-ship", family="motion")
 def orbit_ship(width: int = 1280, height: int = 720) -> tuple[Scene, Camera]:
-    from ..assets.shuttle import space_shuttle
-    from .assets import to_object
-
     r = SHIP_ORBIT_RADIUS
     a = math.radians(-75.0)  # azimuth of the ship at t = 0: coming towards the viewer
     center = (r * math.cos(a), r * math.sin(a), 0.0)
@@ -48,18 +50,14 @@ def orbit_ship(width: int = 1280, height: int = 720) -> tuple[Scene, Camera]:
     ship.material.temperature = 6500.0
     ship.motion = Orbit().bind(ship.positions, "orbit-ship")
     scene = Scene(orders=(0, 1), objects=[ship], lights=[DirectionalLight(direction=(-0.6, -0.3, -0.5))])
-    from .builtin import star_field
-
     scene.add(star_field(n=800))
     # t_obs: the light from the ship's t = 0 position reaches r = 20 about 21 units of time later
     cam = Camera((20.0, 0.0, 2.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 30.0, width, height, time=21.0)
     return scene, cam
 
 
+@builtin_scene("teapot-fast", family="motion")
 def teapot_fast(width: int = 1280, height: int = 720) -> tuple[Scene, Camera]:
-    from ..assets.teapot import teapot_mesh
-    from .assets import to_object
-
     pot = to_object("mesh", teapot_mesh(center=(TEAPOT_X, 0.0, 0.0), size=2.5))
     pot.material = Material(temperature=12000.0, emissive=True)
     pot.motion = Linear(velocity=TEAPOT_VELOCITY, t_start=-30.0, t_end=30.0).bind(pot.positions, "teapot-fast")
@@ -68,6 +66,3 @@ def teapot_fast(width: int = 1280, height: int = 720) -> tuple[Scene, Camera]:
     # t_obs = 47 shows the teapot as it passes behind the hole (an Einstein ring)
     cam = Camera((30.0, 0.0, 1.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 60.0, width, height, time=47.0)
     return scene, cam
-
-
-MOTION_SCENES = {"fall": fall_scene, "orbit-ship": orbit_ship, "teapot-fast": teapot_fast}
