@@ -189,9 +189,9 @@ def test_chunked_object_stays_crack_free(bh_renderer, monkeypatch):
     """Objects too big for one storage binding are split into chunks; chunk borders must not crack."""
     from scipy import ndimage
 
-    import bhraster.render.renderer as renderer_module
+    import bhraster.render.packing as packing
 
-    monkeypatch.setattr(renderer_module, "CHUNK_PRIMS", 7)
+    monkeypatch.setattr(packing, "CHUNK_PRIMS", 7)
     cam = dict(CAM, fov_deg=30.0, width=200, height=200)
     img = bh_renderer.render(Scene(orders=(0,), subdivision_px=1.0).add(_patch()), Camera(**cam))
     drawn = img.sum(axis=2) > 0.05

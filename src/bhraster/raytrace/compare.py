@@ -44,11 +44,13 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 import numpy as np
 from scipy import ndimage
 
 from ..colour import LUT_T_MAX
+from ..render.packing import DrawKind, object_kind
 
 TOL = 1e-3
 #: reference coverage in [AMBIGUOUS_LO, AMBIGUOUS_HI]: an ambiguous pixel (module docstring)
@@ -86,24 +88,30 @@ def shadow_cone(camera) -> np.ndarray:
     return cospsi > math.cos(psi_c)
 
 
+def _white_mesh(o):
+    """A mesh drawn emissive white: no temperature, texture, vertex colours or velocities."""
+    mat = replace(o.material, temperature=None, texture=None, color=(1.0, 1.0, 1.0), emissive=True)
+    return replace(o, material=mat, colors=None, temperatures=None, velocities=None)
+
+
+def _white_lines(o):
+    """Lines drawn white: a black body at T_MASK without Doppler velocities."""
+    return replace(o, temperature=T_MASK, color=(1.0, 1.0, 1.0), velocities=None)
+
+
+def _white_points(o):
+    """Sprites drawn white: a black body at T_MASK, unit brightness, without Doppler velocities."""
+    return replace(o, temperature=T_MASK, color=(1.0, 1.0, 1.0), brightness=1.0, velocities=None)
+
+
+#: draw kind -> the object drawn white in the geometry frame
+_WHITE = {DrawKind.TRI: _white_mesh, DrawKind.LINE: _white_lines, DrawKind.POINT: _white_points}
+
+
 def geometry_scene(scene):
     """A copy of `scene` in which every object is drawn white and nothing else is: its frame, thresholded
     at TOL, is the rasterizer's geometric coverage (the module docstring)."""
-    from dataclasses import replace
-
-    from ..scene.objects import Lines, Mesh, Points
-
-    objs = []
-    for o in scene.objects:
-        if isinstance(o, Mesh):
-            mat = replace(o.material, temperature=None, texture=None, color=(1.0, 1.0, 1.0), emissive=True)
-            objs.append(replace(o, material=mat, colors=None, temperatures=None, velocities=None))
-        elif isinstance(o, Lines):
-            objs.append(replace(o, temperature=T_MASK, color=(1.0, 1.0, 1.0), velocities=None))
-        elif isinstance(o, Points):
-            objs.append(replace(o, temperature=T_MASK, color=(1.0, 1.0, 1.0), brightness=1.0, velocities=None))
-        else:
-            objs.append(o)
+    objs = [_WHITE[object_kind(o).draw](o) for o in scene.objects]
     return replace(scene, objects=objs, lights=[], background=(0.0, 0.0, 0.0), exposure=1.0)
 
 

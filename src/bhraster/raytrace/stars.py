@@ -28,6 +28,7 @@ import math
 import numpy as np
 from scipy.special import ndtr
 
+from ..render.packing import DrawKind, object_kind
 from . import kernel as K
 
 #: Gaussian PSF σ of a star by flux per pixel of size_px (points.wgsl PSF_SIGMA_PER_SIZE), and its floor.
@@ -68,7 +69,6 @@ def flux_star_image(scene, camera, out_f, kind, dop, blackbody, shift, velocity)
     (swept azimuth out_f[..., 8] and class of each pixel's surface hit, for occlusion); dop (H, W): the
     moving viewer's Doppler factor; blackbody(T, f), shift(p, v, vel, view), velocity(o, P, interp):
     the tracer's colour-only black body, frequency ratio and emitter velocity."""
-    from ..scene.objects import Points
     from .tracer import _cam_array, _valid
 
     H, W = kind.shape
@@ -81,7 +81,7 @@ def flux_star_image(scene, camera, out_f, kind, dop, blackbody, shift, velocity)
     orders = np.array(sorted(scene.orders), np.int64)
     surface_swept = np.where((kind == K.TRIANGLE) | (kind == K.LINE), out_f[..., 8], np.inf)
     for o in scene.objects:
-        if not isinstance(o, Points) or o.radiance != "blackbody":
+        if object_kind(o).draw is not DrawKind.POINT or o.radiance != "blackbody":
             continue
         idx = np.nonzero(_valid(o.positions))[0]
         if len(idx) == 0:

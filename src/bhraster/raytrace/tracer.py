@@ -35,7 +35,8 @@ import numpy as np
 from .. import R_MAX, R_MIN
 from ..colour import LUT_T_MIN, blackbody_rgb
 from ..errors import InputError
-from ..scene.objects import DirectionalLight, Lines, Mesh, Points
+from ..render.packing import DrawKind, mesh_normals, object_kind
+from ..scene.objects import DirectionalLight
 from . import kernel as K
 from .bvh import BVH
 from .stars import flux_star_image
@@ -171,12 +172,6 @@ def check_static(scene) -> None:
                              f"moves on the world line {type(m).__name__}); render this scene with bhraster render")
 
 
-def _vertex_normals(mesh):
-    from ..render.renderer import _vertex_normals as vn  # the rasterizer's own normals
-
-    return vn(mesh)
-
-
 def _valid(p):
     r = np.linalg.norm(p, axis=-1)
     return (r >= R_MIN) & (r <= R_MAX)
@@ -193,10 +188,11 @@ class _Prepared:
         magnify = bool(scene.magnification)
         hwmax = 1.0
         for j, o in enumerate(scene.objects):
-            if isinstance(o, Mesh):
+            draw = object_kind(o).draw
+            if draw is DrawKind.TRI:
                 if len(o.faces) == 0:
                     continue
-                nrm = o.normals if o.normals is not None else _vertex_normals(o)
+                nrm = mesh_normals(o)  # the rasterizer's own normals
                 self.normals[j] = nrm
                 ok = np.any(_valid(o.positions)[o.faces], axis=1)  # hits are clipped to valid radii
                 f = o.faces[ok]
@@ -205,7 +201,7 @@ class _Prepared:
                 tri_single.append(np.full(len(f), not o.material.double_sided))
                 tri_obj.append(np.full(len(f), j))
                 tri_face.append(np.nonzero(ok)[0])
-            elif isinstance(o, Lines):
+            elif draw is DrawKind.LINE:
                 if len(o.segments) == 0:
                     continue
                 s = o.segments
@@ -218,7 +214,7 @@ class _Prepared:
                 seg_obj.append(np.full(ok.sum(), j))
                 seg_loc.append(np.nonzero(ok)[0])
                 hwmax = max(hwmax, hw)
-            elif isinstance(o, Points):
+            else:  # DrawKind.POINT
                 ok = _valid(o.positions)
                 r0 = 0.5 * o.size_px
                 seg_a.append(o.positions[ok])
@@ -228,8 +224,6 @@ class _Prepared:
                 seg_obj.append(np.full(ok.sum(), j))
                 seg_loc.append(np.nonzero(ok)[0])
                 hwmax = max(hwmax, (4.0 * r0 if magnify else max(r0, 0.5)) + 1.0)
-            else:
-                raise InputError(f"the ray tracer cannot draw scene objects of type {type(o).__name__}")
         cat = lambda xs, shape, dt=np.float64: (np.concatenate(xs).astype(dt) if xs else np.zeros(shape, dt))
         self.tri_p = np.ascontiguousarray(cat(tri_p, (0, 3, 3)))
         self.tri_n = np.ascontiguousarray(cat(tri_n, (0, 3, 3)))
@@ -439,7 +433,7 @@ def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> Trace
         obj_id[lm] = prep.seg_obj[out_i[..., 1][lm]]
     for j, o in enumerate(scene.objects):
         sel = (obj_id == j) & tm
-        if sel.any() and isinstance(o, Mesh):
+        if sel.any() and object_kind(o).draw is DrawKind.TRI:
             prim = out_i[..., 1][sel]
             face = o.faces[prep.tri_face[prim]]
             a = out_f[..., 0][sel][:, None]
@@ -477,7 +471,7 @@ def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> Trace
                     rgb += col * (base * (m.ambient + m.diffuse * diff)[:, None] + m.specular * spec[:, None])
             img[sel] = rgb
         sel = (obj_id == j) & lm
-        if sel.any() and isinstance(o, Lines):
+        if sel.any() and object_kind(o).draw is DrawKind.LINE:
             loc = prep.seg_loc[out_i[..., 1][sel]]
             sg = o.segments[loc]
             t = out_f[..., 0][sel]

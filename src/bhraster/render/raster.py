@@ -4,20 +4,24 @@ Depth is the normalised ray length written by the projection (clip.z = depth·w)
 order share one depth test (`less`). Meshes and lines write depth; point sprites are added on top
 (depth tested, not written, additive blending). Colour target rgba16float, linear; read back to numpy.
 
-Meshes are drawn indexed ("tri_indexed"): a compute pass in the same command buffer turns each job's
+Each draw names its pipeline with a DrawPipeline (draw kind, indexed, single-sided).
+Meshes are drawn indexed (DrawPipeline(TRI, indexed=True)): a compute pass in the same command buffer turns each job's
 finished triangle list into a 32-bit index buffer (triangle_indices.wgsl), so the vertex stage shades
 each pool vertex once rather than once per triangle corner, and turns triangles that cover no pixel
 centre into zero-area ones (lavapipe, teapot at 1280×720: the raster stage −30 % CPU time from the
 indexing; pixel-identical). The wireframe overlay needs per-corner barycentrics and keeps the
-non-indexed draw ("tri": 3 vertices per triangle pulled from the list).
+non-indexed draw (DrawPipeline(TRI): 3 vertices per triangle pulled from the list).
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 import wgpu
 
 from ..colour import LUT_T_MAX, LUT_T_MIN, blackbody_lut
+from .packing import DrawKind
 from .projection import _read, dispatch_size, storage_entry
 
 COLOR_FORMAT = wgpu.TextureFormat.rgba16float
@@ -25,6 +29,18 @@ DEPTH_FORMAT = wgpu.TextureFormat.depth32float
 _VS = wgpu.ShaderStage.VERTEX
 _VF = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
 
+
+class DrawPipeline(NamedTuple):
+    """The raster pipeline of a draw: its draw kind, and for meshes whether it is drawn through an index
+    buffer (indexed) and culls back faces (single_sided: mesh.wgsl SINGLE_SIDED)."""
+
+    kind: DrawKind
+    indexed: bool = False
+    single_sided: bool = False
+
+
+#: The order of the draws in the render pass: meshes, then lines, then point sprites.
+DRAW_ORDER = {DrawKind.TRI: 0, DrawKind.LINE: 1, DrawKind.POINT: 2}
 
 def render_source(name: str, blackbody: bool = True) -> str:
     """WGSL of a render pass: flat ray stubs (never called) + projection structs + black body + pass."""
@@ -65,17 +81,18 @@ class Raster:
         device.queue.write_texture({"texture": white}, bytes([255] * 4), {"bytes_per_row": 4}, (1, 1, 1))
         self.white_view = white.create_view()
         add = {"operation": "add", "src_factor": "one", "dst_factor": "one"}
-        # meshes: "tri" / "tri_indexed" for double-sided materials, with "/single" for single-sided ones
-        # (mesh.wgsl SINGLE_SIDED: a shader that may discard loses the early depth test on llvmpipe)
-        mesh = {f"{kind}{suffix}": self._pipeline("mesh.wgsl", self.material_layout, self.data3_layout, True, None,
-                                                  frame_layout, vertex_entry=entry,
-                                                  constants={"SINGLE_SIDED": bool(suffix)})
-                for kind, entry in (("tri", "vs_main"), ("tri_indexed", "vs_indexed")) for suffix in ("", "/single")}
+        # meshes: indexed or not, double- or single-sided (mesh.wgsl SINGLE_SIDED: a shader that may
+        # discard loses the early depth test on llvmpipe)
+        mesh = {DrawPipeline(DrawKind.TRI, indexed, single): self._pipeline(
+                    "mesh.wgsl", self.material_layout, self.data3_layout, True, None, frame_layout,
+                    vertex_entry="vs_indexed" if indexed else "vs_main", constants={"SINGLE_SIDED": single})
+                for indexed in (False, True) for single in (False, True)}
         self.pipelines = {
             **mesh,
-            "line": self._pipeline("lines.wgsl", self.style_layout, self.data3_layout, True, None, frame_layout),
-            "point": self._pipeline("points.wgsl", self.style_layout, self.data2_layout, False,
-                                    {"color": add, "alpha": add}, frame_layout),
+            DrawPipeline(DrawKind.LINE): self._pipeline("lines.wgsl", self.style_layout, self.data3_layout, True,
+                                                        None, frame_layout),
+            DrawPipeline(DrawKind.POINT): self._pipeline("points.wgsl", self.style_layout, self.data2_layout, False,
+                                                         {"color": add, "alpha": add}, frame_layout),
         }
         module = device.create_shader_module(code=render_source("shadow.wgsl", blackbody=False))
         shadow_layout = device.create_pipeline_layout(bind_group_layouts=[frame_layout])
@@ -175,12 +192,12 @@ class Raster:
         return group, buf
 
     def draw(self, frame_group, draws, width: int, height: int, background) -> None:
-        """draws: (kind, group1, group2, vertex_count, instance_count[, index]), meshes and lines before
-        points (mesh kinds "tri", "tri_indexed", + "/single" for single-sided materials); "tri_indexed" carries index = (index-pass bind group, index buffer) and
-        vertex_count = 3 × triangles."""
+        """draws: (DrawPipeline, group1, group2, vertex_count, instance_count[, index]), drawn in DRAW_ORDER
+        (meshes and lines before points); an indexed mesh draw carries index = (index-pass bind group,
+        index buffer) and vertex_count = 3 × triangles."""
         color, cview, dview, msaa = self.targets(width, height)
         enc = self.device.create_command_encoder()
-        indexed = [d for d in draws if d[0].startswith("tri_indexed") and d[3] > 0]
+        indexed = [d for d in draws if d[0].indexed and d[3] > 0]
         if indexed:  # index buffers from the triangle lists, before the render pass
             cp = enc.begin_compute_pass()
             cp.set_pipeline(self.index_pipeline)
@@ -198,15 +215,14 @@ class Raster:
                                       "depth_clear_value": 1.0})
         if not self.shadow_mask:
             self._draw_fullscreen(rp, self.shadow, frame_group)
-        order = {"tri": 0, "tri_indexed": 0, "line": 1, "point": 2}
         masked = not self.shadow_mask  # the mask goes between the meshes and the lines and points
-        for kind, g1, g2, nv, ni, *index in sorted(draws, key=lambda d: order[d[0].split("/")[0]]):
-            if not masked and order[kind.split("/")[0]] > 0:
+        for pipeline, g1, g2, nv, ni, *index in sorted(draws, key=lambda d: DRAW_ORDER[d[0].kind]):
+            if not masked and DRAW_ORDER[pipeline.kind] > 0:
                 self._draw_fullscreen(rp, self.mask, frame_group)
                 masked = True
             if nv == 0 or ni == 0:
                 continue
-            rp.set_pipeline(self.pipelines[kind])
+            rp.set_pipeline(self.pipelines[pipeline])
             rp.set_bind_group(0, frame_group)
             rp.set_bind_group(1, g1)
             rp.set_bind_group(2, g2)

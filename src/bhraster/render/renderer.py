@@ -21,11 +21,12 @@ import wgpu
 from ..atomic import atomic_open
 from ..colour import RADIANCE_CODES
 from ..errors import InputError
-from ..scene.objects import DirectionalLight, Lines, Mesh, Points
+from ..scene.objects import DirectionalLight
 from .gpu import GPUFault, get_device, gpu_fault, max_binding_size
+from .packing import DrawKind, chunks, object_kind, pack_wverts
 from .projection import (FRAME_BYTES, ProjectionPass, TableBindings, dispatch_size, frame_uniform, storage_entry,
                          world_line_mode, world_lines)
-from .raster import Raster
+from .raster import DrawPipeline, Raster
 from .subdivision import Budget, Job, Subdivider
 
 _ALL = wgpu.ShaderStage.COMPUTE | wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
@@ -64,48 +65,6 @@ class FrameStats:
                 f"budget hits {self.budget_hits}); {t}")
 
 
-def _wverts(positions, temperature=None, normals=None, uvs=None, colors=None, velocities=None,
-            line_id: int = 0) -> np.ndarray:
-    """Pack struct WVert (project.wgsl): (N, 20) float32 (colour factor 1 where not given); line_id > 0:
-    the vertices follow world line line_id − 1 of the frame (vel.w)."""
-    n = len(positions)
-    a = np.zeros((n, 20), np.float32)
-    a[:, 0:3] = positions
-    if temperature is not None:
-        a[:, 3] = temperature
-    if normals is not None:
-        a[:, 4:7] = normals
-    if uvs is not None:
-        a[:, 8:10] = uvs
-    a[:, 12:15] = 1.0 if colors is None else colors
-    if velocities is not None:
-        a[:, 16:19] = velocities
-    a[:, 19] = line_id
-    return a
-
-
-#: Largest chunk of one object in one Job (vertices / primitives): with the ×4 growth of a level they
-#: stay far below one storage binding (128 MiB: 2.2M projected vertices, 8M primitives).
-CHUNK_PRIMS = 1 << 18
-CHUNK_POINTS = 1 << 20
-
-
-def _chunks(wv: np.ndarray, prims: np.ndarray | None):
-    """Split an object into pieces of at most CHUNK_PRIMS primitives (CHUNK_POINTS points), each with its
-    own compact vertex list. Pieces share bit-identical vertices along their borders, so per-edge
-    subdivision stays crack-free across them."""
-    if prims is None:
-        return [(wv[i:i + CHUNK_POINTS], None) for i in range(0, len(wv), CHUNK_POINTS)]
-    if len(prims) <= CHUNK_PRIMS:
-        return [(wv, prims)]
-    out = []
-    for i in range(0, len(prims), CHUNK_PRIMS):
-        part = prims[i:i + CHUNK_PRIMS]
-        used, inverse = np.unique(part, return_inverse=True)
-        out.append((wv[used], inverse.reshape(part.shape).astype(np.uint32)))
-    return out
-
-
 class _ObjectGPU:
     """GPU copies of one scene object: per image order a list of Jobs (chunks), its style/material bind
     group."""
@@ -115,33 +74,17 @@ class _ObjectGPU:
         self.line_id = line_id
         self.style = self.material = self.texture = None
         d = r.device
-        if isinstance(obj, Points):
-            self.kind = "point"
-            wv, prims = _wverts(obj.positions, obj.temperature, colors=obj.brightness[:, None],
-                                velocities=obj.velocities, line_id=line_id), None
-            style = np.array([*obj.color, RADIANCE_CODES[obj.radiance], obj.size_px, 0.0, 0.0, 0.0], np.float32)
-            self.style = d.create_buffer_with_data(data=style.tobytes(),
-                                                   usage=_STYLE_USAGE)
+        kind = object_kind(obj)
+        self.kind = kind.draw
+        wv, prims = kind.pack(obj, line_id)
+        if kind.style is not None:  # points and lines: a style buffer
+            self.style = d.create_buffer_with_data(data=kind.style(obj).tobytes(), usage=_STYLE_USAGE)
             self.group1 = r.raster_style_group(self.style)
-        elif isinstance(obj, Lines):
-            self.kind = "line"
-            wv = _wverts(obj.positions, obj.temperature, velocities=obj.velocities, line_id=line_id)
-            prims = obj.segments.astype(np.uint32)
-            style = np.array([*obj.color, RADIANCE_CODES[obj.radiance], obj.width_px, 0.0, 0.0, 0.0], np.float32)
-            self.style = d.create_buffer_with_data(data=style.tobytes(), usage=_STYLE_USAGE)
-            self.group1 = r.raster_style_group(self.style)
-        elif isinstance(obj, Mesh):
-            self.kind = "tri"
-            t = obj.temperatures if obj.temperatures is not None else (obj.material.temperature or 0.0)
-            wv = _wverts(obj.positions, t, obj.normals if obj.normals is not None else _vertex_normals(obj),
-                         obj.uvs, obj.colors, obj.velocities, line_id)
-            prims = obj.faces.astype(np.uint32)
+        else:  # meshes: a Material buffer (update_material) and the texture
             self.material = d.create_buffer(size=12 * 16, usage=_STYLE_USAGE)
             self.texture, view = r.raster.texture(obj.material.texture)
             self.group1 = r.raster_material_group(self.material, view)
-        else:
-            raise InputError(f"unknown scene object {type(obj).__name__}")
-        pieces = _chunks(wv, prims)
+        pieces = chunks(wv, prims)
         self.jobs = {k: [Job(d, r.budget, self.kind, k, w, p) for w, p in pieces] for k in orders}
         self._draw_groups = {}
         self._index_buffers = {}
@@ -205,17 +148,6 @@ class _ObjectGPU:
                 for i, n in enumerate(names)])
             self._draw_groups[id(job)] = g = (key, grp)
         return g[1]
-
-
-def _vertex_normals(mesh: Mesh) -> np.ndarray:
-    """Area-weighted vertex normals (zero where undefined: shaded as facing the viewer)."""
-    p, f = mesh.positions, mesh.faces
-    fn = np.cross(p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]])
-    n = np.zeros_like(p)
-    for j in range(3):
-        np.add.at(n, f[:, j], fn)
-    ln = np.linalg.norm(n, axis=1, keepdims=True)
-    return np.where(ln > 0, n / np.where(ln > 0, ln, 1.0), 0.0)
 
 
 class Renderer:
@@ -370,7 +302,7 @@ class Renderer:
         cp.set_pipeline(self.projection.pipeline_for(wl_mode))
         jobs = []
         for og in ogs:
-            if og.kind == "point":
+            if og.kind is DrawKind.POINT:
                 d.queue.write_buffer(og.style, 16, struct.pack("f", og.obj.size_px) +
                                      struct.pack("f", 1.0 if scene.magnification else 0.0))
             stats.primitives_in += og.obj.n_primitives * len(orders)
@@ -393,20 +325,20 @@ class Renderer:
         # 3. raster, all orders into one frame
         draws = []
         for og in ogs:
-            if og.kind == "tri":
+            if og.kind is DrawKind.TRI:
                 og.update_material(d, lights, self.wireframe_color if self.wireframe else None)
             for j in (j for k in orders for j in og.jobs[k]):
-                if og.kind == "point":
-                    draws.append(("point", og.group1, og.draw_group(self, j), 6, j.n_base_verts))
+                if og.kind is DrawKind.POINT:
+                    draws.append((DrawPipeline(DrawKind.POINT), og.group1, og.draw_group(self, j), 6, j.n_base_verts))
                     stats.primitives_out += j.n_base_verts
                 else:
-                    nv, ni = (3 * j.n_done, 1) if og.kind == "tri" else (6, j.n_done)
-                    sided = "" if og.kind != "tri" or og.obj.material.double_sided else "/single"
-                    if og.kind == "tri" and self.indexed_draw and not self.wireframe:
-                        draws.append(("tri_indexed" + sided, og.group1, og.draw_group(self, j), nv, ni,
+                    nv, ni = (3 * j.n_done, 1) if og.kind is DrawKind.TRI else (6, j.n_done)
+                    single = og.kind is DrawKind.TRI and not og.obj.material.double_sided
+                    if og.kind is DrawKind.TRI and self.indexed_draw and not self.wireframe:
+                        draws.append((DrawPipeline(og.kind, True, single), og.group1, og.draw_group(self, j), nv, ni,
                                       og.index_buffer(self, j)))
                     else:
-                        draws.append((og.kind + sided, og.group1, og.draw_group(self, j), nv, ni))
+                        draws.append((DrawPipeline(og.kind, False, single), og.group1, og.draw_group(self, j), nv, ni))
                     stats.primitives_out += j.n_done
                     stats.primitives_culled += j.n_culled
                     stats.levels = max(stats.levels, j.levels)
@@ -435,7 +367,8 @@ class Renderer:
         pts = np.asarray(positions, float).reshape(-1, 3)
         lines = [] if motion is None else [motion]
         d.queue.write_buffer(self.frame_buf, 0, frame_uniform(camera, 1.0, self.cull_px, self.flat, lines, (order,)))
-        job = Job(d, Budget(1 << 30, max_binding_size(), 16), "point", order, _wverts(pts, line_id=len(lines)), None)
+        job = Job(d, Budget(1 << 30, max_binding_size(), 16), DrawKind.POINT, order,
+                  pack_wverts(pts, line_id=len(lines)), None)
         d.queue.write_buffer(job.info, 0, struct.pack("4I", len(pts), order, 0, 0))
         enc = d.create_command_encoder()
         cp = enc.begin_compute_pass()

@@ -17,20 +17,26 @@ textures/*.png (sRGB), blackbody.bin (the colour model's float32 (T_MIN..T_MAX, 
 scene.json (camera, orders, thresholds, background, exposure and tone-map settings, lights, materials,
 sprite/line styles with each object's radiance mode and `radiance_codes`, the values the shaders read
 for the modes: bhraster.colour.RADIANCE_CODES). The vertex attributes are exactly the WVert columns
-the Python renderer uploads (render/renderer.py _wverts).
+the Python renderer uploads (bhraster.render.packing).
 """
 
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import os
 from pathlib import Path
 
 import numpy as np
+from PIL import Image
 
-from ..errors import InputError
 from ..atomic import write_atomic
+from ..colour import LUT_T_MAX, LUT_T_MIN, RADIANCE_CODES, blackbody_lut
+from ..errors import InputError
+from ..render.packing import DrawKind, chunks, object_kind
+from ..render.projection import pack_world_lines, world_lines
+from ..scene.objects import DirectionalLight
 from .gltf import GlbWriter
 
 TABLES_FORMAT = "bhraster-web-tables"
@@ -153,24 +159,21 @@ def _write(path: Path, data: bytes) -> None:
 # -- scenes -----------------------------------------------------------------------------------------
 
 def _png_bytes(image: np.ndarray) -> bytes:
-    import io
-
-    from PIL import Image
-
+    """PNG bytes of an (H, W, 3 or 4) uint8 image (RGB or RGBA)."""
     buf = io.BytesIO()
     mode = "RGBA" if image.shape[2] == 4 else "RGB"
     Image.fromarray(np.ascontiguousarray(image), mode).save(buf, format="PNG")
     return buf.getvalue()
 
 
-def _attributes(wv: np.ndarray, kind: str) -> dict:
-    """glTF attributes of packed WVerts (N, 20): the columns the renderer uploads."""
+def _attributes(wv: np.ndarray, draw: DrawKind) -> dict:
+    """glTF attributes of packed WVerts (N, 20; render.packing): the columns the renderer uploads."""
     a = {"POSITION": wv[:, 0:3], "_TEMPERATURE": wv[:, 3]}
-    if kind == "tri":
+    if draw is DrawKind.TRI:
         a["NORMAL"] = wv[:, 4:7]
         a["TEXCOORD_0"] = wv[:, 8:10]
         a["COLOR_0"] = wv[:, 12:15]
-    elif kind == "point":
+    elif draw is DrawKind.POINT:
         a["_BRIGHTNESS"] = wv[:, 12]
     if np.any(wv[:, 16:19] != 0):
         a["_VELOCITY"] = wv[:, 16:19]
@@ -181,11 +184,6 @@ def _attributes(wv: np.ndarray, kind: str) -> dict:
 
 def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
     """(scene.json content, the glTF writer, {relative path: bytes} of textures) of a Scene + Camera."""
-    from ..colour import LUT_T_MAX, LUT_T_MIN, RADIANCE_CODES
-    from ..render.projection import pack_world_lines, world_lines
-    from ..render.renderer import _chunks, _vertex_normals, _wverts
-    from ..scene.objects import DirectionalLight, Lines, Mesh, Points
-
     g = GlbWriter()
     files = {}
     objects = []
@@ -196,24 +194,15 @@ def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
     lines, line_ids = world_lines(objs)
     packed_lines, keys = pack_world_lines(lines)
     for i, obj in enumerate(objs):
-        if isinstance(obj, Points):
-            kind, mode = "point", 0
-            wv, prims = _wverts(obj.positions, obj.temperature, colors=obj.brightness[:, None],
-                                velocities=obj.velocities), None
-            desc = {"kind": "points", "color": list(obj.color), "size_px": obj.size_px, "radiance": obj.radiance}
-            material = None
-        elif isinstance(obj, Lines):
-            kind, mode = "line", 1
-            wv, prims = _wverts(obj.positions, obj.temperature, velocities=obj.velocities), obj.segments
-            desc = {"kind": "lines", "color": list(obj.color), "width_px": obj.width_px, "radiance": obj.radiance}
-            material = None
-        elif isinstance(obj, Mesh):
-            kind, mode = "tri", 4
+        kind = object_kind(obj)
+        wv, prims = kind.pack(obj, line_ids[i])
+        material = None
+        if kind.draw is DrawKind.POINT:
+            desc = {"kind": kind.name, "color": list(obj.color), "size_px": obj.size_px, "radiance": obj.radiance}
+        elif kind.draw is DrawKind.LINE:
+            desc = {"kind": kind.name, "color": list(obj.color), "width_px": obj.width_px, "radiance": obj.radiance}
+        else:
             m = obj.material
-            t = obj.temperatures if obj.temperatures is not None else (m.temperature or 0.0)
-            wv = _wverts(obj.positions, t, obj.normals if obj.normals is not None else _vertex_normals(obj),
-                         obj.uvs, obj.colors, obj.velocities)
-            prims = obj.faces
             tex_uri, tex_index = None, None
             if m.texture is not None:  # one PNG per distinct image
                 key = id(m.texture)
@@ -227,16 +216,13 @@ def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
                    "emissive": m.emissive, "ambient": m.ambient, "diffuse": m.diffuse, "specular": m.specular,
                    "shininess": m.shininess, "double_sided": m.double_sided}
             material = g.add_material(m.color, tex_index, m.double_sided, {"bhraster": mat})
-            desc = {"kind": "mesh", "material": mat}
-        else:
-            raise InputError(f"cannot export scene object {type(obj).__name__}")
-        wv[:, 19] = line_ids[i]
+            desc = {"kind": kind.name, "material": mat}
         desc["worldline"] = line_ids[i]
         desc["pieces"] = []
         desc["vertices"] = int(len(wv))
         desc["primitives"] = int(obj.n_primitives)
-        for w, p in _chunks(wv, None if prims is None else np.asarray(prims, np.uint32)):
-            desc["pieces"].append(g.add_primitive(mode, _attributes(w, kind), p,
+        for w, p in chunks(wv, prims):
+            desc["pieces"].append(g.add_primitive(kind.gltf_mode, _attributes(w, kind.draw), p,
                                                   {"bhraster": {"object": i, "kind": desc["kind"]}}, material))
         objects.append(desc)
     lights = list(scene.lights) or [DirectionalLight()]
@@ -269,8 +255,6 @@ def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
 def export_scene(scene, camera, out_dir, name: str = "scene") -> dict:
     """Write scene.glb, textures/*.png, blackbody.bin and scene.json (last) into out_dir; returns the
     scene.json document (with a sha256 per file)."""
-    from ..colour import blackbody_lut
-
     out = Path(out_dir)
     _make_dir(out)
     doc, g, files = scene_document(scene, camera, name)

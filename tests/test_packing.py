@@ -1,0 +1,54 @@
+"""The kind registry and the vertex packing (bhraster.render.packing)."""
+
+import numpy as np
+import pytest
+
+from bhraster.errors import InputError
+from bhraster.render import packing
+from bhraster.render.packing import DrawKind, chunks, object_kind
+from bhraster.scene import Lines, Material, Mesh, Points
+
+
+def _quad():
+    pos = np.array([[10.0, 0, 0], [10, 1, 0], [10, 1, 1], [10, 0, 1]])
+    return pos, np.array([[0, 1, 2], [0, 2, 3]])
+
+
+def test_each_kind_declares_draw_kind_name_and_mode():
+    pos, faces = _quad()
+    got = [(k.draw, k.name, k.gltf_mode) for k in map(object_kind, (
+        Points(pos), Lines(pos, [[0, 1], [2, 3]]), Mesh(pos, faces, Material(temperature=5000.0))))]
+    assert got == [(DrawKind.POINT, "points", 0), (DrawKind.LINE, "lines", 1), (DrawKind.TRI, "mesh", 4)]
+    with pytest.raises(InputError, match="unknown scene object str"):
+        object_kind("not an object")
+
+
+def test_mesh_packing_follows_the_wvert_layout():
+    """Columns as project.wgsl's struct WVert: position, temperature, normal, uv, colour, velocity."""
+    pos, faces = _quad()
+    uvs = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    vel = np.tile([0.1, 0.2, 0.0], (4, 1))
+    mesh = Mesh(pos, faces, Material(temperature=4000.0), uvs=uvs, colors=np.full((4, 3), 0.5), velocities=vel)
+    wv, prims = object_kind(mesh).pack(mesh, 3)
+    assert wv.shape == (4, packing.WVERT_FLOATS) and wv.dtype == np.float32
+    assert np.array_equal(wv[:, 0:3], pos) and np.all(wv[:, 3] == 4000.0)
+    # the quad lies in the plane x = 10, wound towards +x: the area-weighted normals are +x
+    assert np.allclose(wv[:, 4:7], [1.0, 0.0, 0.0])
+    assert np.array_equal(wv[:, 8:10], uvs) and np.all(wv[:, 12:15] == 0.5)
+    assert np.allclose(wv[:, 16:19], vel) and np.all(wv[:, 19] == 3)
+    assert prims.dtype == np.uint32 and np.array_equal(prims, faces)
+    pts = Points(pos, brightness=[1.0, 2.0, 3.0, 4.0])
+    wv, prims = object_kind(pts).pack(pts, 0)
+    assert prims is None and np.array_equal(wv[:, 12:15], np.repeat([[1.0], [2.0], [3.0], [4.0]], 3, axis=1))
+
+
+def test_chunks_keep_every_primitive_with_its_vertices(monkeypatch):
+    monkeypatch.setattr(packing, "CHUNK_PRIMS", 3)
+    rng = np.random.default_rng(1)
+    wv = rng.random((40, packing.WVERT_FLOATS)).astype(np.float32)
+    prims = rng.integers(0, 40, (10, 3)).astype(np.uint32)
+    pieces = chunks(wv, prims)
+    assert [len(p) for _, p in pieces] == [3, 3, 3, 1]
+    rebuilt = np.concatenate([w[p] for w, p in pieces])
+    assert np.array_equal(rebuilt, wv[prims])
+    assert all(len(w) <= 9 for w, _ in pieces)  # each piece holds only the vertices it uses
