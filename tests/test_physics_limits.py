@@ -267,3 +267,22 @@ def test_p_on_top_of_v_is_locally_flat(solve, v, phi):
     assert abs(length / (chord * math.sqrt(1 - u)) - 1) <= 1e-8
     assert abs(float(s["time"]) / (length / (1 - u)) - 1) <= 1e-8
     assert abs(float(s["magnification"]) - 1) <= 1e-5
+
+
+def test_broadcast_arguments_raise_no_library_warning():
+    """solve_rays on scalars broadcast against a one-element array: no warning from numpy or numba
+    reaches the user (numpy warns when the flags of a contiguous broadcast view are read, as numba's
+    dispatcher does)."""
+    import warnings
+
+    from bhraster.physics import solve_rays
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        s = solve_rays(np.array([10.0]), 1.0, 20.0, 0)
+    assert s.psi.shape == (1,) and np.all(np.isfinite(s.psi))
+    view = np.broadcast_arrays(np.zeros(1), np.asarray(0))[1].ravel()  # control: what the check would see
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(FutureWarning):
+            view.flags.writeable  # noqa: B018

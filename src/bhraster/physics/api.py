@@ -39,11 +39,12 @@ def solve_rays(p, phi, v, order, full=True) -> RaySolution:
     [0, π]; order: image order k ∈ {0, 1, 2, 3}.  Arguments broadcast against each other.
     full=False computes only ψ, γ and the impact parameter (about twice as fast).
     """
-    p, phi, v, order = np.broadcast_arrays(
-        np.asarray(p, dtype=np.float64), np.asarray(phi, dtype=np.float64),
-        np.asarray(v, dtype=np.float64), np.asarray(order, dtype=np.int64))
-    shape = p.shape
-    flat = [np.ascontiguousarray(a.ravel()) for a in (p, phi, v, order)]
+    args = [np.asarray(p, dtype=np.float64), np.asarray(phi, dtype=np.float64),
+            np.asarray(v, dtype=np.float64), np.asarray(order, dtype=np.int64)]
+    shape = np.broadcast_shapes(*(x.shape for x in args))
+    # C-contiguous, writeable 1-D copies where broadcasting gives read-only views (np.broadcast_to;
+    # numba would compile another signature for read-only arrays)
+    flat = [np.require(np.broadcast_to(x, shape).ravel(), requirements=("C", "W")) for x in args]
     out = np.empty((flat[0].shape[0], 6), dtype=np.float64)
     solve_many(flat[0], flat[1], flat[2], flat[3], out, bool(full))
     with np.errstate(invalid="ignore", divide="ignore"):
