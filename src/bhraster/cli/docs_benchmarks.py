@@ -166,6 +166,24 @@ def fuzz(d: dict) -> list[str]:
         ("loader", "cases", "loaded", "refused (one line)", "broken", "seconds"), rows)
 
 
+def compare(d: dict) -> list[str]:
+    """`bhraster bench compare --json`: the rasterizer against the reference ray tracer per scene."""
+    t = d["targets"]
+    head = (f"{d['width']}×{d['height']}, orders {', '.join(map(str, d['orders']))}, "
+            f"{d['samples_per_side']}×{d['samples_per_side']} reference rays per boundary pixel; targets: classified "
+            f"differently ≤ {100 * t['class_diff']:g} %, unambiguous edge p99 ≤ {t['edge_p99_px']:g} px and max ≤ "
+            f"{t['edge_max_px']:g} px, |signed mean offset| ≤ {t['edge_offset_abs_px']:g} px:")
+    rows = [(m["scene"], f"{100 * m['class_diff']:.3f} % ({100 * m['class_diff_unambiguous']:.3f} %)",
+             f"{100 * m['ambiguous_share']:.2f} % ({100 * m['ambiguous_edge_share']:.0f} %)",
+             f"{m['edge_p99_px']:.1f} / {m['edge_max_px']:.2f} ({m['edge_max_all_px']:.2f}) px",
+             _int(m["edge_pixels_over_2px"]), f"{m['edge_offset_mean_px']:+.3f} px ({_int(m['edge_offset_crossings'])})",
+             _fix(m["colour_diff_mean_objects"], 2), "met" if m["meets_targets"] else "not met")
+            for m in d["scenes"]]
+    return [head, ""] + _table(("scene", "classified differently (unambiguous)", "ambiguous share (of edge pixels)",
+                                "edge p99 / max (all) px", "edge pixels over 2 px", "signed mean offset (crossings)",
+                                "colour diff, objects", "targets"), rows)
+
+
 #: Section name -> (JSON file in docs/benchmarks/, the function that writes its table).
 SECTIONS: dict[str, tuple[str, Callable[[dict], list[str]]]] = {
     "table3": ("table3-cpu-lavapipe.json", table3),
@@ -177,6 +195,7 @@ SECTIONS: dict[str, tuple[str, Callable[[dict], list[str]]]] = {
     "tables-report-photon-sphere": ("tables-report-orders0123-cpu.json", tables_report_photon_sphere),
     "shadow": ("shadow-cpu-lavapipe.json", shadow),
     "fuzz": ("fuzz-cpu.json", fuzz),
+    "compare": ("compare-640x360.json", compare),
 }
 
 _BLOCK = re.compile(r"(<!-- begin bench ([\w-]+) -->\n)(.*?)(<!-- end bench ([\w-]+) -->)", re.S)
