@@ -49,6 +49,30 @@ def test_chunks_keep_every_primitive_with_its_vertices(monkeypatch):
     prims = rng.integers(0, 40, (10, 3)).astype(np.uint32)
     pieces = chunks(wv, prims)
     assert [len(p) for _, p in pieces] == [3, 3, 3, 1]
-    rebuilt = np.concatenate([w[p] for w, p in pieces])
-    assert np.array_equal(rebuilt, wv[prims])
+    rebuilt = np.concatenate([w[p] for w, p in pieces]).reshape(10, -1)
+    expected = wv[prims].reshape(10, -1)
+    order = lambda a: a[np.lexsort(a.T[::-1])]  # the same primitives, in the pieces' (Morton) order
+    assert np.array_equal(order(rebuilt), order(expected))
     assert all(len(w) <= 9 for w, _ in pieces)  # each piece holds only the vertices it uses
+
+
+def test_chunks_are_compact_patches(monkeypatch):
+    """A grid whose triangle list alternates between two far-apart halves (the worst order for a plain
+    split) is cut into patches: every piece holds about as many vertices as a compact patch needs
+    (control: split in list order, each piece spans both halves and shares no edge inside itself)."""
+    monkeypatch.setattr(packing, "CHUNK_PRIMS", 128)
+    n = 32
+    ij = np.stack(np.meshgrid(np.arange(n + 1), np.arange(n + 1), indexing="ij"), -1).reshape(-1, 2)
+    pos = np.concatenate([ij, np.zeros((len(ij), 1))], 1).astype(np.float32)
+    wv = np.zeros((len(pos), packing.WVERT_FLOATS), np.float32)
+    wv[:, :3] = pos
+    quads = [(i * (n + 1) + j, (i + 1) * (n + 1) + j, i * (n + 1) + j + 1, (i + 1) * (n + 1) + j + 1)
+             for i in range(n) for j in range(n)]
+    upper = np.array([(a, b, c) for a, b, c, d in quads], np.uint32)
+    lower = np.array([(c, b, d) for a, b, c, d in quads], np.uint32)
+    prims = np.concatenate([upper, lower])  # all upper triangles, then all lower ones
+    pieces = chunks(wv, prims)
+    assert sum(len(p) for _, p in pieces) == len(prims)
+    assert max(len(w) for w, _ in pieces) <= 90  # a patch of 8 × 8 quads has 81 vertices
+    plain = [np.unique(prims[i:i + 128]).size for i in range(0, len(prims), 128)]
+    assert min(plain) > 150  # control: the list-order split of the same triangles

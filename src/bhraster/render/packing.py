@@ -86,15 +86,30 @@ def mesh_normals(mesh: Mesh) -> np.ndarray:
     return mesh.normals if mesh.normals is not None else vertex_normals(mesh)
 
 
+def morton_order(points: np.ndarray) -> np.ndarray:
+    """Indices that sort points (M, 3) along a Z-order (Morton) curve over their bounding box, 10 bits per
+    axis: consecutive runs of the result are compact patches (stable for equal codes)."""
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    q = ((points - lo) / np.where(hi > lo, hi - lo, 1.0) * 1023.0).astype(np.uint64)
+    code = np.zeros(len(points), np.uint64)
+    for bit in range(10):
+        for axis in range(3):
+            code |= ((q[:, axis] >> np.uint64(bit)) & np.uint64(1)) << np.uint64(3 * bit + axis)
+    return np.argsort(code, kind="stable")
+
+
 def chunks(wv: np.ndarray, prims: np.ndarray | None) -> list:
     """Split an object's packed vertices wv (N, WVERT_FLOATS) and uint32 primitives (M, k) (None: points)
     into pieces [(wv, prims)] of at most CHUNK_PRIMS primitives (CHUNK_POINTS points), each with its own
-    compact vertex list. Pieces share bit-identical vertices along their borders, so per-edge
-    subdivision stays crack-free across them."""
+    compact vertex list. The primitives are taken in the Morton order of their centroids, so that each
+    piece is a compact patch of the object (few vertices and edges shared with other pieces, whatever
+    the order of the primitive list). Pieces share bit-identical vertices along their borders, so
+    per-edge subdivision stays crack-free across them."""
     if prims is None:
         return [(wv[i:i + CHUNK_POINTS], None) for i in range(0, len(wv), CHUNK_POINTS)]
     if len(prims) <= CHUNK_PRIMS:
         return [(wv, prims)]
+    prims = prims[morton_order(wv[prims, 0:3].astype(np.float64).mean(axis=1))]
     out = []
     for i in range(0, len(prims), CHUNK_PRIMS):
         part = prims[i:i + CHUNK_PRIMS]
