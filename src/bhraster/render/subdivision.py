@@ -338,74 +338,93 @@ class Subdivider:
     def run(self, frame_group, jobs: list[Job], world_lines: bool = True) -> None:
         """Subdivide every job of this frame (after projection of the base vertices); world_lines: some
         vertex follows a world line (else the passes without the moving-object code are used)."""
-        device = self.device
-        gather = self._gather
         for level in range(self.level_cap + 1):
             active = [j for j in jobs if j.n_in > 0]
             if not active:
                 break
-            finals = []
-            for j in active:
-                final = LEVEL_FINAL_CAP if level == self.level_cap else LEVEL_CONTINUE
-                new_verts, children, drawn = worst_case(j.kind, j.src == "base")
-                if final == LEVEL_CONTINUE:
-                    keep_work = j.n_in if j.src != "base" else 0
-                    ok = (j.ensure("verts", j.n_verts + new_verts * j.n_in, j.n_verts)
-                          and j.ensure("work", children * j.n_in, keep_work)
-                          and j.ensure("done", j.n_done + drawn * j.n_in, j.n_done))
-                    if not ok:
-                        final = LEVEL_FINAL_BUDGET
-                        j.budget_hit = True
-                if final != LEVEL_CONTINUE:  # the last level must fit whatever is left (beyond the budget)
-                    # (a final level 0 adds at most the midpoint of each edge that bends, subdivide_edges.wgsl)
-                    need = j.n_edges if j.kind == "tri" and j.src == "base" else new_verts * j.n_in
-                    j.ensure("verts", j.n_verts + need, j.n_verts, force=True)
-                    j.ensure("done", j.n_done + drawn * j.n_in, j.n_done, force=True)
-                finals.append(final)
-                device.queue.write_buffer(j.info, 0, pass_info(j.n_in, j.order, final, j.n_edges))
-                device.queue.write_buffer(j.caps_buf, 0, pack_struct(CAPS, _COMMON_WGSL, verts=j.caps["verts"],
-                                                                     work=j.caps["work"], done=j.caps["done"]))
-                device.queue.write_buffer(j.counters, 0, counters_bytes(j.n_verts, 0, j.n_done, j.n_culled, j.n_fans))
-            stride = COUNTERS.size
-            size = stride * len(active)
-            if gather is None or gather.size < size:
-                if gather is not None:
-                    gather.destroy()
-                gather = self._gather = device.create_buffer(
-                    size=max(2 * size, 256), usage=wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST)
-            enc = device.create_command_encoder()
-            cp = enc.begin_compute_pass()
-            for j in active:
-                cp.set_bind_group(0, frame_group)
-                if j.kind == "tri" and j.src == "base":  # level 0 of a mesh: edges, then triangles
-                    g_edge, g_tri = self._level0_groups(j)
-                    cp.set_pipeline(self.pipeline("edge", world_lines))
-                    cp.set_bind_group(1, self.tables.group(j.order))
-                    cp.set_bind_group(2, g_edge)
-                    cp.dispatch_workgroups(*dispatch_size(j.n_edges))
-                    cp.set_pipeline(self.pipeline("tri0", world_lines))
-                    cp.set_bind_group(1, self._empty_group)
-                    cp.set_bind_group(2, g_tri)
-                    cp.dispatch_workgroups(*dispatch_size(j.n_in))
-                    continue
-                cp.set_pipeline(self.pipeline(j.kind, world_lines))
-                cp.set_bind_group(1, self.tables.group(j.order))
-                cp.set_bind_group(2, self._group(j, j.src, j.dst()))
-                cp.dispatch_workgroups(*dispatch_size(j.n_in))
-            cp.end()
-            for i, j in enumerate(active):
-                enc.copy_buffer_to_buffer(j.counters, 0, gather, stride * i, stride)
-            device.queue.submit([enc.finish()])
-            raw = device.queue.read_buffer(gather, 0, size)
-            for i, (j, final) in enumerate(zip(active, finals)):
-                c = read_counters(raw[stride * i: stride * (i + 1)])
-                j.levels = level + 1
-                j.n_verts = min(c["verts"], j.caps["verts"])
-                j.n_done = min(c["done"], j.caps["done"])
-                j.n_culled = c["culled"]
-                j.n_fans = c["fans"]
-                if final != LEVEL_CONTINUE:
-                    j.n_in = 0
+            again = self._level(frame_group, active, level, world_lines, sized=())
+            if again:  # level 0 again for the meshes whose bending edges were only counted
+                self._level(frame_group, again, level, world_lines, sized=again)
+
+    def _level(self, frame_group, active: list[Job], level: int, world_lines: bool, sized) -> list[Job]:
+        """One subdivision level of the active jobs: list sizes, passes, counters read back. Returns the
+        meshes whose final level 0 must run again: their bending edges did not fit the budget, so this run
+        only counted them (the edge pass writes no vertex beyond the list's capacity), and their vertex
+        list is now sized to that count, beyond the budget. sized: jobs whose vertex list was so sized."""
+        device = self.device
+        gather = self._gather
+        finals, counted = [], []
+        for j in active:
+            final = LEVEL_FINAL_CAP if level == self.level_cap else LEVEL_CONTINUE
+            new_verts, children, drawn = worst_case(j.kind, j.src == "base")
+            if final == LEVEL_CONTINUE:
+                keep_work = j.n_in if j.src != "base" else 0
+                ok = (j.ensure("verts", j.n_verts + new_verts * j.n_in, j.n_verts)
+                      and j.ensure("work", children * j.n_in, keep_work)
+                      and j.ensure("done", j.n_done + drawn * j.n_in, j.n_done))
+                if not ok:
+                    final = LEVEL_FINAL_BUDGET
+                    j.budget_hit = True
+            if final != LEVEL_CONTINUE:  # the last level must fit whatever is left (beyond the budget)
+                if j.kind == "tri" and j.src == "base":
+                    # a final level 0 adds the midpoint of each edge that bends (subdivide_edges.wgsl):
+                    # room for every edge within the budget, else a first run counts them
+                    if j not in sized and not j.ensure("verts", j.n_verts + j.n_edges, j.n_verts):
+                        counted.append(j)
                 else:
-                    j.n_in = min(c["work"], j.caps["work"])
-                    j.src = j.dst()
+                    j.ensure("verts", j.n_verts + new_verts * j.n_in, j.n_verts, force=True)
+                j.ensure("done", j.n_done + drawn * j.n_in, j.n_done, force=True)
+            finals.append(final)
+            device.queue.write_buffer(j.info, 0, pass_info(j.n_in, j.order, final, j.n_edges))
+            device.queue.write_buffer(j.caps_buf, 0, pack_struct(CAPS, _COMMON_WGSL, verts=j.caps["verts"],
+                                                                 work=j.caps["work"], done=j.caps["done"]))
+            device.queue.write_buffer(j.counters, 0, counters_bytes(j.n_verts, 0, j.n_done, j.n_culled, j.n_fans))
+        stride = COUNTERS.size
+        size = stride * len(active)
+        if gather is None or gather.size < size:
+            if gather is not None:
+                gather.destroy()
+            gather = self._gather = device.create_buffer(
+                size=max(2 * size, 256), usage=wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST)
+        enc = device.create_command_encoder()
+        cp = enc.begin_compute_pass()
+        for j in active:
+            cp.set_bind_group(0, frame_group)
+            if j.kind == "tri" and j.src == "base":  # level 0 of a mesh: edges, then triangles
+                g_edge, g_tri = self._level0_groups(j)
+                cp.set_pipeline(self.pipeline("edge", world_lines))
+                cp.set_bind_group(1, self.tables.group(j.order))
+                cp.set_bind_group(2, g_edge)
+                cp.dispatch_workgroups(*dispatch_size(j.n_edges))
+                cp.set_pipeline(self.pipeline("tri0", world_lines))
+                cp.set_bind_group(1, self._empty_group)
+                cp.set_bind_group(2, g_tri)
+                cp.dispatch_workgroups(*dispatch_size(j.n_in))
+                continue
+            cp.set_pipeline(self.pipeline(j.kind, world_lines))
+            cp.set_bind_group(1, self.tables.group(j.order))
+            cp.set_bind_group(2, self._group(j, j.src, j.dst()))
+            cp.dispatch_workgroups(*dispatch_size(j.n_in))
+        cp.end()
+        for i, j in enumerate(active):
+            enc.copy_buffer_to_buffer(j.counters, 0, gather, stride * i, stride)
+        device.queue.submit([enc.finish()])
+        raw = device.queue.read_buffer(gather, 0, size)
+        again = []
+        for i, (j, final) in enumerate(zip(active, finals)):
+            c = read_counters(raw[stride * i: stride * (i + 1)])
+            if j in counted:  # only counted: size the vertex list, and run level 0 again
+                j.ensure("verts", c["verts"], j.n_verts, force=True)
+                again.append(j)
+                continue
+            j.levels = level + 1
+            j.n_verts = min(c["verts"], j.caps["verts"])
+            j.n_done = min(c["done"], j.caps["done"])
+            j.n_culled = c["culled"]
+            j.n_fans = c["fans"]
+            if final != LEVEL_CONTINUE:
+                j.n_in = 0
+            else:
+                j.n_in = min(c["work"], j.caps["work"])
+                j.src = j.dst()
+        return again
