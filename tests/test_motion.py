@@ -1,4 +1,4 @@
-"""Relativistic motion (issue 7): a moving viewer (aberration, Doppler, solid angle) and moving objects
+"""Relativistic motion: a moving viewer (aberration, Doppler, solid angle) and moving objects
 (light delay, Doppler), checked against formulas and the exact solver evaluated here on the CPU."""
 
 from __future__ import annotations

@@ -183,7 +183,7 @@ def test_cold_objects_are_classified_by_geometry(bh_renderer):
 
 
 def _exact_pixels(P, k, cam):
-    """BRIEF pixel coordinates of the order-k images of world points P (N, 3), from solve_rays."""
+    """Pixel coordinates (docs/conventions.md) of the order-k images of world points P (N, 3), from solve_rays."""
     V = np.asarray(cam.position, float)
     v = np.linalg.norm(V)
     p = np.linalg.norm(P, axis=1)

@@ -1,5 +1,6 @@
-"""Black-hole mode against the exact solver (bhraster.physics.solve_rays) and the BRIEF camera formula,
-which the tests compute themselves (render_helpers), never from the renderer's code or images."""
+"""Black-hole mode against the exact solver (bhraster.physics.solve_rays) and the camera formula of
+docs/conventions.md, which the tests compute themselves (render_helpers), never from the renderer's code
+or images."""
 
 from __future__ import annotations
 

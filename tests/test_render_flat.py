@@ -1,4 +1,4 @@
-"""Flat-space mode (straight rays) against a hand-computed pinhole projection (BRIEF camera)."""
+"""Flat-space mode (straight rays) against a hand-computed pinhole projection (the camera of docs/conventions.md)."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
-"""Independent reference arithmetic for the render tests (written from BRIEF, not from the renderer),
-imported by the other test_render_* modules; its own test checks the camera formula."""
+"""Independent reference arithmetic for the render tests (written from docs/conventions.md, not from
+the renderer), imported by the other test_render_* modules; its own test checks the camera formula."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 
 
 def camera_frame(position, look_at, up):
-    """BRIEF camera components: right, up, forward unit vectors (world)."""
+    """Camera components (docs/conventions.md): right, up, forward unit vectors (world)."""
     f = np.subtract(look_at, position).astype(float)
     f /= np.linalg.norm(f)
     r = np.cross(f, up)
@@ -19,7 +19,7 @@ def camera_frame(position, look_at, up):
 
 
 def brief_pixel(direction, position, look_at, up, fov_deg, width, height):
-    """BRIEF: px = (1 + x/(z·tan(fov/2)))·W/2, py = (1 − y/(z·tan(fov/2))·W/H)·H/2."""
+    """docs/conventions.md: px = (1 + x/(z·tan(fov/2)))·W/2, py = (1 − y/(z·tan(fov/2))·W/H)·H/2."""
     r, u, f = camera_frame(position, look_at, up)
     d = np.asarray(direction, float)
     x, y, z = d @ r, d @ u, d @ f
@@ -29,7 +29,7 @@ def brief_pixel(direction, position, look_at, up, fov_deg, width, height):
 
 def sky_direction(P, V, psi, order):
     """Direction of the image of P on V's sky: in the plane O–V–P at angle psi from −V̂, on P's side of
-    the line O–V for even order, the other side for odd order (BRIEF)."""
+    the line O–V for even order, the other side for odd order (docs/conventions.md)."""
     P, V = np.asarray(P, float), np.asarray(V, float)
     vh = V / np.linalg.norm(V)
     w = P - (P @ vh) * vh

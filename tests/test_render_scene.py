@@ -1,4 +1,4 @@
-"""Scene API and TOML loading (no GPU): the BRIEF core is accepted, bad input is a one-line InputError."""
+"""Scene API and TOML loading (no GPU): the documented core is accepted, bad input is a one-line InputError."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from bhraster.errors import InputError
 from bhraster.scene import Camera, Lines, Mesh, Points
 from bhraster.scene.toml import load_scene
 
-BRIEF_SCENE = """
+CORE_SCENE = """
 [camera]
 position = [30.0, 0.0, 0.0]     # the static viewer V
 look_at  = [0.0, 0.0, 0.0]
@@ -71,7 +71,7 @@ def _write(tmp_path, text, obj=True):
 
 
 def test_brief_core_scene_is_accepted(tmp_path):
-    scene, cam = load_scene(_write(tmp_path, BRIEF_SCENE))
+    scene, cam = load_scene(_write(tmp_path, CORE_SCENE))
     assert (cam.width, cam.height, cam.fov_deg) == (1280, 720, 60.0)
     assert scene.orders == (0, 1) and scene.magnification and scene.subdivision_px == 1.0
     kinds = [type(o) for o in scene.objects]
@@ -99,7 +99,7 @@ def test_brief_core_scene_is_accepted(tmp_path):
 ])
 def test_bad_scenes_raise_one_line_input_errors(tmp_path, edit, needle):
     with pytest.raises(InputError) as e:
-        load_scene(_write(tmp_path, edit(BRIEF_SCENE)))
+        load_scene(_write(tmp_path, edit(CORE_SCENE)))
     msg = str(e.value)
     assert needle in msg and "\n" not in msg
 

@@ -1,4 +1,4 @@
-"""`bhraster solve`: the BRIEF CSV contract, malformed input, and the table method."""
+"""`bhraster solve`: the CSV contract of docs/conventions.md, malformed input, and the table method."""
 
 import csv
 import io

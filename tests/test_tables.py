@@ -43,7 +43,7 @@ def test_trilinear_is_exact_for_trilinear_functions():
 
 def test_small_table_accuracy(tables):
     """Thresholds for the 'test-graded' size (36×56×64 and 28×30×34 ψ grids, under 1 MB): the same code path as the default
-    tables, whose figures are in the README (`bhraster tables report`)."""
+    tables, whose figures are in docs/tables.md (`bhraster tables report`)."""
     p, phi, v = sample_points(40_000, seed=3)
     e0 = order_errors(tables[0], p, phi, v)
     e1 = order_errors(tables[1], p, phi, v)

@@ -362,7 +362,7 @@ def _seg_dist(px, a, b):
 
 def test_wireframe_draws_the_drawn_triangles_edges(flat_renderer, bh_renderer):
     """Renderer.wireframe: in flat space one triangle stays one triangle, and the green pixels are
-    exactly its border (projected here with the BRIEF pinhole formula); near the hole the same
+    exactly its border (projected here with the pinhole formula of docs/conventions.md); near the hole the same
     triangle's lensed image is subdivided, so its wireframe has more edges."""
     from bhraster.scene import Camera, Material, Mesh, Scene
 

@@ -170,9 +170,8 @@ def site(tmp_path_factory, test_tables):
     # a moving viewer (the default scene seen while moving in and sideways: aberration, Doppler)
     export_scene(scene, Camera(camera.position, camera.look_at, camera.up, camera.fov_deg, W, H, velocity=VIEWER_BETA),
                  data / "scenes" / "viewer", name="viewer")
-    for name in (MOVING, FLOW, FALL):  # moving scenes (issue 7), when the package has them
-        if name in BUILTIN:
-            export_scene(*BUILTIN[name](W, H), data / "scenes" / name, name=name)
+    for name in (MOVING, FLOW, FALL):  # moving scenes
+        export_scene(*BUILTIN[name](W, H), data / "scenes" / name, name=name)
     from bhraster.render.shadow_bench import bright_shell, shell_camera
 
     export_scene(bright_shell((0, 1), *SHELL), shell_camera(W, H), data / "scenes" / "shell", name="shell")
