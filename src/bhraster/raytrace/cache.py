@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 #: the source files whose text enters the key (relative to the package bhraster)
-_SOURCES = ("raytrace/tracer.py", "raytrace/kernel.py", "raytrace/bvh.py", "physics/solver.py")
+_SOURCES = ("raytrace/tracer.py", "raytrace/kernel.py", "raytrace/bvh.py", "raytrace/frames.py", "physics/solver.py")
 
 
 def default_folder() -> Path:
@@ -38,7 +38,7 @@ def default_folder() -> Path:
 
 def reference_key(scene, camera, n: int, h: float, eta: float, chunk: int) -> str:
     """Hex SHA-256 of everything a reference trace depends on (module docstring)."""
-    from .compare import T_MASK, TOL
+    from .frames import T_MASK, TOL
 
     root = Path(__file__).resolve().parents[1]
     sha = hashlib.sha256()

@@ -49,27 +49,14 @@ from dataclasses import replace
 import numpy as np
 from scipy import ndimage
 
-from ..colour import LUT_T_MAX
 from ..render.packing import DrawKind, object_kind
+from .frames import T_MASK, TOL, static_directions
 
-TOL = 1e-3
 #: reference coverage in [AMBIGUOUS_LO, AMBIGUOUS_HI]: an ambiguous pixel (module docstring)
 AMBIGUOUS_LO, AMBIGUOUS_HI = 0.25, 0.75
 #: rasterizer boundary crossings farther than this (px) from the reference boundary are left out of
 #: the signed mean offset (isolated objects that only one renderer sees, counted in class_diff)
 OFFSET_REACH_PX = 2.0
-#: rest temperature (K) of lines and sprites in the geometry frame: visible down to f = LUT_T_MIN/T_MASK
-T_MASK = LUT_T_MAX
-
-
-def static_directions(camera, d) -> np.ndarray:
-    """Unit directions d (..., 3) in the moving viewer's frame -> the static frame at V (inverse boost;
-    identity for a static viewer)."""
-    if not camera.moving:
-        return d
-    beta, g = camera.velocity, camera.gamma
-    bd = -(d @ beta)[..., None]
-    return (d - (g * g / (g + 1.0) * bd + g) * beta) / (g * (1.0 + bd))
 
 
 def shadow_cone(camera) -> np.ndarray:
@@ -287,7 +274,7 @@ def compare(scene, camera, renderer=None, progress: bool = False, reference_cach
     a folder in which the trace is kept and reused (cache.ReferenceStore); trace: a TraceResult of this
     scene and camera to use instead of tracing."""
     from ..render import Renderer
-    from .tracer import check_static, raytrace
+    from .tracer import check_static, raytrace  # (the tracer does not import this module)
 
     check_static(scene)  # moving objects: refused before any rendering
     r = renderer or Renderer()

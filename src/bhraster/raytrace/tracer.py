@@ -39,6 +39,7 @@ from ..render.packing import DrawKind, mesh_normals, object_kind
 from ..scene.objects import DirectionalLight
 from . import kernel as K
 from .bvh import BVH
+from .frames import T_MASK, TOL, static_directions
 from .stars import flux_star_image
 
 #: default azimuth step (radians) and the shortening for fast radial stretches: Δφ = min(H, ETA·u/|u'|)
@@ -316,7 +317,6 @@ CHUNK = 32768
 def _trace_geometry(scene, camera, prep, cam, params, omask, px, py) -> np.ndarray:
     """(N,) bool: the geometric class (an object covers it, the centres' rule) of the sky points at image
     pixel coordinates (px, py) (N,), one exact ray each."""
-    from .compare import static_directions
 
     dm = viewer_directions(camera, px, py)
     dirs = np.ascontiguousarray(static_directions(camera, dm))  # the frame the orbits start in
@@ -522,7 +522,6 @@ def _sprite_geometry(scene, prep, pts_idx, pts_w, dop, v) -> np.ndarray:
     the rasterizer, add more than TOL. pts_idx, pts_w (..., N_POINT_SLOTS): the kernel's sprite indices
     (−1: none) and coverage weights per ray; dop (...): the viewer's Doppler factor per ray; v = |V|.
     The static redshift f = sqrt((1 − 1/p)/(1 − 1/v)) at each sprite (the mask scene has no velocities)."""
-    from .compare import T_MASK, TOL
 
     have = pts_idx >= 0
     out = np.zeros(pts_idx.shape[:-1], bool)
