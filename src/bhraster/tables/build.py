@@ -27,9 +27,11 @@ def grid_nodes(shape, angle_map, radial_map=RadialMap()):
 
 
 def _solve_chunked(p, phi, v, order, full, progress):
+    """The exact solutions at nodes (p, φ, v) (flat float64), CHUNK rays per call: {field: array}, ψ only
+    unless full (then γ, length, time and magnification too)."""
     out = {}
     n = p.size
-    fields = ("psi", "gamma", "length", "time", "magnification")
+    fields = ("psi", "gamma", "length", "time", "magnification") if full else ("psi",)
     for name in fields:
         out[name] = np.empty(n)
     for i in range(0, n, CHUNK):

@@ -121,19 +121,30 @@ def radial_inverse(x):
     return (big_r + 1.0) ** 2 / (4.0 * big_r)
 
 
-def chord_angles(p, phi, v, dtype=np.float64):
-    """(ψ_R, γ_R): angles at V and at P of the straight chord P–V in the optical metric's
-    isotropic coordinates (exact for a flat optical metric; carries the P = V jump)."""
+def _chord_terms(p, phi, v, dtype):
+    """Isotropic radii R_p, R_v and sin φ, cos φ of the chord P–V, in dtype."""
     p = np.asarray(p, dtype=dtype)
     v = np.asarray(v, dtype=dtype)
     phi = np.asarray(phi, dtype=dtype)
     rp = isotropic_radius(p).astype(dtype)
     rv = isotropic_radius(v).astype(dtype)
     sp = np.maximum(np.sin(phi), dtype(0.0))  # sin(π) rounds below 0 in float32
-    cp = np.cos(phi)
+    return rp, rv, sp, np.cos(phi)
+
+
+def chord_angles(p, phi, v, dtype=np.float64):
+    """(ψ_R, γ_R): angles at V and at P of the straight chord P–V in the optical metric's
+    isotropic coordinates (exact for a flat optical metric; carries the P = V jump)."""
+    rp, rv, sp, cp = _chord_terms(p, phi, v, dtype)
     psi_r = np.arctan2(rp * sp, rv - rp * cp)
     gam_r = np.arctan2(rv * sp, rv * cp - rp)
     return psi_r.astype(dtype), gam_r.astype(dtype)
+
+
+def chord_psi(p, phi, v, dtype=np.float64):
+    """ψ_R alone, the first of chord_angles (the ψ tables need no γ_R)."""
+    rp, rv, sp, cp = _chord_terms(p, phi, v, dtype)
+    return np.arctan2(rp * sp, rv - rp * cp).astype(dtype)
 
 
 def chord_lengths(p, phi, v, dtype=np.float64):

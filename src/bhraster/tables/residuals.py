@@ -2,19 +2,19 @@
 
 import numpy as np
 
-from .coords import chord_angles, chord_lengths, ring_weight, shadow_angle
+from .coords import chord_angles, chord_lengths, chord_psi, ring_weight, shadow_angle
 
 
 def encode_psi(psi, p, phi, v, order):
     """Stored ψ channel (float64): ψ − ψ_R for order 0, ψ − ψ_c(v) for orders ≥ 1."""
     if order == 0:
-        return psi - chord_angles(p, phi, v)[0]
+        return psi - chord_psi(p, phi, v)
     return psi - shadow_angle(v)
 
 
 def decode_psi(stored, p, phi, v, order, dtype=np.float32):
     if order == 0:
-        return (stored + chord_angles(p, phi, v, dtype)[0]).astype(dtype)
+        return (stored + chord_psi(p, phi, v, dtype)).astype(dtype)
     return (stored + shadow_angle(v, dtype)).astype(dtype)
 
 
