@@ -184,6 +184,19 @@ def compare(d: dict) -> list[str]:
                                 "colour diff, objects", "targets"), rows)
 
 
+def soak(d: dict) -> list[str]:
+    """`bhraster bench soak SCENE --json`, one run per scene: memory and frame time over many frames."""
+    rows = []
+    for r in d["runs"]:
+        rss, buf, ms = r["rss_mib"], r["buffer_bytes"], r["frame_ms"]
+        rows.append((r["scene"], _int(r["frames"]), _int(r["warmup"]), _fix(rss["warm"], 1), _fix(rss["end"], 1),
+                     f"{rss['growth']:+.2f}", _fix(buf["warm"] / 2**20, 1), f"{buf['growth'] / 2**20:+.2f}",
+                     f"{ms['warm']:.1f} / {ms['end']:.1f}", _fix(ms["ratio"], 3)))
+    return [f"`{d['command']}`; {d['machine']}:", ""] + _table(
+        ("scene", "frames", "warm-up", "resident MiB after warm-up", "at the end", "growth MiB",
+         "GPU buffers MiB", "growth MiB", "frame ms after warm-up / end", "ratio"), rows)
+
+
 #: Section name -> (JSON file in docs/benchmarks/, the function that writes its table).
 SECTIONS: dict[str, tuple[str, Callable[[dict], list[str]]]] = {
     "table3": ("table3-cpu-lavapipe.json", table3),
@@ -196,6 +209,7 @@ SECTIONS: dict[str, tuple[str, Callable[[dict], list[str]]]] = {
     "shadow": ("shadow-cpu-lavapipe.json", shadow),
     "fuzz": ("fuzz-cpu.json", fuzz),
     "compare": ("compare-640x360.json", compare),
+    "soak": ("soak-cpu-lavapipe.json", soak),
 }
 
 _BLOCK = re.compile(r"(<!-- begin bench ([\w-]+) -->\n)(.*?)(<!-- end bench ([\w-]+) -->)", re.S)
