@@ -82,3 +82,51 @@ def test_mask_keeps_objects_in_front_of_the_horizon(renderers):
     near = Scene(orders=(0,)).add(Mesh.sphere(center=(1.3, 0.0, 0.0), radius=0.15, n_lat=12, n_lon=24, material=mat))
     img = on.render(near, cam)
     assert img[44:46, 79:81].sum(axis=2).min() > 0.0
+
+
+_RECT_VIEWS = [  # (position, velocity, look_at): static and moving, centred, off-centre, cut by the edge
+    ((30.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
+    ((30.0, 0.0, 0.0), (0.0, 0.5, 0.0), (0.0, 0.0, 0.0)),
+    ((30.0, 0.0, 0.0), (-0.5, 0.0, 0.3), (0.0, 0.0, 0.0)),
+    ((12.0, 5.0, 2.0), (0.0, 0.0, 0.0), (0.0, 6.0, 3.0)),
+    ((3.0, 0.0, 1.0), (0.2, -0.4, 0.0), (0.0, 0.0, 0.0)),
+    ((8.0, 2.0, 1.0), (0.0, 0.0, 0.8), (0.0, 0.0, 0.0)),
+]
+
+
+@pytest.mark.parametrize("position,velocity,look_at", _RECT_VIEWS)
+def test_shadow_rectangle_holds_every_shadow_pixel(position, velocity, look_at):
+    """Frame.shadow_rect (the only area shadow.wgsl draws) holds every pixel centre that the independent
+    numpy cone (compare.shadow_cone: pixel directions brought to the static frame) puts in the shadow.
+    Control: the same rectangle 3 px smaller on each side misses some, where the shadow is in view."""
+    from bhraster.raytrace.compare import shadow_cone
+    from bhraster.render.projection import shadow_rect
+    from bhraster.scene import Camera
+
+    cam = Camera(position=position, look_at=look_at, up=(0.0, 0.0, 1.0), fov_deg=60.0, width=320, height=180,
+                 velocity=velocity)
+    x0, y0, x1, y1 = shadow_rect(cam)
+    cone = shadow_cone(cam)
+    ys, xs = np.nonzero(cone)
+    if x1 <= x0:  # the whole picture
+        return
+    cx, cy = xs + 0.5, ys + 0.5
+    assert np.all((cx >= x0) & (cx <= x1) & (cy >= y0) & (cy <= y1))
+    if cone.any() and not cone.all():
+        shrunk = (cx >= x0 + 3) & (cx <= x1 - 3) & (cy >= y0 + 3) & (cy <= y1 - 3)
+        assert not np.all(shrunk)
+
+
+def test_shadow_rectangle_is_small_where_the_shadow_is():
+    """The bright-shell view at 1280×720: the rectangle is the shadow's bounding box (radius 94.7 px plus
+    the 2-px margin: about 193 px square, 4 % of the picture); inside the photon sphere it is the whole
+    picture."""
+    from bhraster.render.projection import shadow_rect
+    from bhraster.render.shadow_bench import shell_camera
+    from bhraster.scene import Camera
+
+    x0, y0, x1, y1 = shadow_rect(shell_camera(1280, 720))
+    assert 185.0 < x1 - x0 < 200.0 and 185.0 < y1 - y0 < 200.0, (x0, y0, x1, y1)
+    inside = Camera(position=(1.4, 0.0, 0.0), look_at=(0.0, 0.0, 0.0), up=(0.0, 0.0, 1.0), fov_deg=60.0,
+                    width=320, height=180)
+    assert shadow_rect(inside) == [0.0, 0.0, 0.0, 0.0]

@@ -42,7 +42,7 @@ def test_layout_rules_match_the_wgsl_specification():
     assert struct_layout("WVert", src).size == 5 * 16 and struct_layout("PVert", src).size == 4 * 16
     frame = struct_layout("Frame", src)
     assert frame.offset("subdivision_px") == 4 * 16 + 12  # after eye, right, up, fwd and a vec3
-    assert frame.size == 9 * 16 + 8 * 32 + 64 * 16
+    assert frame.size == 9 * 16 + 8 * 32 + 64 * 16 + 16  # ... world lines, keyframes, shadow_rect
 
 
 def test_reordered_fields_change_the_offsets():

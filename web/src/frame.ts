@@ -4,8 +4,8 @@
 // Uint32Array view), so fields appended to Frame need no change here: unknown ones stay zero. The
 // moving-viewer fields (boost: β, γ; t_obs, n_world_lines; lines: world lines; keys: keyframes) are
 // filled as frame_uniform() fills them; β = 0, γ = 1 is the static viewer (all-zero would not be: γ = 0).
-import { PROJECT_WGSL } from "./shaders";
-import { type Layout, type Rules, scalarOf, structLayout as wgslStructLayout } from "./wgsl_layout";
+import { PROJECT_WGSL, SHADERS } from "./shaders";
+import { type Layout, type Rules, scalarOf, structLayout as wgslStructLayout, wgslConst } from "./wgsl_layout";
 
 export type Vec3 = [number, number, number];
 
@@ -53,6 +53,52 @@ export function shadowCos(v: number): number {
   return v >= 1.5 ? c : -c;
 }
 
+const SHADOW_WGSL = SHADERS["shadow.wgsl"];
+const SHADOW_EDGE_SAMPLES = wgslConst("SHADOW_EDGE_SAMPLES", SHADOW_WGSL) as number;
+const SHADOW_RECT_MARGIN_PX = wgslConst("SHADOW_RECT_MARGIN_PX", SHADOW_WGSL) as number;
+
+/** Frame.shadow_rect: pixels (x0, y0, x1, y1) holding the shadow's image, [0, 0, 0, 0] for the whole
+ * picture (projection.py shadow_rect: the shadow's edge, aberrated, sampled and projected). */
+export function shadowRect(cam: CameraDesc, flat: boolean): number[] {
+  const whole = [0, 0, 0, 0];
+  const V = cam.position;
+  const v = norm(V);
+  const c = shadowCos(v);
+  if (flat || c <= 0) return whole;
+  const axis = scale(V, -1 / v);
+  const e1 = normalize(cross(axis, Math.abs(axis[2]) < 0.9 ? [0, 0, 1] : [1, 0, 0]));
+  const e2 = cross(axis, e1);
+  const s = Math.sqrt(1 - c * c);
+  const [right, up, fwd] = cameraBasis(cam);
+  const beta = cam.velocity ?? [0, 0, 0];
+  const moving = beta.some((x) => x !== 0);
+  const g = 1 / Math.sqrt(1 - dot(beta, beta));
+  const boost = (d: Vec3, sign: number): Vec3 => { // static -> viewer (sign 1) or viewer -> static (−1)
+    const bd = sign * dot(d, beta);
+    const k = sign * (g * g / (g + 1) * bd + g);
+    return [0, 1, 2].map((i) => (d[i] + k * beta[i]) / (g * (1 + bd))) as Vec3;
+  };
+  let back = scale(fwd, -1);
+  if (moving) back = boost(back, -1);
+  if (dot(normalize(back), axis) >= c) return whole;
+  const t = Math.tan((cam.fov_deg * (Math.PI / 180)) / 2);
+  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+  for (let i = 0; i < SHADOW_EDGE_SAMPLES; i++) {
+    const a = (2 * Math.PI * i) / SHADOW_EDGE_SAMPLES;
+    let d: Vec3 = [0, 1, 2].map((k) => c * axis[k] + s * (Math.cos(a) * e1[k] + Math.sin(a) * e2[k])) as Vec3;
+    if (moving) d = boost(d, 1);
+    const z = dot(d, fwd);
+    if (z < 0.1 * norm(d)) return whole;
+    const px = (1 + dot(d, right) / (z * t)) * cam.width / 2;
+    const py = (1 - (dot(d, up) / (z * t)) * cam.width / cam.height) * cam.height / 2;
+    x0 = Math.min(x0, px); x1 = Math.max(x1, px); y0 = Math.min(y0, py); y1 = Math.max(y1, py);
+  }
+  x0 = Math.max(x0 - SHADOW_RECT_MARGIN_PX, 0); y0 = Math.max(y0 - SHADOW_RECT_MARGIN_PX, 0);
+  x1 = Math.min(x1 + SHADOW_RECT_MARGIN_PX, cam.width); y1 = Math.min(y1 + SHADOW_RECT_MARGIN_PX, cam.height);
+  if (x1 <= x0 || y1 <= y0) return [0, 0, 0.25, 0.25]; // outside the picture: a rectangle of no pixel
+  return [x0, y0, x1, y1];
+}
+
 /** The image orders drawn in a frame as Frame.orders_drawn holds them: bit k for order k. */
 export function orderBits(orders: number[]): number {
   return [...new Set(orders)].reduce((bits, k) => bits + 2 ** k, 0);
@@ -96,6 +142,7 @@ export function packFrame(cam: CameraDesc, subdivisionPx: number, cullPx: number
   put("orders_drawn", [orderBits(orders)]);
   if (worldlines.length) put("lines", worldlines.flat());
   if (keyframes.length) put("keys", keyframes.flat()); // (t, X) rows of the keyframed world lines
+  if (has("shadow_rect")) put("shadow_rect", shadowRect(cam, flat));
   if (moving && !has("boost")) throw new Error("this page's project.wgsl has no moving viewer (struct Frame lacks boost)");
   return a; // every other field (world lines, …) stays 0
 }

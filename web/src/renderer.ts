@@ -412,7 +412,7 @@ export class Renderer {
       depthStencilAttachment: { view: tg.depth.createView(), depthLoadOp: "clear", depthStoreOp: "store", depthClearValue: 1 },
     });
     // raster.py Raster.draw: meshes, then the shadow mask over them, then lines and points
-    const drawMask = () => { rp.setPipeline(this.maskPipeline); rp.setBindGroup(0, this.frameGroup); rp.draw(3, 1); };
+    const drawMask = () => { rp.setPipeline(this.maskPipeline); rp.setBindGroup(0, this.frameGroup); rp.draw(6, 1); };
     const rank = { tri: 0, line: 1, point: 2 };
     let masked = false;
     for (const [kind, g1, g2, nv, ni] of draws.sort((a, b) => rank[a[0]] - rank[b[0]])) {

@@ -23,7 +23,7 @@ import wgpu
 from .. import R_MAX, R_MIN
 from ..errors import InputError
 from ..scene.motion import MAX_KEYFRAMES, MAX_WORLDLINES
-from ..wgsl_layout import bind_entries, layout_entries, pack_struct, shader_text, struct_layout
+from ..wgsl_layout import bind_entries, layout_entries, pack_struct, shader_const, shader_text, struct_layout
 
 WORKGROUP = 64
 PROJECT_WGSL = shader_text("project.wgsl")
@@ -70,6 +70,59 @@ def shadow_cos(v: float) -> float:
     return c if v >= 1.5 else -c
 
 
+#: directions sampled on the shadow's edge for its rectangle, and the margin (px) added round them
+SHADOW_EDGE_SAMPLES = int(shader_const("shadow.wgsl", "SHADOW_EDGE_SAMPLES"))
+SHADOW_RECT_MARGIN_PX = float(shader_const("shadow.wgsl", "SHADOW_RECT_MARGIN_PX"))
+
+
+def shadow_rect(camera, flat: bool = False) -> list[float]:
+    """Frame.shadow_rect: pixels (x0, y0, x1, y1) of a rectangle that holds every pixel centre whose
+    direction lies in the hole's shadow (shadow.wgsl), or [0, 0, 0, 0] (the whole picture) where no
+    small rectangle is sure to.
+
+    The shadow is the cone of angular radius psi_s round −V̂ in the static frame at V (shadow_cos).
+    For psi_s < 90° its edge, aberrated into the viewer's frame (a circle on the sky again), is
+    sampled at SHADOW_EDGE_SAMPLES directions and projected by the pixel formula; the rectangle is
+    their bounding box plus SHADOW_RECT_MARGIN_PX (the chords between the samples cut inside the
+    edge's image by about R (1 − cos(π/128)) = 3·10⁻⁴ R for an image of radius R px: 0.3 px at R =
+    1000). The whole picture: flat space, psi_s ≥ 90° (v ≤ 1.5), an edge direction within 0.1 rad of
+    the camera plane or behind it, or a shadow that holds the backward direction."""
+    if flat:
+        return [0.0, 0.0, 0.0, 0.0]
+    V = np.asarray(camera.position, float)
+    v = float(np.linalg.norm(V))
+    c = shadow_cos(v)
+    if c <= 0.0:
+        return [0.0, 0.0, 0.0, 0.0]
+    axis = -V / v
+    e1 = np.cross(axis, [0.0, 0.0, 1.0] if abs(axis[2]) < 0.9 else [1.0, 0.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(axis, e1)
+    t = np.linspace(0.0, 2.0 * np.pi, SHADOW_EDGE_SAMPLES, endpoint=False)[:, None]
+    s = math.sqrt(1.0 - c * c)
+    edge = c * axis + s * (np.cos(t) * e1 + np.sin(t) * e2)  # static frame
+    right, up, fwd = camera.basis
+    if camera.moving:  # the static-frame directions seen from the moving viewer (aberration)
+        beta, g = np.asarray(camera.velocity, float), camera.gamma
+        bd = (edge @ beta)[:, None]
+        edge = (edge + (g * g / (g + 1.0) * bd + g) * beta) / (g * (1.0 + bd))
+        back = -np.asarray(fwd, float)  # the backward direction, brought to the static frame
+        bb = -(back @ beta)
+        back = (back - (g * g / (g + 1.0) * bb + g) * beta) / (g * (1.0 + bb))
+    else:
+        back = -np.asarray(fwd, float)
+    if (back / np.linalg.norm(back)) @ axis >= c or np.any(edge @ fwd < 0.1 * np.linalg.norm(edge, axis=1)):
+        return [0.0, 0.0, 0.0, 0.0]
+    px = camera.pixel_of_direction(edge)
+    x0, y0 = px.min(axis=0) - SHADOW_RECT_MARGIN_PX
+    x1, y1 = px.max(axis=0) + SHADOW_RECT_MARGIN_PX
+    x0, y0 = max(x0, 0.0), max(y0, 0.0)
+    x1, y1 = min(x1, float(camera.width)), min(y1, float(camera.height))
+    if x1 <= x0 or y1 <= y0:  # the shadow lies outside the picture: a rectangle of no pixel
+        return [0.0, 0.0, 0.25, 0.25]
+    return [float(x0), float(y0), float(x1), float(y1)]
+
+
 def frame_uniform(camera, subdivision_px: float, cull_px: float, flat: bool = False, worldlines=(),
                   orders=()) -> bytes:
     """Pack struct Frame (project.wgsl) for a camera and the subdivision thresholds (pixels), field by
@@ -88,6 +141,7 @@ def frame_uniform(camera, subdivision_px: float, cull_px: float, flat: bool = Fa
         orders_drawn   the image orders drawn (bit k: order k)
         lines          WorldLine {kind, dir} each: scene/motion.py pack(), zeros unused
         keys           keyframes (t, X) shared by the Keyframes world lines (kind.y = first, z = count)
+        shadow_rect    pixels (x0, y0, x1, y1) holding the shadow's image (shadow_rect; 0: whole picture)
 
     `worldlines`: at most 8 bound world lines (Orbit / Fall / Linear); a vertex with WVert.vel.w = i
     follows worldlines[i − 1]. `orders`: the image orders this frame draws (0..23)."""
@@ -109,7 +163,7 @@ def frame_uniform(camera, subdivision_px: float, cull_px: float, flat: bool = Fa
         params=[max(v, 1.0), R_MIN, R_MAX, cull_px], axis_perp=[*perp, 2.0 if flat else shadow_cos(v)],
         boost=[*camera.velocity, camera.gamma], t_obs=camera.time, curved=0 if flat else 1,
         n_world_lines=len(worldlines), orders_drawn=sum(1 << int(k) for k in set(orders)),
-        lines=packed, keys=keys)
+        lines=packed, keys=keys, shadow_rect=shadow_rect(camera, flat))
 
 
 def world_lines(objs) -> tuple[list, list[int]]:

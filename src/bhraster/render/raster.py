@@ -111,7 +111,7 @@ class Raster:
         module = device.create_shader_module(code=render_source("shadow.wgsl", blackbody=False))
         shadow_layout = device.create_pipeline_layout(bind_group_layouts=[frame_layout])
 
-        def fullscreen(entry: str, depth_write: bool):  # one triangle over the picture (shadow.wgsl)
+        def fullscreen(entry: str, depth_write: bool):  # two triangles over the shadow (shadow.wgsl)
             return device.create_render_pipeline(
                 layout=shadow_layout, vertex={"module": module, "entry_point": "vs_main", "buffers": []},
                 primitive={"topology": "triangle-list", "cull_mode": "none"},
@@ -266,10 +266,11 @@ class Raster:
 
     @staticmethod
     def _draw_fullscreen(rp, pipeline, frame_group) -> None:
-        """One full-screen pass of shadow.wgsl: the shadow behind everything, or the exact mask."""
+        """One pass of shadow.wgsl over the shadow's rectangle (Frame.shadow_rect): the shadow behind
+        everything, or the exact mask."""
         rp.set_pipeline(pipeline)
         rp.set_bind_group(0, frame_group)
-        rp.draw(3, 1)
+        rp.draw(6, 1)
 
     def read(self, width: int, height: int) -> np.ndarray:
         """The colour target as float32 (height, width, 3), linear RGB."""

@@ -37,6 +37,8 @@ struct Frame {
   orders_drawn: u32,     // the image orders drawn in this frame, bit k for order k (order_drawn)
   lines: array<WorldLine, 8>,  // world lines of moving objects (WVert.vel.w = index + 1)
   keys: array<vec4<f32>, 64>,  // keyframes (t, translation X) of the WORLD_LINE_KEYFRAMES world lines
+  shadow_rect: vec4<f32>,      // pixels (x0, y0, x1, y1) of a rectangle holding the shadow's image
+                               // (shadow.wgsl draws only there); empty (x1 <= x0): the whole picture
 };
 
 // A world line of a rigid moving object (scene/motion.py pack()), positions at t = 0 moved to P(t);

@@ -20,9 +20,21 @@ const HORIZON_NODES: u32 = 48u;
 struct VOut { @builtin(position) pos: vec4<f32> };
 struct FOut { @location(0) colour: vec4<f32>, @builtin(frag_depth) depth: f32 };
 
+// Frame.shadow_rect (both hosts: projection.py shadow_rect, frame.ts shadowRect): the bounding box of
+// SHADOW_EDGE_SAMPLES directions on the shadow's edge, projected, plus SHADOW_RECT_MARGIN_PX.
+const SHADOW_EDGE_SAMPLES: u32 = 128u;
+const SHADOW_RECT_MARGIN_PX: f32 = 2.0;
+
+// Two triangles (6 vertices) over frame.shadow_rect, or over the whole picture when it is empty: the
+// fragments outside the shadow's image would all be discarded.
 @vertex
 fn vs_main(@builtin(vertex_index) vi: u32) -> VOut {
-  let xy = vec2<f32>(f32((vi << 1u) & 2u), f32(vi & 2u)) * 2.0 - 1.0;
+  var r = frame.shadow_rect;
+  if (r.z <= r.x || r.w <= r.y) { r = vec4<f32>(0.0, 0.0, frame.screen.x, frame.screen.y); }
+  // corners vi = 0..5: (x0, y0), (x1, y0), (x0, y1), (x0, y1), (x1, y0), (x1, y1) (bit vi of 0x32, 0x2c)
+  let px = mix(r.x, r.z, f32((0x32u >> vi) & 1u));
+  let py = mix(r.y, r.w, f32((0x2cu >> vi) & 1u));
+  let xy = vec2<f32>(2.0 * px / frame.screen.x - 1.0, 1.0 - 2.0 * py / frame.screen.y);
   return VOut(vec4<f32>(xy, 1.0 - 1e-6, 1.0));
 }
 
