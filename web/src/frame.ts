@@ -64,7 +64,8 @@ export function shadowRect(cam: CameraDesc, flat: boolean): number[] {
   const V = cam.position;
   const v = norm(V);
   const c = shadowCos(v);
-  if (flat || c <= 0) return whole;
+  if (flat) return [0, 0, 0.25, 0.25]; // no shadow: a rectangle of no pixel
+  if (c <= 0) return whole;
   const axis = scale(V, -1 / v);
   const e1 = normalize(cross(axis, Math.abs(axis[2]) < 0.9 ? [0, 0, 1] : [1, 0, 0]));
   const e2 = cross(axis, e1);

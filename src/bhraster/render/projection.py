@@ -78,17 +78,17 @@ SHADOW_RECT_MARGIN_PX = float(shader_const("shadow.wgsl", "SHADOW_RECT_MARGIN_PX
 def shadow_rect(camera, flat: bool = False) -> list[float]:
     """Frame.shadow_rect: pixels (x0, y0, x1, y1) of a rectangle that holds every pixel centre whose
     direction lies in the hole's shadow (shadow.wgsl), or [0, 0, 0, 0] (the whole picture) where no
-    small rectangle is sure to.
+    small rectangle is sure to ([0, 0, 0.25, 0.25]: no pixel, flat space or a shadow out of the picture).
 
     The shadow is the cone of angular radius psi_s round −V̂ in the static frame at V (shadow_cos).
     For psi_s < 90° its edge, aberrated into the viewer's frame (a circle on the sky again), is
     sampled at SHADOW_EDGE_SAMPLES directions and projected by the pixel formula; the rectangle is
     their bounding box plus SHADOW_RECT_MARGIN_PX (the chords between the samples cut inside the
     edge's image by about R (1 − cos(π/128)) = 3·10⁻⁴ R for an image of radius R px: 0.3 px at R =
-    1000). The whole picture: flat space, psi_s ≥ 90° (v ≤ 1.5), an edge direction within 0.1 rad of
+    1000). The whole picture: psi_s ≥ 90° (v ≤ 1.5), an edge direction within 0.1 rad of
     the camera plane or behind it, or a shadow that holds the backward direction."""
-    if flat:
-        return [0.0, 0.0, 0.0, 0.0]
+    if flat:  # no shadow: a rectangle of no pixel
+        return [0.0, 0.0, 0.25, 0.25]
     V = np.asarray(camera.position, float)
     v = float(np.linalg.norm(V))
     c = shadow_cos(v)
