@@ -53,9 +53,9 @@ export function shadowCos(v: number): number {
   return v >= 1.5 ? c : -c;
 }
 
-const SHADOW_WGSL = SHADERS["shadow.wgsl"];
-const SHADOW_EDGE_SAMPLES = wgslConst("SHADOW_EDGE_SAMPLES", SHADOW_WGSL) as number;
-const SHADOW_RECT_MARGIN_PX = wgslConst("SHADOW_RECT_MARGIN_PX", SHADOW_WGSL) as number;
+/** A constant of shadow.wgsl (read when a frame is packed, so that modules bundled without the
+ * shaders, as the loaders' fuzz harness bundles them, still load). */
+const shadowConst = (name: string) => wgslConst(name, SHADERS["shadow.wgsl"]) as number;
 
 /** Frame.shadow_rect: pixels (x0, y0, x1, y1) holding the shadow's image, [0, 0, 0, 0] for the whole
  * picture (projection.py shadow_rect: the shadow's edge, aberrated, sampled and projected). */
@@ -83,6 +83,7 @@ export function shadowRect(cam: CameraDesc, flat: boolean): number[] {
   if (moving) back = boost(back, -1);
   if (dot(normalize(back), axis) >= c) return whole;
   const t = Math.tan((cam.fov_deg * (Math.PI / 180)) / 2);
+  const SHADOW_EDGE_SAMPLES = shadowConst("SHADOW_EDGE_SAMPLES"), SHADOW_RECT_MARGIN_PX = shadowConst("SHADOW_RECT_MARGIN_PX");
   let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
   for (let i = 0; i < SHADOW_EDGE_SAMPLES; i++) {
     const a = (2 * Math.PI * i) / SHADOW_EDGE_SAMPLES;
