@@ -161,14 +161,16 @@ class Renderer:
     continuous image and is culled. min_capacity: smallest initial length of the GPU lists (they grow
     ×2 on demand within the budget). samples: MSAA samples per pixel (1 or 4). einstein_fans: cut a
     triangle that a singular half-axis crosses into sectors about the pierce point (subdivide_common.wgsl;
-    False: the paper's isotropic refinement down to level_cap there).
+    False: the paper's isotropic refinement down to level_cap there). edge_chords: draw a finished mesh
+    edge whose midpoint misses its chord by Δ/4 or more as two chords (unbiased outlines; False: one
+    chord per edge, fewer triangles).
     Attribute `wireframe` (default False): overlay the edges of the subdivided triangles of meshes in
     `wireframe_color` (linear RGB), as in the paper's Fig. 14.
     """
 
     def __init__(self, flat: bool = False, tables=None, level_cap: int = 12, memory_budget_mib: float = 1024,
                  cull_px: float = 8.0, device=None, min_capacity: int = 256, samples: int = 1,
-                 einstein_fans: bool = True):
+                 einstein_fans: bool = True, edge_chords: bool = True):
         self.flat = bool(flat)
         self.device = device or get_device()
         self.level_cap = int(level_cap)
@@ -185,7 +187,7 @@ class Renderer:
         self.tables = TableBindings(d, self.flat)
         self.projection = ProjectionPass(d, self.frame_layout, self.tables, self.flat)
         self.subdivider = Subdivider(d, self.frame_layout, self.tables, self.flat, self.level_cap,
-                                     fans=einstein_fans)
+                                     fans=einstein_fans, edge_chords=edge_chords)
         if samples not in (1, 4):
             raise InputError(f"samples (MSAA) must be 1 or 4, got {samples}")
         self.raster = Raster(d, self.frame_layout, samples)
