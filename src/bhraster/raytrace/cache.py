@@ -23,7 +23,8 @@ from pathlib import Path
 import numpy as np
 
 #: the source files whose text enters the key (relative to the package bhraster)
-_SOURCES = ("raytrace/tracer.py", "raytrace/kernel.py", "raytrace/bvh.py", "raytrace/frames.py", "physics/solver.py")
+_SOURCES = ("raytrace/tracer.py", "raytrace/kernel.py", "raytrace/bvh.py", "raytrace/frames.py", "scene/camera.py",
+            "physics/solver.py")
 
 
 def default_folder() -> Path:

@@ -50,7 +50,7 @@ import numpy as np
 from scipy import ndimage
 
 from ..render.packing import DrawKind, object_kind
-from .frames import T_MASK, TOL, static_directions
+from .frames import T_MASK, TOL
 
 #: reference coverage in [AMBIGUOUS_LO, AMBIGUOUS_HI]: an ambiguous pixel (module docstring)
 AMBIGUOUS_LO, AMBIGUOUS_HI = 0.25, 0.75
@@ -61,7 +61,7 @@ OFFSET_REACH_PX = 2.0
 
 def shadow_cone(camera) -> np.ndarray:
     """(H, W) bool: pixel centres whose direction lies inside the hole's shadow (shadow.wgsl)."""
-    d = static_directions(camera, camera.pixel_directions())  # a moving viewer's pixel directions -> the static frame at V
+    d = camera.to_static(camera.pixel_directions())  # a moving viewer's pixel directions -> the static frame at V
     V = np.asarray(camera.position, float)
     v = float(np.linalg.norm(V))
     s = 1.5 * math.sqrt(3.0) * math.sqrt(1.0 - 1.0 / v) / v

@@ -39,7 +39,7 @@ from ..render.packing import DrawKind, mesh_normals, object_kind
 from ..scene.objects import DirectionalLight
 from . import kernel as K
 from .bvh import BVH
-from .frames import T_MASK, TOL, static_directions
+from .frames import T_MASK, TOL
 from .stars import flux_star_image
 
 #: default azimuth step (radians) and the shortening for fast radial stretches: Δφ = min(H, ETA·u/|u'|)
@@ -319,7 +319,7 @@ def _trace_geometry(scene, camera, prep, cam, params, omask, px, py) -> np.ndarr
     pixel coordinates (px, py) (N,), one exact ray each."""
 
     dm = viewer_directions(camera, px, py)
-    dirs = np.ascontiguousarray(static_directions(camera, dm))  # the frame the orbits start in
+    dirs = np.ascontiguousarray(camera.to_static(dm))  # the frame the orbits start in
     m = len(dirs)
     NP = K.N_POINT_SLOTS
     out_f = np.full((m, 9), np.nan)

@@ -101,17 +101,10 @@ def shadow_rect(camera, flat: bool = False) -> list[float]:
     t = np.linspace(0.0, 2.0 * np.pi, SHADOW_EDGE_SAMPLES, endpoint=False)[:, None]
     s = math.sqrt(1.0 - c * c)
     edge = c * axis + s * (np.cos(t) * e1 + np.sin(t) * e2)  # static frame
-    right, up, fwd = camera.basis
-    if camera.moving:  # the static-frame directions seen from the moving viewer (aberration)
-        beta, g = np.asarray(camera.velocity, float), camera.gamma
-        bd = (edge @ beta)[:, None]
-        edge = (edge + (g * g / (g + 1.0) * bd + g) * beta) / (g * (1.0 + bd))
-        back = -np.asarray(fwd, float)  # the backward direction, brought to the static frame
-        bb = -(back @ beta)
-        back = (back - (g * g / (g + 1.0) * bb + g) * beta) / (g * (1.0 + bb))
-    else:
-        back = -np.asarray(fwd, float)
-    if (back / np.linalg.norm(back)) @ axis >= c or np.any(edge @ fwd < 0.1 * np.linalg.norm(edge, axis=1)):
+    fwd = camera.basis[2]
+    edge = camera.from_static(edge)  # as the moving viewer sees it (aberration)
+    back = camera.to_static(-fwd)  # the backward direction, in the static frame
+    if back @ axis >= c or np.any(edge @ fwd < 0.1):
         return [0.0, 0.0, 0.0, 0.0]
     px = camera.pixel_of_direction(edge)
     x0, y0 = px.min(axis=0) - SHADOW_RECT_MARGIN_PX

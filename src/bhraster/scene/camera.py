@@ -158,6 +158,26 @@ class Camera:
     def moving(self) -> bool:
         return bool(np.any(self.velocity != 0.0))
 
+    def _boost(self, d, sign: float) -> np.ndarray:
+        """Unit directions d (..., 3) boosted by sign·β: the Lorentz transformation of a photon's
+        direction (aberration) between the static frame at V and the viewer's frame."""
+        d = np.asarray(d, float)
+        if not self.moving:
+            return d
+        beta, g = self.velocity, self.gamma
+        bd = sign * (d @ beta)[..., None]
+        return (d + sign * (g * g / (g + 1.0) * bd + g) * beta) / (g * (1.0 + bd))
+
+    def to_static(self, d) -> np.ndarray:
+        """Unit directions d (..., 3) on the moving viewer's sky -> the static frame at V (project.wgsl
+        to_static; identity for a static viewer)."""
+        return self._boost(d, -1.0)
+
+    def from_static(self, d) -> np.ndarray:
+        """Unit directions d (..., 3) in the static frame at V -> the moving viewer's sky (the inverse of
+        to_static)."""
+        return self._boost(d, 1.0)
+
     def _make_basis(self):
         fwd = self.look_at - self.position
         n = np.linalg.norm(fwd)
