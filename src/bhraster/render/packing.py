@@ -29,9 +29,10 @@ import numpy as np
 from ..colour import RADIANCE_CODES
 from ..errors import InputError
 from ..scene.objects import Lines, Mesh, Points
+from ..wgsl_layout import shader_text, struct_layout
 
-#: float32 per packed vertex (struct WVert: five vec4).
-WVERT_FLOATS = 20
+#: float32 per packed vertex (struct WVert of project.wgsl: five vec4).
+WVERT_FLOATS = struct_layout("WVert", shader_text("project.wgsl")).size // 4
 #: Largest chunk of one object in one Job (vertices / primitives): with the ×4 growth of a level they
 #: stay far below one storage binding (128 MiB: 2.2M projected vertices, 8M primitives).
 CHUNK_PRIMS = 1 << 18

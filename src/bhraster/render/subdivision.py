@@ -99,7 +99,6 @@ def boundary_flags(tri_edges: np.ndarray, n_edges: int) -> np.ndarray:
     return (alone.astype(np.uint32) << np.array([2, 3, 4], np.uint32)).sum(axis=1).astype(np.uint32)
 
 
-# struct Counters (subdivide_common.wgsl): verts, work, done, culled, fans; u32 words.
 class Job:
     """GPU state of one object for one image order: vertex pool (world + projected), base primitives,
     two work lists (ping-pong) and the final list `done`. kind: 'tri', 'line' or 'point'."""
