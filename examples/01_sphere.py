@@ -7,7 +7,7 @@ import argparse
 from pathlib import Path
 
 from bhraster.render import Renderer, write_png
-from bhraster.scene import BlackbodyMaterial, Camera, DirectionalLight, Mesh, Scene
+from bhraster.scene import BlackbodyMaterial, Camera, DirectionalLight, Geometry, Mesh, Scene
 from bhraster.tables import get_tables
 
 parser = argparse.ArgumentParser(description="A black-body sphere behind a black hole.")
@@ -19,7 +19,8 @@ out.mkdir(parents=True, exist_ok=True)
 
 # The scene: a star-like sphere (a black body at 5800 K, like the Sun) 15 units behind the hole.
 scene = Scene(orders=(0, 1))  # draw the direct image (0) and the image of light that circles once (1)
-scene.add(Mesh.sphere(center=(-15.0, 0.0, 1.0), radius=3.0, material=BlackbodyMaterial(5800.0)),
+# an object is a geometry (here a UV sphere) plus a material (a 5800 K black body)
+scene.add(Mesh(Geometry.sphere(center=(-15.0, 0.0, 1.0), radius=3.0), BlackbodyMaterial(5800.0)),
           DirectionalLight(direction=(-1.0, -0.3, -0.4)))  # sunlight shining along this direction
 
 # The camera: 30 units from the hole, on the other side, looking straight at it.

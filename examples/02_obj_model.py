@@ -7,10 +7,10 @@ from pathlib import Path
 
 import trimesh
 
-from bhraster.assets import save_obj
 from bhraster.assets.teapot import teapot_mesh
 from bhraster.render import Renderer, write_png
-from bhraster.scene import Camera, DirectionalLight, Material, Mesh, Scene
+from bhraster.scene import Camera, DirectionalLight, Geometry, Material, Mesh, Scene
+from bhraster.scene.geometry import save_obj
 from bhraster.tables import get_tables
 
 parser = argparse.ArgumentParser(description="An OBJ model near a black hole.")
@@ -22,13 +22,13 @@ out.mkdir(parents=True, exist_ok=True)
 
 # Make an OBJ file to load: the teapot, behind the hole and a little to the side.
 # (Use an OBJ file of your own instead: any model trimesh reads.)
-save_obj(teapot_mesh(center=(-6.0, -3.0, 0.0), size=2.5, temperature=None), out / "teapot.obj")
+save_obj(teapot_mesh(center=(-6.0, -3.0, 0.0), size=2.5).geometry, out / "teapot.obj")
 
 # Load it as in any 3D program and give it a plain orange Phong material (no texture, no black body).
 model = trimesh.load(out / "teapot.obj", force="mesh")
 material = Material(temperature=None, color=(0.9, 0.45, 0.15), specular=0.4, shininess=24.0)
 scene = Scene(orders=(0, 1))
-scene.add(Mesh(model.vertices, model.faces, material, normals=model.vertex_normals),
+scene.add(Mesh(Geometry(model.vertices, model.faces, normals=model.vertex_normals), material),
           DirectionalLight(direction=(-0.8, -0.35, -0.5)))
 
 width, height = (96, 54) if args.small else (1280, 720)

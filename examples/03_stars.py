@@ -8,7 +8,7 @@ from pathlib import Path
 from bhraster.assets.lattice import xy_lattice
 from bhraster.assets.stars import star_field
 from bhraster.render import Renderer, write_png
-from bhraster.scene import Camera, Lines, Points, Scene
+from bhraster.scene import Camera, Geometry, LineMaterial, Lines, Points, PointsMaterial, Scene
 from bhraster.tables import get_tables
 
 parser = argparse.ArgumentParser(description="Stars and a lattice around a black hole.")
@@ -20,12 +20,12 @@ out.mkdir(parents=True, exist_ok=True)
 
 # Stars: points on a sphere of radius 200, coloured by temperature (K). Their measured brightness
 # spans a factor of 1500, so we compress it (as eyes and cameras do) to stay visible on a screen.
-stars = star_field(radius=200.0)
-sky = Points(stars.positions, temperature=stars.temperature, size_px=2.5,
-             brightness=(3.0 * stars.brightness ** 0.35).clip(0.0, 4.0))
+stars = star_field(radius=200.0).geometry  # positions, temperatures, relative fluxes
+sky = Points(Geometry(stars.positions, temperatures=stars.temperatures,
+                      brightness=(3.0 * stars.brightness ** 0.35).clip(0.0, 4.0)), PointsMaterial(size_px=2.5))
 # A square grid of lines in the equatorial plane z = 0, 50 units wide, centred on the hole.
-grid = xy_lattice(n_lines=26, half_extent=25.0)
-lattice = Lines(grid.positions, grid.segments, temperature=6500.0, width_px=1.0)
+grid = xy_lattice(n_lines=26, half_extent=25.0).geometry
+lattice = Lines(grid, LineMaterial(temperature=6500.0, width_px=1.0))
 
 scene = Scene(orders=(0, 1)).add(sky, lattice)
 width, height = (96, 54) if args.small else (1280, 720)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from bhraster.assets.lattice import xy_lattice
 from bhraster.render import Renderer, write_png
-from bhraster.scene import BlackbodyMaterial, Camera, DirectionalLight, Lines, Mesh, Scene
+from bhraster.scene import BlackbodyMaterial, Camera, DirectionalLight, Geometry, Mesh, Scene
 from bhraster.tables import get_tables
 
 parser = argparse.ArgumentParser(description="A camera moving towards a black hole.")
@@ -20,8 +20,8 @@ out.mkdir(parents=True, exist_ok=True)
 # A grid of lines in the equatorial plane and a warm sphere behind the hole.
 grid = xy_lattice(n_lines=21, half_extent=20.0)
 scene = Scene(orders=(0, 1))
-scene.add(Lines(grid.positions, grid.segments, temperature=6500.0),
-          Mesh.sphere(center=(-12.0, 3.0, 1.0), radius=2.0, material=BlackbodyMaterial(4500.0)),
+scene.add(grid,  # Lines: the lattice's geometry and a 6500 K line material
+          Mesh(Geometry.sphere(center=(-12.0, 3.0, 1.0), radius=2.0), BlackbodyMaterial(4500.0)),
           DirectionalLight(direction=(-1.0, -0.5, -0.5)))
 
 width, height, frames = (96, 54, 3) if args.small else (640, 360, 8)

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from bhraster.assets import disc, galaxy, lattice, shapes, stars, teapot
-from bhraster.assets._types import TriMesh
+from bhraster.scene.geometry import Geometry
+from bhraster.scene.objects import Mesh
 
 # Four records of the Yale Bright Star Catalogue, 5th Revised Ed. (Hoffleit & Warren 1991, NASA ADC /
 # CDS catalogue V/50; a public astronomical catalogue without a formal licence), copied unchanged from
@@ -24,20 +25,21 @@ BSC5_RECORDS = (
 )
 
 
-def _unit_normals(m: TriMesh, tol=1e-4):
-    n = np.linalg.norm(m.normals, axis=1)
+def _unit_normals(m: Mesh, tol=1e-4):
+    n = np.linalg.norm(m.geometry.normals, axis=1)
     assert np.all(np.abs(n - 1.0) < tol)
 
 
-def _face_normals(m: TriMesh):
-    p = m.positions.astype(np.float64)
-    f = m.indices
+def _face_normals(m: Mesh):
+    p = m.geometry.positions.astype(np.float64)
+    f = m.geometry.indices
     return np.cross(p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]])
 
 
-def _winding_agrees(m: TriMesh, min_fraction=1.0):
+def _winding_agrees(m: Mesh, min_fraction=1.0):
     fn = _face_normals(m)
-    vn = m.normals[m.indices].astype(np.float64).sum(axis=1)
+    g = m.geometry
+    vn = g.normals[g.indices].astype(np.float64).sum(axis=1)
     area = np.linalg.norm(fn, axis=1)
     ok = area > 1e-12 * area.max()
     agree = np.sum(fn[ok] * vn[ok], axis=1) > 0
@@ -70,28 +72,38 @@ def test_sptype_to_bv():
 
 
 def test_star_field():
+    from bhraster.scene import Points
+
     f = stars.star_field()
-    assert f.count == 9096
-    r = np.linalg.norm(f.positions, axis=1)
+    assert isinstance(f, Points) and f.geometry.indices is None
+    g = f.geometry
+    assert f.n_primitives == 9096 and g.n_vertices == 9096
+    assert f.material.size_px == pytest.approx(2.5)
+    r = np.linalg.norm(g.positions, axis=1)
     assert np.allclose(r, 200.0, rtol=1e-5)
+    # the per-star data live on the geometry; the object's derived properties return them
+    assert g.brightness is not None and g.temperatures is not None and g.ids is not None
+    assert np.array_equal(f.brightness, g.brightness) and np.array_equal(f.temperatures, g.temperatures)
     assert f.brightness.max() == pytest.approx(1.0)
     assert f.brightness.min() > 0 and f.brightness.min() < 1e-3
-    assert 2500 < f.temperature.min() and f.temperature.max() < 25000
-    assert np.all(np.isfinite(f.temperature))
+    assert 2500 < f.temperatures.min() and f.temperatures.max() < 25000
+    assert np.all(np.isfinite(f.temperatures))
     # Sirius (HR 2491): brightest, RA 6h45m, Dec -16.7 deg, B-V 0.00 -> ~10,100 K
     k = int(np.argmax(f.brightness))
-    assert f.ids[k] == 2491
-    ra = np.degrees(np.arctan2(f.positions[k, 1], f.positions[k, 0])) % 360
-    dec = np.degrees(np.arcsin(f.positions[k, 2] / 200.0))
+    assert g.ids[k] == 2491
+    ra = np.degrees(np.arctan2(g.positions[k, 1], g.positions[k, 0])) % 360
+    dec = np.degrees(np.arcsin(g.positions[k, 2] / 200.0))
     assert ra == pytest.approx(101.29, abs=0.05) and dec == pytest.approx(-16.72, abs=0.05)
-    assert f.temperature[k] == pytest.approx(10125, rel=0.02)
+    assert f.temperatures[k] == pytest.approx(10125, rel=0.02)
     # Polaris (HR 424) near +z in the equatorial frame
-    p = f.positions[list(f.ids).index(424)]
+    p = g.positions[list(g.ids).index(424)]
     assert p[2] / 200.0 > 0.9998
     # ecliptic frame: rotation only
     e = stars.star_field(frame="ecliptic")
-    assert np.allclose(np.linalg.norm(e.positions, axis=1), 200.0, rtol=1e-5)
-    assert f.positions.dtype == np.float32 and f.temperature.dtype == np.float32
+    assert np.allclose(np.linalg.norm(e.geometry.positions, axis=1), 200.0, rtol=1e-5)
+    # Geometry stores float64 vertex data and int64 ids (one array type for every object)
+    assert g.positions.dtype == np.float64 and g.temperatures.dtype == np.float64
+    assert g.brightness.dtype == np.float64 and g.ids.dtype == np.int64
 
 
 def test_star_extract_is_small_and_regenerable(tmp_path):
@@ -113,91 +125,125 @@ def test_star_extract_is_small_and_regenerable(tmp_path):
 # ---------------------------------------------------------------- teapot
 def test_teapot_mesh():
     m = teapot.teapot_mesh()
-    assert m.count == 3136
-    assert len(m.positions) == 32 * 64
-    lo, hi = m.positions.min(0), m.positions.max(0)
+    assert isinstance(m, Mesh)
+    assert m.n_primitives == 3136
+    g = m.geometry
+    assert g.n_vertices == 32 * 64
+    # one uniform temperature: the material's (no per-vertex temperatures), a black body
+    assert g.temperatures is None and m.material.temperature == pytest.approx(6500.0) and m.black_body
+    assert teapot.teapot_mesh(temperature=None).material.temperature is None
+    lo, hi = g.positions.min(0), g.positions.max(0)
     assert (hi - lo).max() == pytest.approx(2.0, rel=1e-3)
     assert 0.5 * (lo + hi) == pytest.approx(np.array([-5.0, 0.0, 0.0]), abs=1e-3)
     _unit_normals(m)
     _winding_agrees(m, 0.99)
-    assert m.uvs.min() >= 0 and m.uvs.max() <= 1
-    _radii_valid(m.positions)
+    assert g.uvs.min() >= 0 and g.uvs.max() <= 1
+    _radii_valid(g.positions)
     # normals point outward: body patches (4..11) away from the teapot's vertical axis,
     # lid patches (20..27) up, bottom patches (28..31) down
     axis_x, axis_y = 0.5 * (lo[0] + hi[0]), 0.0
     def verts(ks):
-        return np.unique(np.concatenate([m.indices[m.parts[f"patch{k}"]].ravel() for k in ks]))
+        return np.unique(np.concatenate([g.indices[g.groups[f"patch{k}"]].ravel() for k in ks]))
+    assert sorted(g.groups) == sorted(f"patch{k}" for k in range(32))
+    assert sum(s.stop - s.start for s in g.groups.values()) == m.n_primitives
     vb = verts(range(4, 12))
-    d = m.positions[vb] - np.array([axis_x, axis_y, 0.0])
+    d = g.positions[vb] - np.array([axis_x, axis_y, 0.0])
     d[:, 2] = 0
-    assert np.all(np.sum(m.normals[vb] * d, axis=1) > 0)
+    assert np.all(np.sum(g.normals[vb] * d, axis=1) > 0)
     for k in range(20, 28):  # (the knob's neck has some downward normals)
-        assert m.normals[verts([k]), 2].mean() > 0.1
-    assert np.all(m.normals[verts(range(28, 32)), 2] < 1e-3)
+        assert g.normals[verts([k]), 2].mean() > 0.1
+    assert np.all(g.normals[verts(range(28, 32)), 2] < 1e-3)
     # the spout (patches 16..19) points to +y (image right for a viewer on +x)
-    assert m.positions[verts(range(16, 20)), 1].min() > 0.2
+    assert g.positions[verts(range(16, 20)), 1].min() > 0.2
 
 
 def test_teapot_wireframe():
+    from bhraster.scene import Lines
+
     w = teapot.teapot_wireframe()
-    assert w.count == 924  # paper: 928 (see the docstring)
-    assert abs(w.count - 928) / 928 < 0.01
-    assert w.segments.max() < len(w.positions)
-    e = w.positions[w.segments[:, 0]] - w.positions[w.segments[:, 1]]
+    assert isinstance(w, Lines)
+    g = w.geometry
+    assert w.n_primitives == 924  # paper: 928 (see the docstring)
+    assert abs(w.n_primitives - 928) / 928 < 0.01
+    assert g.indices.shape == (924, 2) and g.indices.max() < g.n_vertices
+    e = g.positions[g.indices[:, 0]] - g.positions[g.indices[:, 1]]
     assert np.linalg.norm(e, axis=1).min() > 0
-    lo, hi = w.positions.min(0), w.positions.max(0)
+    lo, hi = g.positions.min(0), g.positions.max(0)
     assert (hi - lo).max() == pytest.approx(2.0, rel=2e-3)
-    _radii_valid(w.positions)
+    _radii_valid(g.positions)
+    # uniform temperature from the material, one per vertex through Lines.temperatures
+    assert g.temperatures is None and np.all(w.temperatures == 6500.0) and w.temperatures.shape == (g.n_vertices,)
 
 
 # ---------------------------------------------------------------- lattice
 def test_lattice():
     l = lattice.xy_lattice()
-    assert l.count == 1300
-    assert np.all(l.positions[:, 2] == 0)
-    assert np.abs(l.positions[:, :2]).max() == pytest.approx(25.0)
-    _radii_valid(l.positions[np.unique(l.segments)])
+    g = l.geometry
+    assert l.n_primitives == 1300
+    assert np.all(g.positions[:, 2] == 0)
+    assert np.abs(g.positions[:, :2]).max() == pytest.approx(25.0)
+    _radii_valid(g.positions[np.unique(g.indices)])
     # every segment is axis aligned with length 2
-    d = l.positions[l.segments[:, 1]] - l.positions[l.segments[:, 0]]
+    d = g.positions[g.indices[:, 1]] - g.positions[g.indices[:, 0]]
     assert np.allclose(np.linalg.norm(d, axis=1), 2.0)
+    assert np.all(l.temperatures == 6500.0)
     # a lattice through the hole loses the segments touching r < 1.01
     l2 = lattice.xy_lattice(n_lines=27, half_extent=26.0)
-    assert l2.count == 2 * 27 * 26 - 4
+    assert l2.n_primitives == 2 * 27 * 26 - 4
 
 
 # ---------------------------------------------------------------- shapes
 def test_sphere():
     import trimesh
-    s = shapes.uv_sphere()
-    assert s.count == 9800
-    r = np.linalg.norm(s.positions - np.array([-20.0, 0.0, 0.0]), axis=1)
+    s = shapes.earth()
+    assert isinstance(s, Mesh)
+    g = s.geometry
+    assert s.n_primitives == 9800
+    # the Earth is the one UV sphere of the package, Geometry.sphere
+    ref = Geometry.sphere((-20.0, 0.0, 0.0), 5.0, n_lat=71, n_lon=70)
+    assert np.array_equal(g.positions, ref.positions) and np.array_equal(g.indices, ref.indices)
+    assert np.array_equal(g.uvs, ref.uvs) and np.array_equal(g.normals, ref.normals)
+    r = np.linalg.norm(g.positions - np.array([-20.0, 0.0, 0.0]), axis=1)
     assert np.allclose(r, 5.0, rtol=1e-5)
-    mid = 0.5 * (s.positions.min(0) + s.positions.max(0))
+    mid = 0.5 * (g.positions.min(0) + g.positions.max(0))
     assert mid == pytest.approx(np.array([-20.0, 0.0, 0.0]), abs=1e-4)
     _unit_normals(s)
     _winding_agrees(s)
-    tm = trimesh.Trimesh(s.positions, s.indices, process=True)  # merges the seam by position
+    tm = trimesh.Trimesh(g.positions, g.indices, process=True)  # merges the seam by position
     assert tm.is_watertight and tm.is_winding_consistent
     assert tm.volume == pytest.approx(4 / 3 * np.pi * 125, rel=0.01)
-    assert s.uvs.min() >= 0 and s.uvs.max() <= 1
-    assert s.texture.exists() and s.texture.stat().st_size <= 300_000
-    # equirectangular: v = latitude
-    lat = np.degrees(np.arcsin(np.clip(s.normals[:, 2], -1, 1)))
-    assert np.allclose(s.uvs[:, 1], (lat + 90) / 180, atol=1e-4)
+    tm0 = g.to_trimesh()  # unprocessed: the same vertices and faces
+    assert len(tm0.vertices) == g.n_vertices and np.array_equal(tm0.faces, g.indices)
+    assert g.uvs.min() >= 0 and g.uvs.max() <= 1
+    # the texture: the shipped file (small), loaded as an H×W×3 uint8 image into the material
+    assert shapes.EARTH_TEXTURE.exists() and shapes.EARTH_TEXTURE.stat().st_size <= 300_000
+    tex = s.material.texture
+    assert tex is not None and tex.dtype == np.uint8 and tex.shape == (512, 1024, 3)
+    assert s.material.temperature is None and not s.black_body  # coloured by the texture alone
+    # equirectangular: v = colatitude (v = 0 at the north pole, the image's top row)
+    lat = np.degrees(np.arcsin(np.clip(g.normals[:, 2], -1, 1)))
+    assert np.allclose(g.uvs[:, 1], (90 - lat) / 180, atol=1e-4)
+    assert np.all(g.uvs[g.normals[:, 2] > 1 - 1e-12, 1] == 0.0)  # north pole vertices
+    assert np.all(g.uvs[g.normals[:, 2] < -1 + 1e-12, 1] == 1.0)  # south pole vertices
     # u = 0.5 faces the prime meridian (+x)
-    eq = (np.abs(s.uvs[:, 1] - 0.5) < 0.01) & (np.abs(s.uvs[:, 0] - 0.5) < 1e-6)
-    assert eq.any() and np.all(s.normals[eq, 0] > 0.99)
+    eq = (np.abs(g.uvs[:, 1] - 0.5) < 0.01) & (np.abs(g.uvs[:, 0] - 0.5) < 1e-6)
+    assert eq.any() and np.all(g.normals[eq, 0] > 0.99)
 
 
 def test_big_triangle():
     t = shapes.big_triangle()
-    assert t.count == 1
-    c = t.positions.mean(0)
+    assert isinstance(t, Mesh)
+    assert t.n_primitives == 1
+    p = t.geometry.positions
+    c = p.mean(0)
     assert np.linalg.norm(c) == pytest.approx(200.0, rel=1e-5)
-    sides = np.linalg.norm(t.positions - np.roll(t.positions, 1, axis=0), axis=1)
+    sides = np.linalg.norm(p - np.roll(p, 1, axis=0), axis=1)
     assert np.allclose(sides, 200.0, rtol=1e-5)
     _winding_agrees(t)
-    _radii_valid(t.positions)
+    _radii_valid(p)
+    # an emissive black body at the uniform temperature (the material's)
+    assert t.material.temperature == pytest.approx(6500.0) and t.material.emissive and t.black_body
+    assert t.geometry.temperatures is None
 
 
 # ---------------------------------------------------------------- disc
@@ -235,30 +281,49 @@ def test_keplerian_beta():
 
 def test_disc_mesh():
     d = disc.accretion_disc()
-    assert d.count == 23200
-    r = np.linalg.norm(d.positions, axis=1)
+    assert isinstance(d, Mesh)
+    g = d.geometry
+    assert d.n_primitives == 23200
+    r = np.linalg.norm(g.positions, axis=1)
     assert r.min() == pytest.approx(3.0, rel=1e-6) and r.max() == pytest.approx(15.0, rel=1e-6)
-    assert np.all(d.positions[:, 2] == 0)
-    assert d.temperature.max() == pytest.approx(10000, rel=2e-3)
-    assert d.temperature[np.isclose(r, 3.0, rtol=1e-6)].max() == 0.0
-    v = d.velocity_static
+    assert np.all(g.positions[:, 2] == 0)
+    # per-vertex temperatures replace the material's; emissive
+    assert d.material.temperature is None and d.material.emissive and d.black_body
+    assert g.temperatures.max() == pytest.approx(10000, rel=2e-3)
+    assert g.temperatures[np.isclose(r, 3.0, rtol=1e-6)].max() == 0.0
+    # the gas moves with the mesh's motion (the Keplerian flow), not with per-vertex velocities
+    assert g.velocities is None and d.motion is not None
+    v = d.motion.beta_at(g.positions)
     beta = np.linalg.norm(v, axis=1)
     assert np.allclose(beta, 1 / np.sqrt(2 * (r.astype(np.float64) - 1)), rtol=1e-5)
     # counter-clockwise seen from +z: (r x v)_z > 0, and v is tangential
-    assert np.all(np.cross(d.positions, v)[:, 2] > 0)
-    assert np.allclose(np.sum(d.positions * v, axis=1), 0, atol=1e-5)
+    assert np.all(np.cross(g.positions, v)[:, 2] > 0)
+    assert np.allclose(np.sum(g.positions * v, axis=1), 0, atol=1e-5)
+    # direction = -1 reverses the flow
+    rev = disc.accretion_disc(direction=-1)
+    assert np.allclose(rev.motion.beta_at(rev.geometry.positions), -v, atol=1e-12)
     _unit_normals(d)
     _winding_agrees(d)
 
 
 # ---------------------------------------------------------------- galaxy
 def test_galaxy():
-    g = galaxy.galaxy_billboard()
-    assert g.count == 20000
+    m = galaxy.galaxy_billboard()
+    assert isinstance(m, Mesh)
+    g = m.geometry
+    assert m.n_primitives == 20000
     _radii_valid(g.positions)
-    _winding_agrees(g)
-    assert g.texture.exists() and g.texture.stat().st_size <= 200_000
+    _winding_agrees(m)
+    assert galaxy.GALAXY_TEXTURE.exists() and galaxy.GALAXY_TEXTURE.stat().st_size <= 200_000
+    tex = m.material.texture
+    assert tex is not None and tex.dtype == np.uint8 and tex.shape == (512, 512, 3)
+    assert m.material.emissive and m.material.temperature is None
     assert g.uvs.min() == 0 and g.uvs.max() == 1
+    # v = 0 at the image's top row: those vertices are the billboard's top edge (image up is +z as far
+    # as possible), v = 1 its bottom edge
+    top, bottom = g.uvs[:, 1] == 0.0, g.uvs[:, 1] == 1.0
+    assert top.sum() == 101 and bottom.sum() == 101
+    assert g.positions[top, 2].min() > g.positions[bottom, 2].max()
     # far behind the hole as seen from the Fig. 17 viewer at (10, 0, 0)
     assert np.all(g.positions[:, 0] < -300)
 
@@ -268,22 +333,25 @@ def test_train():
     from bhraster.assets import train
 
     t = train.space_train()
-    assert 400_000 <= t.count <= 460_000
-    lo, hi = t.positions.min(0), t.positions.max(0)
+    assert isinstance(t, Mesh)
+    g = t.geometry
+    assert 400_000 <= t.n_primitives <= 460_000
+    lo, hi = g.positions.min(0), g.positions.max(0)
     ext = hi - lo
     assert ext[1] == pytest.approx(18.0, rel=1e-4)  # length along +y
     assert ext[0] == pytest.approx(0.2, rel=1e-3)  # width
     assert 0.2 < ext[2] < 0.4
     mid = 0.5 * (lo + hi)
     assert np.linalg.norm(mid) == pytest.approx(5.0, rel=1e-4)
-    _radii_valid(t.positions)
+    _radii_valid(g.positions)
     _unit_normals(t)
     _winding_agrees(t, 0.999)
-    assert t.colors is not None and t.temperature is not None
-    assert t.colors.min() >= 0 and t.colors.max() <= 1
-    names = list(t.parts)
+    assert g.colors is not None and g.temperatures is not None
+    assert t.material.temperature is None and t.black_body  # the paint's temperatures, per vertex
+    assert g.colors.min() >= 0 and g.colors.max() <= 1
+    names = list(g.groups)
     assert sum(n.endswith(".body") for n in names) == 9
-    assert sum(s.stop - s.start for s in t.parts.values()) == t.count
+    assert sum(s.stop - s.start for s in g.groups.values()) == t.n_primitives
     # no zero-area triangles
     fn = _face_normals(t)
     assert np.linalg.norm(fn, axis=1).min() > 0
@@ -294,14 +362,15 @@ def test_shuttle():
     from bhraster.assets import shuttle
 
     s = shuttle.space_shuttle()
-    assert 25_000 <= s.count <= 29_000  # paper: 27,096
-    lo, hi = s.positions.min(0), s.positions.max(0)
+    assert isinstance(s, Mesh)
+    assert 25_000 <= s.n_primitives <= 29_000  # paper: 27,096
+    lo, hi = s.geometry.positions.min(0), s.geometry.positions.max(0)
     assert (hi - lo).max() == pytest.approx(2.0, rel=1e-4)
     assert np.argmax(hi - lo) == 1  # nose-to-tail along +y
     assert 0.5 * (lo + hi) == pytest.approx(np.array([-5.0, 0.0, 0.0]), abs=1e-4)
     _unit_normals(s)
     _winding_agrees(s, 0.999)
-    _radii_valid(s.positions)
+    _radii_valid(s.geometry.positions)
     assert np.linalg.norm(_face_normals(s), axis=1).min() > 0
 
 
@@ -322,24 +391,31 @@ def test_paper_scene_cameras_and_fig17():
     total = sum(o.n_primitives for o in objs)
     assert abs(total - 482_186) / 482_186 < 0.05  # Table 3 scene 10
     train = objs[3]
-    tc = 0.5 * (train.positions.min(0) + train.positions.max(0))
+    tp = train.geometry.positions
+    tc = 0.5 * (tp.min(0) + tp.max(0))
     assert np.linalg.norm(tc) == pytest.approx(5.0, rel=1e-4)
-    assert train.positions[:, 2].min() > 0.0  # clear of the disc plane
+    assert tp[:, 2].min() > 0.0  # clear of the disc plane
     for o in objs:
-        _radii_valid(o.positions)
+        _radii_valid(o.geometry.positions)
 
 
 def test_save_obj(tmp_path):
     import trimesh
-    from bhraster.assets import save_obj
+    from bhraster.scene.geometry import save_obj
 
-    s = shapes.uv_sphere()
-    p = save_obj(s, tmp_path / "earth.obj")
+    s = shapes.earth()
+    p = save_obj(s.geometry, tmp_path / "earth.obj", texture=shapes.EARTH_TEXTURE)
     assert p.with_suffix(".mtl").exists()
+    assert str(shapes.EARTH_TEXTURE.resolve()) in p.with_suffix(".mtl").read_text()
     m = trimesh.load(p, force="mesh", process=False)
     assert len(m.faces) == 9800
+    # OBJ texture coordinates have v = 0 at the image's bottom row: the file holds 1 - v
+    vt = np.array([ln.split()[1:] for ln in p.read_text().splitlines() if ln.startswith("vt ")], float)
+    assert np.allclose(vt, np.stack([s.geometry.uvs[:, 0], 1.0 - s.geometry.uvs[:, 1]], 1), atol=1e-6)
     t = teapot.teapot_mesh()
-    m2 = trimesh.load(save_obj(t, tmp_path / "t.obj"), force="mesh", process=False)
+    p2 = save_obj(t.geometry, tmp_path / "t.obj")
+    assert not p2.with_suffix(".mtl").exists()  # no texture, no material file
+    m2 = trimesh.load(p2, force="mesh", process=False)
     assert len(m2.faces) == 3136
 
 
@@ -377,12 +453,13 @@ segments = [[0, 1], [1, 2], [2, 3], [0, 3]]
 temperature = [3000.0, 4000.0, 5000.0, 6000.0]
 """)
     pts, lines = scene.objects
-    assert np.array_equal(pts.positions, [[5.0, 3.0, 1.0], [-40.0, 1.0, 0.0]])
-    assert np.array_equal(pts.temperature, [3000.0, 5000.0])  # per-point values follow their points
+    assert np.array_equal(pts.geometry.positions, [[5.0, 3.0, 1.0], [-40.0, 1.0, 0.0]])
+    assert np.array_equal(pts.temperatures, [3000.0, 5000.0])  # per-point values follow their points
     # renumbered: the kept segments join the same coordinates as in the file
-    assert [lines.positions[s].tolist() for s in lines.segments] == [
+    lg = lines.geometry
+    assert [lg.positions[s].tolist() for s in lg.indices] == [
         [[5.0, 5.0, 0.0], [6.0, 5.0, 0.0]], [[5.0, -5.0, 0.0], [6.0, 5.0, 0.0]]]
-    assert np.array_equal(lines.temperature, [3000.0, 5000.0, 6000.0])
+    assert np.array_equal(lines.temperatures, [3000.0, 5000.0, 6000.0])
     assert len(msgs) == 2 and all("\n" not in m for m in msgs)
     assert "[[points]] #1: 1 of 3 points is not finite" in msgs[0]
     assert "[[lines]] #1: 1 of 4 vertices is not finite" in msgs[1] and "2 of 4 segments" in msgs[1]
@@ -395,7 +472,8 @@ def test_mesh_with_nan_and_huge_vertices(tmp_path):
                                     "f 1 2 3\nf 2 3 4\nf 1 2 5\nf 1 3 6\n")
     scene, msgs = _load_recording(tmp_path, '[[mesh]]\nfile = "m.obj"\n')
     (mesh,) = scene.objects
-    tris = sorted(sorted(map(tuple, mesh.positions[f].tolist())) for f in mesh.faces)
+    mg = mesh.geometry
+    tris = sorted(sorted(map(tuple, mg.positions[f].tolist())) for f in mg.indices)
     assert tris == [sorted([(5.0, 0.0, 0.0), (6.0, 0.0, 0.0), (5.0, 1.0, 0.0)]),
                     sorted([(6.0, 0.0, 0.0), (5.0, 1.0, 0.0), (1e30, 1.0, 1.0)])]
     assert len(msgs) == 1
@@ -424,7 +502,7 @@ def test_python_objects_stay_strict_about_nan():
     from bhraster.scene.objects import Points
 
     with pytest.raises(InputError, match="not finite"):
-        Points([[np.nan, 0.0, 0.0]])
+        Points(Geometry([[np.nan, 0.0, 0.0]]))
 
 
 def _draco_glb(tmp_path):
@@ -452,10 +530,11 @@ def test_draco_gltf_loads(tmp_path):
     path, ico = _draco_glb(tmp_path)
     scene, msgs = _load_recording(tmp_path, '[[mesh]]\nfile = "ico.glb"\n')
     (mesh,) = scene.objects
-    assert msgs == [] and len(mesh.faces) == len(ico.faces)
+    g = mesh.geometry
+    assert msgs == [] and len(g.indices) == len(ico.faces)
     # every decoded vertex is one of the sphere's, to Draco's 14-bit quantization of the 2-unit extent
-    d = np.linalg.norm(mesh.positions[:, None, :] - ico.vertices[None, :, :], axis=2).min(axis=1)
-    assert d.max() < 2.0 * 2.0 ** -14 and len(mesh.positions) == len(ico.vertices)
+    d = np.linalg.norm(g.positions[:, None, :] - ico.vertices[None, :, :], axis=2).min(axis=1)
+    assert d.max() < 2.0 * 2.0 ** -14 and len(g.positions) == len(ico.vertices)
 
 
 def test_draco_gltf_without_dracopy_is_a_one_line_error(tmp_path, monkeypatch):

@@ -132,12 +132,12 @@ def test_coverage_of_a_sphere_from_the_tracer():
     import math
 
     from bhraster.raytrace import raytrace
-    from bhraster.scene import Camera, Material, Mesh, Scene
+    from bhraster.scene import Camera, Geometry, Material, Mesh, Scene
 
     cam = Camera((400.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 20.0, 96, 64)
     P = np.array([100.0, 0.7, 0.3])
     rho = 12.0
-    scene = Scene(orders=(0,)).add(Mesh.sphere(P, rho, n_lat=96, n_lon=192, material=Material(temperature=6500.0)))
+    scene = Scene(orders=(0,)).add(Mesh(Geometry.sphere(P, rho, n_lat=96, n_lon=192), Material(temperature=6500.0)))
     res = raytrace(scene, cam, progress=False, coverage=True)
     # angular radius seen from 300 units (the hole bends the rays by ~1/300 rad: a fraction of a pixel)
     alpha = math.asin(rho / np.linalg.norm(cam.position - P))

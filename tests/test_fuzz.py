@@ -44,7 +44,7 @@ def test_seeds_load():
     assert fuzz.check_scene(fuzz.SCENE_SEED_EXTRA, _work()).kind == "ok"
     for kind, data in SEEDS.items():
         out = fuzz.check_mesh(data, kind, _work())
-        assert out.kind == "ok" and len(out.scene.objects[0].faces) == 80, kind
+        assert out.kind == "ok" and out.scene.objects[0].n_primitives == 80, kind
     assert fuzz.check_csv(fuzz.CSV_SEED).kind == "ok"
 
 

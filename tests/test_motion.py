@@ -10,7 +10,7 @@ import pytest
 
 from test_render_helpers import sky_direction
 from bhraster.errors import InputError
-from bhraster.scene import Camera, Material, Mesh, Points, Scene
+from bhraster.scene import Camera, Geometry, Material, Mesh, Points, Scene
 from bhraster.scene.motion import Fall, Keyframes, Linear, Orbit
 
 
@@ -266,9 +266,8 @@ def test_render_moving_mesh_draws_it_at_the_retarded_place(flat_renderer):
     from test_render_helpers import blobs
 
     U = np.array([0.0, 0.8, 0.0])
-    sph = Mesh.sphere(center=(0, 0, 0), radius=0.5, n_lat=8, n_lon=16,
-                      material=Material(temperature=6500.0, emissive=True))
-    sph.motion = Linear(velocity=U).bind(sph.positions)
+    sph = Mesh(Geometry.sphere(center=(0, 0, 0), radius=0.5, n_lat=8, n_lon=16),
+               Material(temperature=6500.0, emissive=True), motion=Linear(velocity=U))
     scene = Scene(orders=(0,), objects=[sph])
     cam = Camera(position=(20, 0, 0), look_at=(0, 0, 0), up=(0, 0, 1), fov_deg=60, width=160, height=90, time=10.0)
     img = flat_renderer.render(scene, cam)
@@ -286,20 +285,20 @@ def test_render_moving_mesh_draws_it_at_the_retarded_place(flat_renderer):
 def test_world_lines_faster_than_light_are_rejected():
     ring = np.array([[5.0, 0, 0], [0, 5.0, 0], [-5.0, 0, 0]])
     with pytest.raises(InputError, match="slower than light"):
-        Points(ring, motion=Orbit(omega=0.3))  # Ω ρ = 1.5 c
+        Points(Geometry(ring), motion=Orbit(omega=0.3))  # Ω ρ = 1.5 c
     with pytest.raises(InputError, match="slower than light"):
-        Points(ring + [0, 0, 3], motion=Linear(velocity=(0.0, 0.0, 0.999), t_start=-5, t_end=0))
+        Points(Geometry(ring + [0, 0, 3]), motion=Linear(velocity=(0.0, 0.0, 0.999), t_start=-5, t_end=0))
     with pytest.raises(InputError, match="slower than light"):
-        Points(np.array([[6.0, 0, 0], [8.0, 0, 0]]), motion=Fall(end_radius=1.01))  # vertex at r ≈ 0
+        Points(Geometry(np.array([[6.0, 0, 0], [8.0, 0, 0]])), motion=Fall(end_radius=1.01))  # vertex at r ≈ 0
     with pytest.raises(InputError, match="ρ > 1.5"):
-        Points(np.array([[1.2, 0, 0]]), motion=Orbit())
+        Points(Geometry(np.array([[1.2, 0, 0]])), motion=Orbit())
     with pytest.raises(InputError, match="slower than light"):
-        Points(ring, motion=Keyframes([0.0, 1.0, 2.0], [[0, 0, 0], [0, 0.5, 0], [0, 2.0, 0]]))  # 1.5 c
+        Points(Geometry(ring), motion=Keyframes([0.0, 1.0, 2.0], [[0, 0, 0], [0, 0.5, 0], [0, 2.0, 0]]))  # 1.5 c
     with pytest.raises(InputError, match="must increase"):
-        Points(ring, motion=Keyframes([0.0, 0.0], [[0, 0, 0], [0, 0.5, 0]]))
+        Points(Geometry(ring), motion=Keyframes([0.0, 0.0], [[0, 0, 0], [0, 0.5, 0]]))
     with pytest.raises(InputError, match="velocities or a motion"):
-        Points(ring, velocities=np.zeros((3, 3)), motion=Orbit())
-    Points(ring, motion=Orbit())  # the circular geodesic at ρ = 5 is fine: 0.35 c
+        Points(Geometry(ring, velocities=np.zeros((3, 3))), motion=Orbit())
+    Points(Geometry(ring), motion=Orbit())  # the circular geodesic at ρ = 5 is fine: 0.35 c
 
 
 def test_viewer_velocity_must_be_below_light():
@@ -409,11 +408,12 @@ def test_disc_flow_renders_as_the_per_vertex_keplerian_velocities(bh_renderer):
 
     scene, cam = BUILTIN["disc"](160, 90)
     disc = scene.objects[0]
-    assert disc.motion is not None and disc.velocities is None
+    assert disc.motion is not None and disc.geometry.velocities is None
     assert world_line_mode([disc.motion]) == FLOW
-    P = disc.positions
+    P = disc.geometry.positions
     phat = np.stack([-P[:, 1], P[:, 0], np.zeros(len(P))], 1) / np.hypot(P[:, 0], P[:, 1])[:, None]
-    old = replace(disc, motion=None, velocities=keplerian_beta(np.hypot(P[:, 0], P[:, 1]))[:, None] * phat)
+    beta = keplerian_beta(np.hypot(P[:, 0], P[:, 1]))[:, None] * phat
+    old = replace(disc, motion=None, geometry=replace(disc.geometry, velocities=beta))
     a = bh_renderer.render(scene, cam)
     b = bh_renderer.render(replace(scene, objects=[old]), cam)
     lum = a.sum(axis=2)
@@ -459,8 +459,7 @@ def test_ray_tracer_agrees_with_rasterizer_for_a_viewer_at_half_c(bh_renderer, n
 def test_ray_tracer_rejects_moving_objects():
     from bhraster.raytrace import raytrace
 
-    pot = Mesh.sphere((-12.0, 0.0, 0.0), 1.0, n_lat=4, n_lon=8)
-    pot.motion = Linear(velocity=(0.5, 0.0, 0.0)).bind(pot.positions)
+    pot = Mesh(Geometry.sphere((-12.0, 0.0, 0.0), 1.0, n_lat=4, n_lon=8), motion=Linear(velocity=(0.5, 0.0, 0.0)))
     cam = Camera(position=V, look_at=(0, 0, 0), up=(0, 0, 1), fov_deg=60, width=16, height=9)
     with pytest.raises(InputError, match="does not support moving objects"):
         raytrace(Scene(orders=(0,)).add(pot), cam, progress=False)
@@ -483,9 +482,11 @@ def test_translated_object_on_the_axis_behind_the_hole_is_cut_like_a_static_one(
     r = Renderer(flat=False, tables=test_tables, device=gpu_device, cull_px=1e4, einstein_fans=False)
     cam = Camera(position=(30.0, 0.01, 0.003), look_at=(0, 0, 0), up=(0, 0, 1), fov_deg=40, width=160, height=90)
     X = np.array([0.0, 0.0, -4.0])
-    sphere = Mesh.sphere((-12.0, 0.0, 0.0), 1.0, n_lat=12, n_lon=24)
-    ref = Mesh(np.round(sphere.positions * 64) / 64, sphere.faces, Material(temperature=6500.0, emissive=True))
-    moved = replace(ref, positions=ref.positions - X, motion=Keyframes(times=(1000.0, 1001.0), translations=(X, X)))
+    sphere = Geometry.sphere((-12.0, 0.0, 0.0), 1.0, n_lat=12, n_lon=24)
+    ref = Mesh(Geometry(np.round(sphere.positions * 64) / 64, sphere.indices),
+               Material(temperature=6500.0, emissive=True))
+    moved = replace(ref, geometry=Geometry(ref.geometry.positions - X, ref.geometry.indices),
+                    motion=Keyframes(times=(1000.0, 1001.0), translations=(X, X)))
     a = r.render(Scene(orders=(0, 1), objects=[ref]), cam)
     sa = r.last_stats
     b = r.render(Scene(orders=(0, 1), objects=[moved]), cam)

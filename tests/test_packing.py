@@ -6,7 +6,7 @@ import pytest
 from bhraster.errors import InputError
 from bhraster.render import packing
 from bhraster.render.packing import DrawKind, chunks, object_kind
-from bhraster.scene import Lines, Material, Mesh, Points
+from bhraster.scene import Geometry, Lines, Material, Mesh, Points
 
 
 def _quad():
@@ -17,7 +17,8 @@ def _quad():
 def test_each_kind_declares_draw_kind_name_and_mode():
     pos, faces = _quad()
     got = [(k.draw, k.name, k.gltf_mode) for k in map(object_kind, (
-        Points(pos), Lines(pos, [[0, 1], [2, 3]]), Mesh(pos, faces, Material(temperature=5000.0))))]
+        Points(Geometry(pos)), Lines(Geometry(pos, [[0, 1], [2, 3]])), Mesh(Geometry(pos, faces),
+                                                                            Material(temperature=5000.0))))]
     assert got == [(DrawKind.POINT, "points", 0), (DrawKind.LINE, "lines", 1), (DrawKind.TRI, "mesh", 4)]
     with pytest.raises(InputError, match="unknown scene object str"):
         object_kind("not an object")
@@ -28,7 +29,8 @@ def test_mesh_packing_follows_the_wvert_layout():
     pos, faces = _quad()
     uvs = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
     vel = np.tile([0.1, 0.2, 0.0], (4, 1))
-    mesh = Mesh(pos, faces, Material(temperature=4000.0), uvs=uvs, colors=np.full((4, 3), 0.5), velocities=vel)
+    mesh = Mesh(Geometry(pos, faces, uvs=uvs, colors=np.full((4, 3), 0.5), velocities=vel),
+                Material(temperature=4000.0))
     wv, prims = object_kind(mesh).pack(mesh, 3)
     assert wv.shape == (4, packing.WVERT_FLOATS) and wv.dtype == np.float32
     assert np.array_equal(wv[:, 0:3], pos) and np.all(wv[:, 3] == 4000.0)
@@ -37,7 +39,7 @@ def test_mesh_packing_follows_the_wvert_layout():
     assert np.array_equal(wv[:, 8:10], uvs) and np.all(wv[:, 12:15] == 0.5)
     assert np.allclose(wv[:, 16:19], vel) and np.all(wv[:, 19] == 3)
     assert prims.dtype == np.uint32 and np.array_equal(prims, faces)
-    pts = Points(pos, brightness=[1.0, 2.0, 3.0, 4.0])
+    pts = Points(Geometry(pos, brightness=[1.0, 2.0, 3.0, 4.0]))
     wv, prims = object_kind(pts).pack(pts, 0)
     assert prims is None and np.array_equal(wv[:, 12:15], np.repeat([[1.0], [2.0], [3.0], [4.0]], 3, axis=1))
 

@@ -28,7 +28,7 @@ from bhraster.raytrace.compare import (compare, edge_distances, geometry_mask, g
                                        shadow_cone)
 from bhraster.raytrace.kernel import BACKGROUND, CAPTURED, LINE, TRIANGLE
 from bhraster.raytrace.tracer import trace_directions
-from bhraster.scene import Camera, Material, Mesh, Points, Scene
+from bhraster.scene import Camera, Geometry, Material, Mesh, Points, PointsMaterial, Scene
 
 CAM = Camera((30.0, 0.0, 2.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 60.0, 160, 90)
 #: (P, image order): in front of the hole, behind it (primary and secondary images), close to it
@@ -55,7 +55,8 @@ def _exact(P, k, cam=CAM):
 
 
 def _sphere_scene(P, radius, orders=(0, 1), n=48):
-    return Scene(orders=orders).add(Mesh.sphere(P, radius, n_lat=n, n_lon=2 * n, material=Material(temperature=6500.0)))
+    return Scene(orders=orders).add(Mesh(Geometry.sphere(P, radius, n_lat=n, n_lon=2 * n),
+                                         Material(temperature=6500.0)))
 
 
 @pytest.mark.parametrize("P,k", CASES)
@@ -72,7 +73,8 @@ def test_ray_hits_where_the_exact_solver_says(P, k):
 
 
 def test_pixel_of_a_sphere_centre_shows_the_sphere():
-    objs = [Mesh.sphere(P, 0.5, n_lat=16, n_lon=32) for P in ((5.0, -8.0, 1.0), (-14.0, 1.5, 1.0), (3.0, 3.0, 0.5))]
+    objs = [Mesh(Geometry.sphere(P, 0.5, n_lat=16, n_lon=32))
+            for P in ((5.0, -8.0, 1.0), (-14.0, 1.5, 1.0), (3.0, 3.0, 0.5))]
     scene = Scene(orders=(0, 1)).add(*objs)
     res = raytrace(scene, CAM, progress=False)
     for j, (P, k) in enumerate([((5.0, -8.0, 1.0), 0), ((-14.0, 1.5, 1.0), 0), ((-14.0, 1.5, 1.0), 1),
@@ -173,7 +175,7 @@ def test_lattice_meets_the_targets_at_the_scenes_threshold(bh_renderer):
 def test_cold_objects_are_classified_by_geometry(bh_renderer):
     """A sphere at 150 K is drawn black by both renderers (below the colour table): it still counts as an
     object in both (the geometry frame), so the comparison measures where it is, not its colour."""
-    obj = Mesh.sphere((-14.0, 1.5, 1.0), 2.0, n_lat=24, n_lon=48, material=Material(temperature=150.0, emissive=True))
+    obj = Mesh(Geometry.sphere((-14.0, 1.5, 1.0), 2.0, n_lat=24, n_lon=48), Material(temperature=150.0, emissive=True))
     scene = Scene(orders=(0, 1)).add(obj)
     out = compare(scene, CAM, renderer=bh_renderer)
     m = out["metrics"]
@@ -208,7 +210,8 @@ def test_line_pixels_lie_within_half_the_width_of_the_exact_curve():
     scene, cam = _scene("lattice", 160, 90)
     res = raytrace(scene, cam, progress=False)
     lines = scene.objects[0]
-    a, b = lines.positions[lines.segments[:, 0]], lines.positions[lines.segments[:, 1]]
+    g = lines.geometry
+    a, b = g.positions[g.indices[:, 0]], g.positions[g.indices[:, 1]]
     t = np.linspace(0.0, 1.0, 513)  # on screen at most 0.12 px apart
     P = (a[:, None] + t[None, :, None] * (b - a)[:, None]).reshape(-1, 3)
     P = P[np.linalg.norm(P, axis=1) >= 1.01]
@@ -236,7 +239,8 @@ def test_point_sprites(bh_renderer, orders, magnify, max_class):
     d = fwd + rng.uniform(-0.55, 0.55, (300, 1)) * right + rng.uniform(-0.3, 0.3, (300, 1)) * up
     P = CAM.position + rng.uniform(15.0, 80.0, (300, 1)) * d / np.linalg.norm(d, axis=1, keepdims=True)
     P = P[np.linalg.norm(P, axis=1) > 4.0]
-    scene = Scene(orders=orders, magnification=magnify).add(Points(P, temperature=6500.0, size_px=3.0))
+    scene = Scene(orders=orders, magnification=magnify).add(Points(Geometry(P, temperatures=6500.0),
+                                                                   PointsMaterial(size_px=3.0)))
     out = compare(scene, CAM, renderer=bh_renderer, n=2)  # 2×2 reference rays: sprites are all edge
     m = out["metrics"]
     assert m["object_fraction_trace"] > 0.03
@@ -307,8 +311,8 @@ def test_einstein_ring_fans_match_the_ray_tracer_with_fewer_primitives(gpu_devic
     from bhraster.render import Renderer
 
     cam = Camera(position=(30.0, 0.01, 0.003), look_at=(0, 0, 0), up=(0, 0, 1), fov_deg=40, width=320, height=180)
-    sphere = Mesh.sphere((-12.0, 0.0, 0.0), 1.0, n_lat=12, n_lon=24)
-    scene = Scene(orders=(0, 1), objects=[Mesh(sphere.positions, sphere.faces, Material(temperature=6500.0))])
+    sphere = Geometry.sphere((-12.0, 0.0, 0.0), 1.0, n_lat=12, n_lon=24)
+    scene = Scene(orders=(0, 1), objects=[Mesh(Geometry(sphere.positions, sphere.indices), Material(temperature=6500.0))])
     fans = Renderer(flat=False, tables=test_tables, device=gpu_device)
     iso = Renderer(flat=False, tables=test_tables, device=gpu_device, einstein_fans=False)
     out = compare(scene, cam, renderer=fans)
@@ -333,7 +337,8 @@ def test_einstein_ring_fan_of_a_large_pierced_triangle(gpu_device, test_tables):
 
     cam = Camera((30.0, 0.3, 0.2), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 60.0, 320, 180)
     tri = np.array([(-12.0, -30.0, -18.0), (-12.0, 30.0, -18.0), (-12.0, 0.1, 30.0)])
-    scene = Scene(orders=(0, 1)).add(Mesh(tri, np.array([[0, 1, 2]]), Material(temperature=6500.0, emissive=True)))
+    scene = Scene(orders=(0, 1)).add(Mesh(Geometry(tri, np.array([[0, 1, 2]])),
+                                          Material(temperature=6500.0, emissive=True)))
     r = Renderer(flat=False, tables=test_tables, device=gpu_device)
     m = compare(scene, cam, renderer=r)["metrics"]
     assert r.last_stats.einstein_fans > 0, r.last_stats

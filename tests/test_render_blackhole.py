@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from test_render_helpers import blobs, brief_pixel, camera_frame, sky_direction
-from bhraster.scene import Camera, Lines, Material, Mesh, Points, Scene
+from bhraster.scene import Camera, Geometry, LineMaterial, Lines, Material, Mesh, Points, PointsMaterial, Scene
 
 pytestmark = pytest.mark.gpu
 
@@ -46,7 +46,8 @@ def _pixel_angles(cam):
 def test_point_sprites_match_exact_images(bh_renderer, order):
     pts = np.array([[-10.0, 6.0, 2.0], [5.0, 8.0, -3.0], [-20.0, -5.0, 4.0], [0.0, -6.0, -1.5],
                     [-6.0, 0.5, -0.5], [12.0, -2.0, 3.0]])
-    scene = Scene(orders=(order,), magnification=False).add(Points(pts, temperature=6500.0, size_px=3.0))
+    scene = Scene(orders=(order,), magnification=False).add(Points(Geometry(pts, temperatures=6500.0),
+                                                                   PointsMaterial(size_px=3.0)))
     img = bh_renderer.render(scene, Camera(**CAM))
     found = blobs(img, threshold=0.05)
     expect = exact_pixels(pts, order)
@@ -62,7 +63,7 @@ def test_point_sprites_match_exact_images(bh_renderer, order):
 def test_line_near_hole_follows_exact_image(bh_renderer, order):
     a, b = np.array([-5.0, -14.0, 1.2]), np.array([-5.0, 14.0, 1.2])
     scene = Scene(orders=(order,), subdivision_px=0.5).add(
-        Lines(np.array([a, b]), np.array([[0, 1]]), temperature=6500.0, width_px=1.0))
+        Lines(Geometry(np.array([a, b]), np.array([[0, 1]]), temperatures=6500.0), LineMaterial(width_px=1.0)))
     img = bh_renderer.render(scene, Camera(**CAM))
     drawn = img.sum(axis=2) > 0.05
     ys, xs = np.nonzero(drawn)
@@ -89,8 +90,8 @@ def test_closed_sphere_near_hole_has_no_cracks(bh_renderer, orders):
     from scipy import ndimage
 
     # single-sided: a crack would show the background, not the inside of the far side
-    sphere = Mesh.sphere(center=(-3.0, 2.5, 0.5), radius=2.0, n_lat=8, n_lon=16,
-                         material=Material(temperature=6500.0, emissive=True, double_sided=False))
+    sphere = Mesh(Geometry.sphere(center=(-3.0, 2.5, 0.5), radius=2.0, n_lat=8, n_lon=16),
+                  Material(temperature=6500.0, emissive=True, double_sided=False))
     scene = Scene(orders=orders, subdivision_px=1.0).add(sphere)
     img = bh_renderer.render(scene, Camera(**dict(CAM, fov_deg=30.0, width=200, height=200)))
     drawn = img.sum(axis=2) > 0.05
@@ -105,7 +106,7 @@ def test_sphere_behind_hole_draws_ring_without_smear(bh_renderer):
     from bhraster.physics import solve_rays
 
     c, R = np.array([-10.0, 0.0, 0.0]), 1.5
-    sphere = Mesh.sphere(center=c, radius=R, n_lat=12, n_lon=24, material=Material(temperature=6500.0,
+    sphere = Mesh(Geometry.sphere(center=c, radius=R, n_lat=12, n_lon=24), Material(temperature=6500.0,
                                                                                      emissive=True))
     cam = dict(CAM, width=200, height=200, fov_deg=40.0)
     img = bh_renderer.render(Scene(orders=(0,)).add(sphere), Camera(**cam))
@@ -135,7 +136,7 @@ def _patch(n=4):
     idx = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
     a, b, c, d = idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]
     faces = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
-    return Mesh(pos, faces, Material(temperature=6500.0, emissive=True))
+    return Mesh(Geometry(pos, faces), Material(temperature=6500.0, emissive=True))
 
 
 @pytest.mark.parametrize("delta", [1.0, 4.0])
@@ -160,7 +161,8 @@ def test_memory_budget_hit_keeps_lines_connected(gpu_device, test_tables):
 
     r = Renderer(tables=test_tables, device=gpu_device, memory_budget_mib=0.001, min_capacity=4)
     # a segment through strongly bent rays close to the hole (passes behind it at r ≈ 2.2)
-    line = Lines(np.array([[-2.0, -14.0, 0.9], [-2.0, 14.0, 0.9]]), np.array([[0, 1]]), width_px=1.0)
+    line = Lines(Geometry(np.array([[-2.0, -14.0, 0.9], [-2.0, 14.0, 0.9]]), np.array([[0, 1]])),
+                 LineMaterial(width_px=1.0))
     img = r.render(Scene(orders=(0,), subdivision_px=0.25).add(line), Camera(**CAM))
     assert r.last_stats.budget_hits >= 1
     assert 2 <= r.last_stats.primitives_out < 24  # coarser than without the budget
@@ -206,7 +208,7 @@ def test_single_sided_surface_is_seen_from_the_side_the_ray_leaves(bh_renderer, 
     side (no winding or image-parity assumption)."""
     from bhraster.physics import solve_rays
 
-    base = _patch()
+    base = _patch().geometry
     c = base.positions.mean(axis=0)
     p = np.linalg.norm(c)
     phi = np.arctan2(np.linalg.norm(np.cross(c, V)), c @ V)
@@ -216,10 +218,10 @@ def test_single_sided_surface_is_seen_from_the_side_the_ray_leaves(bh_renderer, 
     e /= np.linalg.norm(e)
     leave = np.cos(g) * ph + (1 if order % 2 == 0 else -1) * np.sin(g) * e
     for sign in (1.0, -1.0):
-        faces = base.faces if sign > 0 else base.faces[:, ::-1]
+        faces = base.indices if sign > 0 else base.indices[:, ::-1]
         normals = np.tile([sign, 0.0, 0.0], (len(base.positions), 1))
-        mesh = Mesh(base.positions, faces, Material(temperature=6500.0, emissive=True, double_sided=False),
-                    normals=normals)
+        mesh = Mesh(Geometry(base.positions, faces, normals=normals),
+                    Material(temperature=6500.0, emissive=True, double_sided=False))
         drawn = (bh_renderer.render(Scene(orders=(order,)).add(mesh), Camera(**CAM)).sum(axis=2) > 0.05).sum()
         seen = leave @ np.array([sign, 0.0, 0.0]) > 0
         assert (drawn > 10) if seen else (drawn == 0), (sign, drawn, seen)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from test_render_helpers import blobs, brief_pixel
-from bhraster.scene import Camera, Lines, Material, Mesh, Points, Scene
+from bhraster.scene import Camera, Geometry, LineMaterial, Lines, Material, Mesh, Points, PointsMaterial, Scene
 
 pytestmark = pytest.mark.gpu
 
@@ -17,7 +17,8 @@ CAM = dict(position=(30.0, 4.0, 3.0), look_at=(0.0, 1.0, 0.0), up=(0.0, 0.0, 1.0
 def test_flat_point_sprites_land_on_pinhole_pixels(flat_renderer):
     pts = np.array([[0.0, 0.0, 0.0 + 5.0], [5.0, -8.0, 1.0], [-10.0, 9.0, -4.0], [12.0, 3.0, 3.5],
                     [-40.0, -20.0, 6.0]])
-    scene = Scene(orders=(0,), magnification=False).add(Points(pts, temperature=6500.0, size_px=4.0))
+    scene = Scene(orders=(0,), magnification=False).add(Points(Geometry(pts, temperatures=6500.0),
+                                                               PointsMaterial(size_px=4.0)))
     img = flat_renderer.render(scene, Camera(**CAM))
     found = blobs(img)
     assert len(found) == len(pts)
@@ -30,7 +31,7 @@ def test_flat_point_sprites_land_on_pinhole_pixels(flat_renderer):
 
 def test_flat_line_is_straight_between_pinhole_end_points(flat_renderer):
     a, b = np.array([2.0, -12.0, 4.0]), np.array([-6.0, 10.0, -2.0])
-    scene = Scene(orders=(0,)).add(Lines(np.array([a, b]), np.array([[0, 1]]), width_px=1.0))
+    scene = Scene(orders=(0,)).add(Lines(Geometry(np.array([a, b]), np.array([[0, 1]])), LineMaterial(width_px=1.0)))
     img = flat_renderer.render(scene, Camera(**CAM))
     V = np.array(CAM["position"])
     sa, sb = brief_pixel(np.array([a - V, b - V]), **CAM)
@@ -49,8 +50,8 @@ def test_flat_line_is_straight_between_pinhole_end_points(flat_renderer):
 
 def test_flat_sphere_has_no_holes_and_pinhole_outline(flat_renderer):
     c, R = np.array([0.0, 2.0, 1.0]), 4.0
-    scene = Scene(orders=(0,)).add(Mesh.sphere(center=c, radius=R, n_lat=10, n_lon=20,
-                                               material=Material(temperature=6500.0, emissive=True)))
+    scene = Scene(orders=(0,)).add(Mesh(Geometry.sphere(center=c, radius=R, n_lat=10, n_lon=20),
+                                        Material(temperature=6500.0, emissive=True)))
     cam = Camera(**CAM)
     img = flat_renderer.render(scene, cam)
     drawn = img.sum(axis=2) > 0.1
@@ -79,7 +80,7 @@ def test_flat_sphere_has_no_holes_and_pinhole_outline(flat_renderer):
 def test_frame_times_orbit_the_viewer(flat_renderer):
     from bhraster.render.bench import _orbit, frame_times
 
-    scene = Scene(orders=(0,)).add(Points(np.array([[0.0, 5.0, 0.0]]), size_px=3.0))
+    scene = Scene(orders=(0,)).add(Points(Geometry(np.array([[0.0, 5.0, 0.0]])), PointsMaterial(size_px=3.0)))
     cam = Camera(**CAM)
     t = frame_times((scene, cam), 3, renderer=flat_renderer, warmup=1)
     assert len(t) == 3 and all(x > 0 for x in t)
@@ -93,13 +94,14 @@ def test_msaa_keeps_geometry_and_smooths_edges(gpu_device):
 
     r4 = Renderer(flat=True, device=gpu_device, samples=4)
     pts = np.array([[5.0, -8.0, 1.0], [-10.0, 9.0, -4.0]])
-    img = r4.render(Scene(orders=(0,), magnification=False).add(Points(pts, size_px=5.0)), Camera(**CAM))
+    img = r4.render(Scene(orders=(0,), magnification=False).add(Points(Geometry(pts),
+                                                                       PointsMaterial(size_px=5.0))), Camera(**CAM))
     found = blobs(img)
     expect = brief_pixel(pts - np.array(CAM["position"]), **CAM)
     assert len(found) == 2
     for ex in expect:
         assert min(np.hypot(c[0] - ex[0], c[1] - ex[1]) for c in found) < 0.25
-    line = Lines(np.array([[2.0, -12.0, 4.0], [-6.0, 10.0, -2.0]]), np.array([[0, 1]]))
+    line = Lines(Geometry(np.array([[2.0, -12.0, 4.0], [-6.0, 10.0, -2.0]]), np.array([[0, 1]])))
     lum = r4.render(Scene(orders=(0,)).add(line), Camera(**CAM)).sum(axis=2)
     partial = (lum > 0.05) & (lum < 0.9 * lum.max())
     assert partial.sum() > 20  # antialiased: partly covered pixels along the line

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from test_render_helpers import sky_direction
-from bhraster.scene import Camera, Points, Scene
+from bhraster.scene import Camera, Geometry, Points, PointsMaterial, Scene
 
 pytestmark = pytest.mark.gpu
 
@@ -80,7 +80,8 @@ def test_redshifted_black_body_sprite_colour(bh_renderer):
     from bhraster.colour import blackbody_rgb
 
     P = np.array([[0.0, 2.0, 0.0]])  # phi = 90°, well off the shadow
-    scene = Scene(orders=(0,), magnification=False).add(Points(P, temperature=6500.0, size_px=9.0))
+    scene = Scene(orders=(0,), magnification=False).add(Points(Geometry(P, temperatures=6500.0),
+                                                               PointsMaterial(size_px=9.0)))
     img = bh_renderer.render(scene, CAM)
     q = bh_renderer.project_points(P, CAM, 0)
     x, y = q["pixel"][0]
@@ -106,7 +107,7 @@ def test_doppler_shift_of_a_moving_sprite(bh_renderer):
     for beta in (0.3, -0.3):
         vel = beta * n[None, :]
         scene = Scene(orders=(0,), magnification=False).add(
-            Points(P[None], temperature=5000.0, size_px=9.0, velocities=vel))
+            Points(Geometry(P[None], temperatures=5000.0, velocities=vel), PointsMaterial(size_px=9.0)))
         img = bh_renderer.render(scene, CAM)
         x, y = bh_renderer.project_points(P[None], CAM, 0)["pixel"][0]
         D = np.sqrt(1 - beta ** 2) / (1 - beta)

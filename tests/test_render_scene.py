@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from bhraster.errors import InputError
-from bhraster.scene import Camera, Lines, Mesh, Points
+from bhraster.scene import Camera, Geometry, Lines, Mesh, Points
 from bhraster.scene.toml import load_scene
 
 CORE_SCENE = """
@@ -77,9 +77,9 @@ def test_brief_core_scene_is_accepted(tmp_path):
     kinds = [type(o) for o in scene.objects]
     assert kinds == [Points, Lines, Mesh]
     mesh = scene.objects[2]
-    assert mesh.faces.shape[1] == 3 and mesh.uvs is not None
+    assert mesh.geometry.indices.shape[1] == 3 and mesh.geometry.uvs is not None
     assert mesh.material.texture is not None
-    assert np.allclose(mesh.positions.min(axis=0), [5.0, 0.0, 0.0])
+    assert np.allclose(mesh.geometry.positions.min(axis=0), [5.0, 0.0, 0.0])
 
 
 @pytest.mark.parametrize("edit, needle", [
@@ -141,16 +141,16 @@ def test_blackbody_lut_white_point_and_redshift():
 
 
 def test_uv_sphere_is_watertight_with_no_degenerate_faces():
-    m = Mesh.sphere(center=(1.0, 2.0, 3.0), radius=2.0, n_lat=6, n_lon=10)
+    m = Geometry.sphere(center=(1.0, 2.0, 3.0), radius=2.0, n_lat=6, n_lon=10)
     # merge vertices by (bit-identical) position: every edge must then border exactly two faces
     _, vid = np.unique(m.positions, axis=0, return_inverse=True)
-    f = vid.reshape(-1)[m.faces]
+    f = vid.reshape(-1)[m.indices]
     assert np.all((f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 2] != f[:, 0]))
     edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
     _, counts = np.unique(edges, axis=0, return_counts=True)
     assert np.all(counts == 2)
-    assert len(m.faces) == 2 * 10 * (6 - 1)
+    assert len(m.indices) == 2 * 10 * (6 - 1)
     # outward winding
     p = m.positions
-    n = np.cross(p[m.faces[:, 1]] - p[m.faces[:, 0]], p[m.faces[:, 2]] - p[m.faces[:, 0]])
-    assert np.all(np.sum(n * (p[m.faces].mean(axis=1) - [1.0, 2.0, 3.0]), axis=1) > 0)
+    n = np.cross(p[m.indices[:, 1]] - p[m.indices[:, 0]], p[m.indices[:, 2]] - p[m.indices[:, 0]])
+    assert np.all(np.sum(n * (p[m.indices].mean(axis=1) - [1.0, 2.0, 3.0]), axis=1) > 0)

@@ -74,12 +74,12 @@ def test_mask_keeps_objects_in_front_of_the_horizon(renderers):
     about 28.7, 1 % short of v − 1 = 29, the horizon crossing length of the radial ray) shows in the
     shadow's centre."""
     from bhraster.render.shadow_bench import shell_camera
-    from bhraster.scene import Material, Mesh, Scene
+    from bhraster.scene import Geometry, Material, Mesh, Scene
 
     on, _ = renderers
     cam = shell_camera(160, 90)
     mat = Material(temperature=6500.0, emissive=True)
-    near = Scene(orders=(0,)).add(Mesh.sphere(center=(1.3, 0.0, 0.0), radius=0.15, n_lat=12, n_lon=24, material=mat))
+    near = Scene(orders=(0,)).add(Mesh(Geometry.sphere(center=(1.3, 0.0, 0.0), radius=0.15, n_lat=12, n_lon=24), mat))
     img = on.render(near, cam)
     assert img[44:46, 79:81].sum(axis=2).min() > 0.0
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from bhraster.render.subdivision import unique_edges
-from bhraster.scene import Camera, Material, Mesh, Scene
+from bhraster.scene import Camera, Geometry, Material, Mesh, Scene
 
 
 def test_unique_edges_match_a_set_of_vertex_pairs():
@@ -32,7 +32,7 @@ def _grid(n=24):
     idx = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
     a, b, c, d = idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]
     faces = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
-    return Mesh(pos, faces, Material(temperature=6500.0, emissive=True, double_sided=True))
+    return Mesh(Geometry(pos, faces), Material(temperature=6500.0, emissive=True, double_sided=True))
 
 
 @pytest.mark.gpu
@@ -72,7 +72,7 @@ def test_segment_reaching_far_off_screen_near_camera_plane_settles(gpu_device, m
     without the noise, and the drawn line is the straight image of the segment (gnomonic projection:
     column 160, from S_A up to the top row)."""
     from bhraster.render import Renderer, projection
-    from bhraster.scene import Lines
+    from bhraster.scene import Geometry, Lines
 
     if noisy:
         read = projection._read
@@ -83,7 +83,7 @@ def test_segment_reaching_far_off_screen_near_camera_plane_settles(gpu_device, m
     renderer = Renderer(flat=True, device=gpu_device)
     a = math.radians(86.0)
     P = (10.0 - 5.0 * math.cos(a), 0.0, 5.0 * math.sin(a))  # 5 units from the camera
-    line = Lines(np.array([(0.0, 0.0, -2.0), P]), np.array([[0, 1]]))
+    line = Lines(Geometry(np.array([(0.0, 0.0, -2.0), P]), np.array([[0, 1]])))
     img = renderer.render(Scene(orders=(0,), subdivision_px=1.0).add(line),
                           Camera((10.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 60.0, 320, 180))
     st = renderer.last_stats
@@ -119,8 +119,8 @@ def test_einstein_fans_do_not_reach_over_the_mesh_boundary(gpu_device, test_tabl
     cam = Camera((30.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 40.0, 320, 180)
     pos = np.array([(-12.0, 0.01, -1.0), (-12.0, 0.01, 1.0), (-12.0, 0.6, 0.0), (-12.0, -0.6, 0.0)])
     material = Material(temperature=6500.0, emissive=True)
-    scene = Scene(orders=(0, 1)).add(Mesh(pos[:3], np.array([[0, 1, 2]]), material))
-    pair = Scene(orders=(0, 1)).add(Mesh(pos, np.array([[0, 1, 2], [1, 0, 3]]), material))
+    scene = Scene(orders=(0, 1)).add(Mesh(Geometry(pos[:3], np.array([[0, 1, 2]])), material))
+    pair = Scene(orders=(0, 1)).add(Mesh(Geometry(pos, np.array([[0, 1, 2], [1, 0, 3]])), material))
     m, n_fans, trace = {}, {}, None
     for fans in (True, False):
         r = Renderer(flat=False, tables=test_tables, device=gpu_device, einstein_fans=fans)
@@ -143,7 +143,7 @@ def _disc(center, radius, n_rim):
     rim = np.asarray(center) + radius * np.stack([np.zeros(n_rim), np.cos(t), np.sin(t)], -1)
     pos = np.concatenate([[center], rim])
     faces = np.array([[0, 1 + i, 1 + (i + 1) % n_rim] for i in range(n_rim)])
-    return Mesh(pos, faces, Material(temperature=6500.0, emissive=True, double_sided=True))
+    return Mesh(Geometry(pos, faces), Material(temperature=6500.0, emissive=True, double_sided=True))
 
 
 @pytest.mark.gpu
@@ -172,7 +172,7 @@ def test_two_chord_outline_edges_keep_a_boundary_on_its_exact_image(gpu_device, 
                width=640, height=360)
     center, radius, n_rim = np.array([-20.0, 0.4, 0.3]), 7.0, 16
     disc = _disc(center, radius, n_rim)
-    rim = disc.positions[1:]
+    rim = disc.geometry.positions[1:]
     s = np.arange(64) / 64
     P = np.concatenate([rim[i] + s[:, None] * (rim[(i + 1) % n_rim] - rim[i]) for i in range(n_rim)])
     V = np.asarray(cam["position"])

@@ -364,10 +364,10 @@ def test_wireframe_draws_the_drawn_triangles_edges(flat_renderer, bh_renderer):
     """Renderer.wireframe: in flat space one triangle stays one triangle, and the green pixels are
     exactly its border (projected here with the pinhole formula of docs/conventions.md); near the hole the same
     triangle's lensed image is subdivided, so its wireframe has more edges."""
-    from bhraster.scene import Camera, Material, Mesh, Scene
+    from bhraster.scene import Camera, Geometry, Material, Mesh, Scene
 
     tri = np.array([[0.0, -6.0, -3.0], [0.0, 6.0, -3.0], [0.0, 0.0, 4.0]])
-    scene = Scene([Mesh(tri, [[0, 1, 2]], Material(temperature=6500.0, emissive=True))], orders=(0,))
+    scene = Scene([Mesh(Geometry(tri, [[0, 1, 2]]), Material(temperature=6500.0, emissive=True))], orders=(0,))
     cam = Camera(position=(30.0, 0.0, 0.0), look_at=(0.0, 0.0, 0.0), up=(0.0, 0.0, 1.0), fov_deg=40.0,
                  width=320, height=180)
 

@@ -78,15 +78,16 @@ def test_export_scene_gltf_read_by_trimesh(tmp_path):
     texture coordinates as the scene's mesh; per-vertex temperatures and velocities come through."""
     import trimesh
 
-    from bhraster.scene import Camera, Material, Mesh, Scene
+    from bhraster.scene import Camera, Geometry, Material, Mesh, Scene
     from bhraster.web.export import export_scene
 
-    mesh = Mesh.sphere(center=(-8.0, 1.0, 0.5), radius=2.0, n_lat=6, n_lon=12, material=Material(temperature=5000.0))
-    mesh.velocities = np.tile([0.0, 0.3, 0.0], (len(mesh.positions), 1))
+    sphere = Geometry.sphere(center=(-8.0, 1.0, 0.5), radius=2.0, n_lat=6, n_lon=12)
+    sphere.velocities = np.tile([0.0, 0.3, 0.0], (sphere.n_vertices, 1))
+    mesh = Mesh(sphere, Material(temperature=5000.0))
     tex = np.zeros((8, 16, 3), np.uint8)
     tex[:, :8] = 255
-    textured = Mesh.sphere(center=(5.0, -6.0, 0.0), radius=1.0, n_lat=4, n_lon=8,
-                           material=Material(temperature=None, texture=tex))
+    textured = Mesh(Geometry.sphere(center=(5.0, -6.0, 0.0), radius=1.0, n_lat=4, n_lon=8),
+                    Material(temperature=None, texture=tex))
     scene = Scene(orders=(0, 1)).add(mesh, textured)
     doc = export_scene(scene, Camera(position=(25.0, 0.0, 2.0), width=W, height=H), tmp_path, name="t")
     assert doc["camera"]["width"] == W and doc["render"]["orders"] == [0, 1]
@@ -94,12 +95,12 @@ def test_export_scene_gltf_read_by_trimesh(tmp_path):
         assert hashlib.sha256((tmp_path / rel).read_bytes()).hexdigest() == f["sha256"]
     loaded = trimesh.load(tmp_path / "scene.glb", force="scene", process=False)
     geoms = list(loaded.geometry.values())
-    assert sorted(len(g.faces) for g in geoms) == sorted([len(mesh.faces), len(textured.faces)])
-    g = next(g for g in geoms if len(g.faces) == len(mesh.faces))
-    assert np.allclose(g.vertices, mesh.positions, atol=1e-5)
-    assert np.array_equal(np.asarray(g.faces), mesh.faces)
-    gt = next(g for g in geoms if len(g.faces) == len(textured.faces))
-    assert np.allclose(np.asarray(gt.visual.uv)[:, 0], textured.uvs[:, 0], atol=1e-6)
+    assert sorted(len(g.faces) for g in geoms) == sorted([mesh.n_primitives, textured.n_primitives])
+    g = next(g for g in geoms if len(g.faces) == mesh.n_primitives)
+    assert np.allclose(g.vertices, mesh.geometry.positions, atol=1e-5)
+    assert np.array_equal(np.asarray(g.faces), mesh.geometry.indices)
+    gt = next(g for g in geoms if len(g.faces) == textured.n_primitives)
+    assert np.allclose(np.asarray(gt.visual.uv)[:, 0], textured.geometry.uvs[:, 0], atol=1e-6)
     # the application attributes, read straight from the glTF JSON + binary chunk
     raw = (tmp_path / "scene.glb").read_bytes()
     jlen = int.from_bytes(raw[12:16], "little")

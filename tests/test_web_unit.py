@@ -82,7 +82,7 @@ def golden(tmp_path_factory):
         doc = export_scene(scene, camera, tmp / name, name=name)
         assert json.loads((tmp / name / "scene.json").read_text()) == doc
         docs[name] = doc
-        lines = world_lines([o for o in scene.objects if o.n_primitives > 0 and len(o.positions) > 0])[0]
+        lines = world_lines([o for o in scene.objects if o.n_primitives > 0])[0]
         assert world_line_mode(lines) == mode, name
         for flat in (False, True):
             frame = frame_uniform(_camera(doc["camera"]), scene.subdivision_px, CULL_PX, flat, lines, scene.orders)

@@ -1,6 +1,6 @@
 """Small procedural mesh primitives (boxes, cylinders, extrusions) used by the train and shuttle.
 
-Each returns a :class:`TriMesh` with outward normals and counter-clockwise winding seen from
+Each returns a :class:`~bhraster.scene.Geometry` with outward normals and counter-clockwise winding seen from
 outside, optional uniform per-part colour (linear RGB) and temperature (kelvin).
 """
 
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._types import TriMesh, normalize, vertex_normals
+from ..scene.geometry import Geometry, normalize, vertex_normals
 
 
 def _paint(n, color, temperature):
@@ -17,7 +17,7 @@ def _paint(n, color, temperature):
     return col, tmp
 
 
-def box(center, half, rot=None, color=None, temperature=None) -> TriMesh:
+def box(center, half, rot=None, color=None, temperature=None) -> Geometry:
     """Box with half-extents ``half`` (3,), rotated by the 3x3 ``rot`` (columns = box axes in the
     parent frame): 24 vertices (flat normals per face), 12 triangles."""
     c = np.asarray(center, dtype=np.float64)
@@ -41,7 +41,7 @@ def box(center, half, rot=None, color=None, temperature=None) -> TriMesh:
     pos = c + pos @ r.T
     nrm = nrm @ r.T
     col, tmp = _paint(len(pos), color, temperature)
-    return TriMesh(pos, np.array(idx), nrm, temperature=tmp, colors=col)
+    return Geometry(pos, np.array(idx), normals=nrm, temperatures=tmp, colors=col)
 
 
 def frame_from_axis(axis) -> np.ndarray:
@@ -54,7 +54,7 @@ def frame_from_axis(axis) -> np.ndarray:
 
 
 def cylinder(center, axis, radius, length, n=24, caps=True, color=None,
-             temperature=None) -> TriMesh:
+             temperature=None) -> Geometry:
     """Closed cylinder: ``2n`` side triangles (smooth normals) + ``n`` per cap (flat normals)."""
     rot = frame_from_axis(axis)
     c = np.asarray(center, dtype=np.float64)
@@ -77,7 +77,7 @@ def cylinder(center, axis, radius, length, n=24, caps=True, color=None,
     pos = c + np.concatenate(pos) @ rot.T
     nrm = np.concatenate([np.asarray(x, dtype=np.float64) for x in nrm]) @ rot.T
     col, tmp = _paint(len(pos), color, temperature)
-    return TriMesh(pos, np.concatenate(idx), nrm, temperature=tmp, colors=col)
+    return Geometry(pos, np.concatenate(idx), normals=nrm, temperatures=tmp, colors=col)
 
 
 def orient_outward(pos, idx, inside_point_fn) -> np.ndarray:

@@ -22,9 +22,9 @@ Velocity: gas on circular geodesics. Its 3-velocity measured by the local static
 ``beta(r) phi_hat`` with ``beta(r) = sqrt(M / (r - 2M)) = 1 / sqrt(2 (r - 1))`` for r_s = 2M = 1
 (beta = 1/2 at the ISCO, 1 at the photon sphere r = 1.5), ``phi_hat = (-sin phi, cos phi, 0)``
 (counter-clockwise seen from +z; ``direction=-1`` reverses it). The gas's world line is
-``TriMesh.flow``, a stationary Keplerian ``bhraster.scene.motion.Rotation`` (Ω = sqrt(M/r³)): the
+``Mesh.motion``, a stationary Keplerian ``bhraster.scene.motion.Rotation`` (Ω = sqrt(M/r³)): the
 renderers take the emitter's 4-velocity from it (the disc is rotating matter, no special
-case); ``TriMesh.velocity_static`` (units of c, per vertex, for exports) is ``flow.beta_at(positions)``.
+case); ``mesh.motion.beta_at(positions)`` gives the 3-velocities (units of c, per vertex).
 The Lorentz factor is ``1 / sqrt(1 - beta^2)``.
 """
 
@@ -32,7 +32,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._types import TriMesh
+from ..scene.geometry import Geometry
+from ..scene.objects import Material, Mesh
 
 R_ISCO = 3.0
 _M = 0.5  # mass in units of the Schwarzschild radius (r_s = 2M = 1)
@@ -87,10 +88,10 @@ def keplerian_beta(r) -> np.ndarray:
 
 def accretion_disc(r_in: float = R_ISCO, r_out: float = 15.0, n_r: int = 58, n_phi: int = 200,
                    t_peak: float = 10000.0, direction: int = 1, z: float = 0.0,
-                   spacing: str = "geometric") -> TriMesh:
-    """The disc mesh: ``2 n_r n_phi`` triangles (default 23,200) with per-vertex ``temperature``
-    (kelvin, gas rest frame) and ``velocity_static`` (units of c). ``uvs`` = (normalised radius
-    (r - r_in)/(r_out - r_in), phi / 2 pi) - discontinuous across phi = 0 (no seam duplicates);
+                   spacing: str = "geometric") -> Mesh:
+    """The emissive disc mesh: ``2 n_r n_phi`` triangles (default 23,200) with per-vertex
+    ``temperatures`` (kelvin, gas rest frame) and the Keplerian flow as its motion. ``uvs`` = (normalised
+    radius (r - r_in)/(r_out - r_in), phi / 2 pi) - discontinuous across phi = 0 (no seam duplicates);
     use them only for smooth effects. ``spacing``: "geometric" (default) or "linear" in r."""
     if r_in < 1.5:
         raise ValueError("no circular orbits inside the photon sphere r = 1.5")
@@ -111,8 +112,8 @@ def accretion_disc(r_in: float = R_ISCO, r_out: float = 15.0, n_r: int = 58, n_p
     from ..scene.motion import keplerian_flow
 
     flow = keplerian_flow(1 if direction >= 0 else -1).bind(pos, "accretion disc")
-    vel = flow.beta_at(pos)
     temp = disc_temperature(R.ravel(), t_peak)
     uv = np.stack([((R - r_in) / (r_out - r_in)).ravel(), (PH / (2 * np.pi)).ravel()], 1)
     nrm = np.tile([0.0, 0.0, 1.0], (len(pos), 1))
-    return TriMesh(pos, idx, nrm, uvs=uv, temperature=temp, velocity_static=vel, emissive=True, flow=flow)
+    return Mesh(Geometry(pos, idx, normals=nrm, uvs=uv, temperatures=temp), Material(temperature=None, emissive=True),
+                motion=flow)

@@ -17,13 +17,12 @@ tessellated further near the hole); the image is emissive (self-luminous).
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
-from ._types import TriMesh, normalize
+from ..scene.geometry import Geometry, normalize
+from ..scene.objects import Material, Mesh
+from . import DATA_DIR, load_texture
 
-DATA_DIR = Path(__file__).resolve().parent / "data"
 GALAXY_TEXTURE = DATA_DIR / "m83.jpg"
 FIG17_GALAXY_CENTER = (-390.0, -120.0, -30.0)
 #: Fig. 17 viewer: v = 10, 10 deg above the equatorial plane.
@@ -32,9 +31,9 @@ FIG17_VIEWER = (10.0 * np.cos(np.radians(10.0)), 0.0, 10.0 * np.sin(np.radians(1
 
 def galaxy_billboard(center=FIG17_GALAXY_CENTER, size: float = 240.0, n: int = 100,
                      face_towards=FIG17_VIEWER, tilt_deg: float = 0.0, roll_deg: float = 0.0,
-                     texture=GALAXY_TEXTURE, r_max: float = 500.0) -> TriMesh:
-    """Textured square: ``2 n^2`` triangles (default 20,000), ``(n+1)^2`` vertices, UVs in [0, 1]
-    (v = 1 at the top of the image), normals towards ``face_towards``, CCW seen from there."""
+                     texture=GALAXY_TEXTURE, r_max: float = 500.0) -> Mesh:
+    """Emissive textured square: ``2 n^2`` triangles (default 20,000), ``(n+1)^2`` vertices, UVs in
+    [0, 1] (v = 0 at the top of the image), normals towards ``face_towards``, CCW seen from there."""
     c = np.asarray(center, dtype=np.float64)
     nrm = normalize(np.asarray(face_towards, dtype=np.float64) - c)
     up0 = np.array([0.0, 0.0, 1.0]) if abs(nrm[2]) < 0.99 else np.array([0.0, 1.0, 0.0])
@@ -57,5 +56,6 @@ def galaxy_billboard(center=FIG17_GALAXY_CENTER, size: float = 240.0, n: int = 1
     cc = ((i + 1) * (n + 1) + j + 1).ravel()
     d = (i * (n + 1) + j + 1).ravel()
     idx = np.concatenate([np.stack([a, b, cc], 1), np.stack([a, cc, d], 1)])
-    uv = np.stack([U.ravel(), V.ravel()], 1)
-    return TriMesh(pos, idx, np.tile(nrm, (len(pos), 1)), uvs=uv, texture=texture, emissive=True)
+    uv = np.stack([U.ravel(), 1.0 - V.ravel()], 1)
+    return Mesh(Geometry(pos, idx, normals=np.tile(nrm, (len(pos), 1)), uvs=uv),
+                Material(temperature=None, texture=load_texture(texture), emissive=True))

@@ -17,13 +17,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._types import LineSet
+from ..scene.geometry import Geometry
+from ..scene.objects import LineMaterial, Lines
 
 FIG12_VIEWER = (28.190778623577252, 0.0, 10.260604299770062)  # v = 30, 20 deg above the plane
 
 
 def xy_lattice(n_lines: int = 26, half_extent: float = 25.0, z: float = 0.0,
-               temperature: float = 6500.0, r_min: float = 1.01) -> LineSet:
+               temperature: float = 6500.0, r_min: float = 1.01) -> Lines:
     """Square lattice in the plane ``z`` (default the equator): ``2 n (n-1)`` segments (1,300)."""
     n = int(n_lines)
     c = np.linspace(-half_extent, half_extent, n)
@@ -36,4 +37,4 @@ def xy_lattice(n_lines: int = 26, half_extent: float = 25.0, z: float = 0.0,
     r = np.linalg.norm(pos, axis=1)
     ok = r >= r_min
     seg = seg[ok[seg].all(axis=1)]
-    return LineSet(pos, seg, temperature)
+    return Lines(Geometry(pos, seg), LineMaterial(temperature=temperature))

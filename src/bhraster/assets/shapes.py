@@ -18,13 +18,12 @@ line of sight (at y = 120 - 115.5 = 4.5).
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
-from ._types import TriMesh, normalize
+from ..scene.geometry import Geometry, normalize
+from ..scene.objects import Material, Mesh
+from . import DATA_DIR, load_texture
 
-DATA_DIR = Path(__file__).resolve().parent / "data"
 EARTH_TEXTURE = DATA_DIR / "earth_1024x512.jpg"
 
 FIG15_CENTER = (-20.0, 0.0, 0.0)
@@ -33,67 +32,22 @@ FIG14_CENTER = (-160.0, 120.0, 0.0)
 FIG14_SIZE = 200.0
 
 
-def uv_sphere(center=FIG15_CENTER, radius: float = FIG15_RADIUS, n_lon: int = 70, n_lat: int = 71,
-              prime_meridian=(1.0, 0.0, 0.0), texture=EARTH_TEXTURE,
-              temperature: float | None = None) -> TriMesh:
-    """Latitude-longitude sphere with equirectangular UVs: ``2 n_lon (n_lat - 1)`` triangles
-    (default 70 x 71 -> 9,800): one triangle per longitude step in each polar cap and two in each of
-    the ``n_lat - 2`` inner bands.
-
-    ``uvs``: u = (longitude + 180 deg) / 360 deg (longitude measured east from ``prime_meridian``),
-    v = (latitude + 90 deg) / 180 deg (v = 1 at the north pole, OpenGL convention: image row 0 is
-    v = 1). The seam (u = 0 / 1) has duplicated vertices, and each cap triangle has its own pole
-    vertex at the centre of its u interval, so the mesh is watertight once vertices are merged by
-    position. Winding is counter-clockwise seen from outside; normals are radial."""
-    n_lon, n_lat = int(n_lon), int(n_lat)
-    pm = normalize(np.asarray(prime_meridian, dtype=np.float64))
-    pm = normalize(pm - pm[2] * np.array([0.0, 0.0, 1.0]))  # keep it equatorial
-    east = np.cross([0.0, 0.0, 1.0], pm)
-    lat = np.linspace(-np.pi / 2, np.pi / 2, n_lat + 1)  # ring latitudes incl. poles
-    lon = np.linspace(-np.pi, np.pi, n_lon + 1)  # incl. seam duplicate
-    # inner rings: 1 .. n_lat - 1
-    la, lo = np.meshgrid(lat[1:-1], lon, indexing="ij")  # (n_lat-1, n_lon+1)
-    dirs = (np.cos(la)[..., None] * (np.cos(lo)[..., None] * pm + np.sin(lo)[..., None] * east)
-            + np.sin(la)[..., None] * np.array([0.0, 0.0, 1.0]))
-    ring_dirs = dirs.reshape(-1, 3)
-    ring_uv = np.stack([(lo.ravel() + np.pi) / (2 * np.pi), (la.ravel() + np.pi / 2) / np.pi], 1)
-    nr = n_lat - 1  # number of inner rings
-    w = n_lon + 1
-    ring_id = lambda i, j: i * w + j  # noqa: E731
-    # pole vertices: one per longitude step
-    umid = (np.arange(n_lon) + 0.5) / n_lon
-    south = np.tile([0.0, 0.0, -1.0], (n_lon, 1))
-    north = np.tile([0.0, 0.0, 1.0], (n_lon, 1))
-    s0 = len(ring_dirs)
-    n0 = s0 + n_lon
-    dirs_all = np.concatenate([ring_dirs, south, north])
-    uv_all = np.concatenate([ring_uv, np.stack([umid, np.zeros(n_lon)], 1),
-                             np.stack([umid, np.ones(n_lon)], 1)])
-    j = np.arange(n_lon)
-    tris = []
-    # south cap: pole, ring0[j+1], ring0[j]  (CCW seen from outside = from below)
-    tris.append(np.stack([s0 + j, ring_id(0, j + 1), ring_id(0, j)], 1))
-    for i in range(nr - 1):
-        a = ring_id(i, j)
-        b = ring_id(i, j + 1)
-        c = ring_id(i + 1, j + 1)
-        d = ring_id(i + 1, j)
-        tris.append(np.stack([a, b, c], 1))
-        tris.append(np.stack([a, c, d], 1))
-    tris.append(np.stack([n0 + j, ring_id(nr - 1, j), ring_id(nr - 1, j + 1)], 1))
-    idx = np.concatenate(tris)
-    pos = np.asarray(center, dtype=np.float64) + radius * dirs_all
-    temp = None if temperature is None else np.full(len(pos), temperature)
-    return TriMesh(pos, idx, dirs_all, uvs=uv_all, temperature=temp,
-                   texture=texture if texture is not None else None)
+def earth(center=FIG15_CENTER, radius: float = FIG15_RADIUS, n_lon: int = 70, n_lat: int = 71,
+          prime_meridian=(1.0, 0.0, 0.0), texture=EARTH_TEXTURE) -> Mesh:
+    """The textured Earth: Geometry.sphere with ``2 n_lon (n_lat - 1)`` triangles (default 70 x 71 ->
+    9,800), its prime meridian (texture u = 0.5) facing ``prime_meridian``, the equirectangular map
+    ``texture`` (an image file) as its colour."""
+    return Mesh(Geometry.sphere(center, radius, n_lat=n_lat, n_lon=n_lon, prime_meridian=prime_meridian),
+                Material(temperature=None, texture=load_texture(texture)))
 
 
 def big_triangle(center=FIG14_CENTER, size: float = FIG14_SIZE, normal=(1.0, 0.0, 0.0),
-                 point_to=(0.0, 0.0, 0.0), temperature: float = 6500.0) -> TriMesh:
+                 point_to=(0.0, 0.0, 0.0), temperature: float = 6500.0) -> Mesh:
     """One equilateral triangle (Fig. 14) of side ``size`` with centroid ``center`` in the plane
     through ``center`` perpendicular to ``normal``; one vertex points from the centroid towards the
     projection of ``point_to`` onto that plane (default: towards the hole / line of sight).
-    UVs are barycentric corners (0,0), (1,0), (0,1). Winding is CCW seen from the side ``normal``
+    UVs are barycentric corners (0,0), (1,0), (0,1); the material an emissive black body at
+    ``temperature``. Winding is CCW seen from the side ``normal``
     points to."""
     c = np.asarray(center, dtype=np.float64)
     n = normalize(np.asarray(normal, dtype=np.float64))
@@ -110,4 +64,5 @@ def big_triangle(center=FIG14_CENTER, size: float = FIG14_SIZE, normal=(1.0, 0.0
     if np.dot(np.cross(pos[1] - pos[0], pos[2] - pos[0]), n) < 0:
         idx = idx[:, ::-1]
     uv = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
-    return TriMesh(pos, idx, np.tile(n, (3, 1)), uvs=uv, temperature=np.full(3, temperature))
+    return Mesh(Geometry(pos, idx, normals=np.tile(n, (3, 1)), uvs=uv),
+                Material(temperature=temperature, emissive=True))

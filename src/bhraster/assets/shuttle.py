@@ -21,7 +21,8 @@ from __future__ import annotations
 import numpy as np
 
 from ._prims import box, loft
-from ._types import TriMesh, merge_meshes, normalize
+from ..scene.geometry import Geometry, merged, normalize
+from ..scene.objects import Material, Mesh
 
 WHITE = ((0.85, 0.85, 0.83), 6500.0)
 BLACK = ((0.03, 0.03, 0.03), 2000.0)
@@ -81,7 +82,7 @@ def _fuselage(n_around, n_along):
     win = (pos[:, 0] > 4.4) & (pos[:, 0] < 5.9) & (rel_z > 0.55 * tz) & (np.abs(pos[:, 1]) < 2.0)
     win |= (pos[:, 0] > 6.2) & (pos[:, 0] < 7.0) & (rel_z > 0.55 * tz) & (rel_z < 0.8 * tz)
     col, tmp = _paint(n, WHITE, [(under | nosecap, BLACK), (win, BLACK)])
-    return TriMesh(pos, idx, nrm, colors=col, temperature=tmp)
+    return Geometry(pos, idx, normals=nrm, colors=col, temperatures=tmp)
 
 
 def _wing(side, n_sec, n_foil):
@@ -111,7 +112,7 @@ def _wing(side, n_sec, n_foil):
     chord_pos = np.tile(foil[:, 0], len(y))
     le[:grid_n] = chord_pos < 0.03
     col, tmp = _paint(n, WHITE, [(lower_mask | le, BLACK)])
-    return TriMesh(pos, idx, nrm, colors=col, temperature=tmp)
+    return Geometry(pos, idx, normals=nrm, colors=col, temperatures=tmp)
 
 
 def _fin(n_sec, n_foil):
@@ -132,7 +133,7 @@ def _fin(n_sec, n_foil):
     le = np.zeros(n, bool)
     le[: len(z) * len(foil)] = np.tile(foil[:, 0], len(z)) < 0.02
     col, tmp = _paint(n, WHITE, [(le, GREY)])
-    return TriMesh(pos, idx, nrm, colors=col, temperature=tmp)
+    return Geometry(pos, idx, normals=nrm, colors=col, temperatures=tmp)
 
 
 def _oms_pod(side, n_around, n_along):
@@ -146,7 +147,7 @@ def _oms_pod(side, n_around, n_along):
     Z = 2.0 + 0.95 * r[:, None] * np.sin(th)[None, :]
     pos, idx, nrm = loft(np.stack([X, Y, Z], -1))
     col, tmp = _paint(len(pos), WHITE, [])
-    return TriMesh(pos, idx, nrm, colors=col, temperature=tmp)
+    return Geometry(pos, idx, normals=nrm, colors=col, temperatures=tmp)
 
 
 def _engine(y, z, n_around, n_along, scale=1.0):
@@ -159,14 +160,14 @@ def _engine(y, z, n_around, n_along, scale=1.0):
     Z = z + r[:, None] * np.sin(th)[None, :]
     pos, idx, nrm = loft(np.stack([X, Y, Z], -1), close_start=True, close_end=True)
     col, tmp = _paint(len(pos), GREY, [])
-    return TriMesh(pos, idx, nrm, colors=col, temperature=tmp)
+    return Geometry(pos, idx, normals=nrm, colors=col, temperatures=tmp)
 
 
 def space_shuttle(center=FIG16_CENTER, size: float = FIG16_SIZE, direction=(0.0, 1.0, 0.0),
-                  up=(0.0, 0.0, 1.0), detail: float = 1.0) -> TriMesh:
-    """The orbiter as one :class:`TriMesh` (default about 27k triangles; ``detail`` scales the
-    number of sections roughly linearly in each direction). ``parts``: fuselage, wing_l, wing_r,
-    fin, oms_l, oms_r, engine0..2, body_flap."""
+                  up=(0.0, 0.0, 1.0), detail: float = 1.0) -> Mesh:
+    """The orbiter as one painted Mesh (default about 27k triangles; ``detail`` scales the number of
+    sections roughly linearly in each direction). Geometry groups: fuselage, wing_l, wing_r, fin,
+    oms_l, oms_r, engine0..2, body_flap."""
     d = float(detail)
     na = max(8, int(round(64 * d)))
     parts = [
@@ -183,7 +184,7 @@ def space_shuttle(center=FIG16_CENTER, size: float = FIG16_SIZE, direction=(0.0,
     ]
     names = ["fuselage", "wing_l", "wing_r", "fin", "oms_l", "oms_r", "engine0", "engine1",
              "engine2", "body_flap"]
-    m = merge_meshes(parts, names)
+    m = merged(parts, names)
     # local: x nose -> tail, y left (port) -> right? (wing_r at +y), z up.  World: nose along
     # ``direction``, so local -x -> direction.
     ex = -normalize(np.asarray(direction, dtype=np.float64))
@@ -191,10 +192,10 @@ def space_shuttle(center=FIG16_CENTER, size: float = FIG16_SIZE, direction=(0.0,
     ez = normalize(ez - np.dot(ez, ex) * ex)
     ey = np.cross(ez, ex)
     rot = np.stack([ex, ey, ez], axis=1)
-    p = m.positions.astype(np.float64)
+    p = m.positions
     lo, hi = p.min(0), p.max(0)
     scale = float(size) / float((hi - lo).max())
     p = (p - 0.5 * (lo + hi)) * scale
     world = p @ rot.T + np.asarray(center, dtype=np.float64)
-    return TriMesh(world, m.indices, normalize(m.normals.astype(np.float64) @ rot.T),
-                   colors=m.colors, temperature=m.temperature, parts=m.parts)
+    return Mesh(Geometry(world, m.indices, normals=normalize(m.normals @ rot.T), colors=m.colors,
+                         temperatures=m.temperatures, groups=m.groups), Material(temperature=None))

@@ -43,7 +43,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._types import PointSet
+from ..scene.geometry import Geometry
+from ..scene.objects import Points, PointsMaterial
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 EXTRACT_PATH = DATA_DIR / "bsc5_extract.npz"
@@ -189,12 +190,12 @@ def radec_to_unit(ra, dec, frame: str = "equatorial") -> np.ndarray:
 
 
 def star_field(radius: float = 200.0, frame: str = "equatorial", catalogue=None,
-               max_vmag: float | None = None, zero_point_mag: float | None = None) -> PointSet:
+               max_vmag: float | None = None, zero_point_mag: float | None = None) -> Points:
     """The Bright Star Catalogue as point sprites on a sphere of ``radius`` about the hole.
 
-    Returns a :class:`PointSet` with 9,096 stars (all of the shipped extract; the paper's Table 3
-    counts 9,110 HR numbers, 14 of which are non-stellar and have no data). ``brightness`` is the
-    relative flux ``10**(-0.4 (V - V_min))`` (brightest = 1), ``temperature`` in kelvin, ``ids`` the
+    Returns 9,096 stars (all of the shipped extract; the paper's Table 3 counts 9,110 HR numbers, 14 of
+    which are non-stellar and have no data) as Points of 2.5 px. Their geometry's ``brightness`` is the
+    relative flux ``10**(-0.4 (V - V_min))`` (brightest = 1), ``temperatures`` in kelvin, ``ids`` the
     HR numbers. ``max_vmag`` keeps only stars at least that bright. ``zero_point_mag`` = m0: the
     brightness is the flux ``10**(-0.4 (V - m0))`` instead (a V = m0 star has flux 1; stars by flux,
     docs/photometry.md).
@@ -207,7 +208,8 @@ def star_field(radius: float = 200.0, frame: str = "equatorial", catalogue=None,
     vmin = vmag.min() if zero_point_mag is None else float(zero_point_mag)
     pos = radius * radec_to_unit(cat["ra"][keep], cat["dec"][keep], frame)
     bright = 10.0 ** (-0.4 * (vmag[keep] - vmin))
-    return PointSet(pos, np.asarray(cat["temperature"])[keep], bright, ids=cat["hr"][keep])
+    return Points(Geometry(pos, temperatures=np.asarray(cat["temperature"])[keep], brightness=bright,
+                           ids=cat["hr"][keep]), PointsMaterial(size_px=2.5))
 
 
 #: The optional package of the Hipparcos sky (``pip install bhraster[stars]``).
@@ -233,8 +235,8 @@ def load_hipparcos() -> dict[str, np.ndarray]:
 
 
 def hipparcos_star_field(radius: float = 200.0, frame: str = "equatorial", max_mag: float | None = None,
-                         zero_point_mag: float = 0.0) -> PointSet:
-    """The Hipparcos 2 sky as point sprites on a sphere of ``radius`` about the hole: ``brightness`` =
+                         zero_point_mag: float = 0.0) -> Points:
+    """The Hipparcos 2 sky as point sprites (2.5 px) on a sphere of ``radius`` about the hole: ``brightness`` =
     the flux ``10**(-0.4 (Hp - m0))`` (m0 = zero_point_mag; Hp, the Hipparcos band, stands for V: the two
     differ by a colour term of a few tenths of a magnitude at most for ordinary stars), ``temperature``
     from B-V (:func:`bv_to_temperature`), ``ids`` the HIP numbers; ``max_mag`` keeps only stars at
@@ -243,7 +245,8 @@ def hipparcos_star_field(radius: float = 200.0, frame: str = "equatorial", max_m
     keep = np.ones(len(cat["hip"]), dtype=bool) if max_mag is None else cat["hpmag"] <= max_mag
     pos = radius * radec_to_unit(cat["ra"][keep], cat["dec"][keep], frame)
     bright = 10.0 ** (-0.4 * (cat["hpmag"][keep] - zero_point_mag))
-    return PointSet(pos, bv_to_temperature(cat["bv"][keep]), bright, ids=cat["hip"][keep])
+    return Points(Geometry(pos, temperatures=bv_to_temperature(cat["bv"][keep]), brightness=bright,
+                           ids=cat["hip"][keep]), PointsMaterial(size_px=2.5))
 
 
 if __name__ == "__main__":  # python -m bhraster.assets.stars /path/to/bsc5.dat

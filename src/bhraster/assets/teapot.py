@@ -23,7 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._types import LineSet, TriMesh, normalize
+from ..scene.geometry import Geometry, normalize
+from ..scene.objects import LineMaterial, Lines, Material, Mesh
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 BPT_PATH = DATA_DIR / "teapot.bpt"
@@ -117,14 +118,15 @@ def _outward_sign(ctrl: np.ndarray) -> np.ndarray:
 
 
 def teapot_mesh(center=FIG11_CENTER, size: float = FIG11_SIZE, yaw_deg: float = 90.0,
-                grid: int = 8, temperature: float | None = 6500.0, path=BPT_PATH) -> TriMesh:
+                grid: int = 8, temperature: float | None = 6500.0, path=BPT_PATH) -> Mesh:
     """Triangle mesh of the teapot: ``grid x grid`` samples per patch (default 8 -> 3,136 triangles).
 
     Vertices are per patch (not shared between patches, so each patch keeps its own UV square):
     ``32 * grid**2`` vertices. ``uvs`` = the patch parameters (u, v) in [0, 1]. Normals are the
     analytic surface normals (du x dv) oriented outward (at the points where a patch edge
     collapses, the knob top and the bottom centre, the limit from inside the patch). Triangles wind counter-clockwise seen
-    from outside. ``parts`` maps ``'patch<i>'`` to triangle slices."""
+    from outside. The geometry's ``groups`` map ``'patch<i>'`` to triangle slices; the material is a
+    black body at ``temperature`` (None: no black body)."""
     ctrl = load_bpt(path)
     rot, scale, off = _placement(ctrl, center, size, yaw_deg)
     t = np.linspace(0.0, 1.0, grid)
@@ -169,14 +171,13 @@ def teapot_mesh(center=FIG11_CENTER, size: float = FIG11_SIZE, yaw_deg: float = 
     uu, vv = np.meshgrid(t, t, indexing="ij")
     uv = np.tile(np.stack([uu.ravel(), vv.ravel()], 1), (npch, 1))
     ntri = 2 * (grid - 1) ** 2
-    parts = {f"patch{k}": slice(k * ntri, (k + 1) * ntri) for k in range(npch)}
-    temp = None if temperature is None else np.full(len(world), temperature)
-    return TriMesh(world, idx, wn, uvs=uv, temperature=temp, parts=parts)
+    groups = {f"patch{k}": slice(k * ntri, (k + 1) * ntri) for k in range(npch)}
+    return Mesh(Geometry(world, idx, normals=wn, uvs=uv, groups=groups), Material(temperature=temperature))
 
 
 def teapot_wireframe(center=FIG11_CENTER, size: float = FIG11_SIZE, yaw_deg: float = 90.0,
                      lines_per_patch: int = 3, segments_per_line: int = 7,
-                     temperature: float = 6500.0, path=BPT_PATH) -> LineSet:
+                     temperature: float = 6500.0, path=BPT_PATH) -> Lines:
     """Wireframe of Fig. 11: iso-parameter curves of every patch, as straight chords.
 
     On each patch the curves ``u = const`` and ``v = const`` for ``lines_per_patch`` equally spaced
@@ -212,4 +213,4 @@ def teapot_wireframe(center=FIG11_CENTER, size: float = FIG11_SIZE, yaw_deg: flo
     e = np.unique(e, axis=0)
     verts = flat[first]
     world = scale * verts @ rot.T + off
-    return LineSet(world, e.astype(np.int32), temperature)
+    return Lines(Geometry(world, e), LineMaterial(temperature=temperature))

@@ -16,9 +16,9 @@ by gangway bellows and couplers. Each body is a lofted rounded profile with ``n_
 around and ``n_along`` steps along the car; the windows are inset by recessing the side
 vertices, which is what the fine grid is for. Defaults give 429,332 triangles.
 
-Colours: ``TriMesh.colors`` (linear RGB albedo per vertex) and ``TriMesh.temperature`` (kelvin,
+Colours: ``Geometry.colors`` (linear RGB albedo per vertex) and ``Geometry.temperatures`` (kelvin,
 a black-body stand-in for the same colour: blue body 15,000 K, white 6,500 K, roof 7,500 K, windows
-and running gear 2,500-3,000 K, cream nose 4,500 K, lights 5,500 K). ``parts`` maps part names
+and running gear 2,500-3,000 K, cream nose 4,500 K, lights 5,500 K). The geometry's ``groups`` map part names
 (``car0.body``, ``car0.bogies`` ...; car 0 is the locomotive) to triangle ranges.
 """
 
@@ -27,7 +27,8 @@ from __future__ import annotations
 import numpy as np
 
 from ._prims import box, cylinder, loft
-from ._types import TriMesh, merge_meshes, normalize
+from ..scene.geometry import Geometry, merged, normalize
+from ..scene.objects import Material, Mesh
 
 # paint: (linear RGB albedo, black-body temperature K)
 BLUE = ((0.015, 0.04, 0.30), 15000.0)
@@ -86,7 +87,7 @@ def _paint(mask_list, n, default):
 def _body(length, half_w, n_prof, n_along, loco: bool, windows, n_cap: int = 8):
     """Lofted car body centred at x = 0; ``windows`` = list of (x0, x1, z0, z1, paint) recesses
     on both sides. The ends are closed by ``n_cap`` concentric rings (so that end faces can be
-    painted, e.g. the locomotive's windscreen). Returns a TriMesh."""
+    painted, e.g. the locomotive's windscreen). Returns a Geometry."""
     prof = _profile(n_prof, half_w)
     xs = np.linspace(-0.5 * length, 0.5 * length, n_along + 1)
     X = np.repeat(xs[:, None], n_prof, axis=1)
@@ -153,7 +154,7 @@ def _body(length, half_w, n_prof, n_along, loco: bool, windows, n_cap: int = 8):
         masks.append(((PZ >= 0.066) & (PZ <= 0.076) & ~roof & ~cream, WHITE))
         masks += [(pad(m), p) for m, p in recess] + [(cream, CREAM), (glass, GLASS)]
     col, tmp = _paint([(m.ravel(), p) for m, p in masks], len(pos), BLUE)
-    return TriMesh(pos, idx, nrm, colors=col, temperature=tmp)
+    return Geometry(pos, idx, normals=nrm, colors=col, temperatures=tmp)
 
 
 def _bogie(x, n_axles=2, wheel_n=24):
@@ -222,7 +223,7 @@ def _car(k, length, half_w, n_prof, n_along, wheel_n):
         for x in (-0.25, 0.25):
             gear.append(box((x * length / 1.95, 0.0, 0.043), (0.16, 0.07, 0.012),
                             color=GEAR[0], temperature=GEAR[1]))
-    parts.append(merge_meshes(gear))
+    parts.append(merged(gear))
     names.append("bogies")
     extra = []
     if loco:
@@ -235,7 +236,7 @@ def _car(k, length, half_w, n_prof, n_along, wheel_n):
             x = (-0.4 + 0.2 * i) * length
             extra.append(box((x, 0.0, _Z_CROWN + 0.004), (0.04, 0.03, 0.007),
                              color=ROOF[0], temperature=ROOF[1]))
-    parts.append(merge_meshes(extra))
+    parts.append(merged(extra))
     names.append("fittings")
     return parts, names
 
@@ -243,8 +244,8 @@ def _car(k, length, half_w, n_prof, n_along, wheel_n):
 def space_train(center=FIG17_CENTER, direction=(0.0, 1.0, 0.0), up=(0.0, 0.0, 1.0),
                 n_cars: int = 9, length: float = TRAIN_LENGTH, width: float = TRAIN_WIDTH,
                 gap: float = 0.06, n_profile: int = 128, n_along: int = 167,
-                wheel_segments: int = 24) -> TriMesh:
-    """The train as one :class:`TriMesh` (default 429,332 triangles; the paper's has 429,876).
+                wheel_segments: int = 24) -> Mesh:
+    """The train as one painted Mesh (default 429,332 triangles; the paper's has 429,876).
 
     ``length`` is the overall length (bounding box along the axis: bodies plus ``n_cars - 1``
     gangway gaps of ``gap``, headlights included), ``width`` the body width; the triangle count scales as about
@@ -262,24 +263,24 @@ def space_train(center=FIG17_CENTER, direction=(0.0, 1.0, 0.0), up=(0.0, 0.0, 1.
             names.append(f"car{k}.{nm}")
         if k < n_cars - 1:
             xg = xc - 0.5 * body_len - 0.5 * gap
-            meshes.append(merge_meshes([
+            meshes.append(merged([
                 box((xg, 0.0, 0.135), (0.5 * gap + 0.01, 0.065, 0.07), color=GEAR[0],
                     temperature=GEAR[1]),
                 cylinder((xg, 0.0, 0.055), (1.0, 0.0, 0.0), 0.01, gap + 0.03, n=8,
                          color=METAL[0], temperature=METAL[1]),
             ]))
             names.append(f"gangway{k}")
-    m = merge_meshes(meshes, names)
+    m = merged(meshes, names)
     # local (x along, y across, z up) -> world
     ex = normalize(np.asarray(direction, dtype=np.float64))
     ez = np.asarray(up, dtype=np.float64)
     ez = normalize(ez - np.dot(ez, ex) * ex)
     ey = np.cross(ez, ex)
     rot = np.stack([ex, ey, ez], axis=1)
-    p = m.positions.astype(np.float64)
+    p = m.positions.copy()
     mid = 0.5 * (p.min(0) + p.max(0))
     p = p - mid
     p[:, 0] *= length / (2.0 * np.abs(p[:, 0]).max())  # headlights etc. protrude: exact length
     world = p @ rot.T + np.asarray(center, dtype=np.float64)
-    return TriMesh(world, m.indices, normalize(m.normals.astype(np.float64) @ rot.T),
-                   colors=m.colors, temperature=m.temperature, parts=m.parts)
+    return Mesh(Geometry(world, m.indices, normals=normalize(m.normals @ rot.T), colors=m.colors,
+                         temperatures=m.temperatures, groups=m.groups), Material(temperature=None))

@@ -300,10 +300,10 @@ def _quiet_guard(what: str, data: bytes):
 
 def _check_scene_objects(scene, what: str, data: bytes):
     for o in scene.objects:
-        p = np.asarray(o.positions)
+        p = np.asarray(o.geometry.positions)
         if p.ndim != 2 or p.shape[1] != 3 or not np.all(np.isfinite(p.astype(np.float32))):
             raise FuzzFailure(f"{what}: loaded an object with unusable positions\ninput: {_show(data)}")
-        prims = getattr(o, "faces", getattr(o, "segments", None))
+        prims = o.geometry.indices
         if prims is not None and len(prims) and (prims.min() < 0 or prims.max() >= len(p)):
             raise FuzzFailure(f"{what}: loaded primitives indexing missing vertices\ninput: {_show(data)}")
 

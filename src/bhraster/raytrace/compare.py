@@ -78,17 +78,19 @@ def shadow_cone(camera) -> np.ndarray:
 def _white_mesh(o):
     """A mesh drawn emissive white: no temperature, texture, vertex colours or velocities."""
     mat = replace(o.material, temperature=None, texture=None, color=(1.0, 1.0, 1.0), emissive=True)
-    return replace(o, material=mat, colors=None, temperatures=None, velocities=None)
+    return replace(o, material=mat, geometry=replace(o.geometry, colors=None, temperatures=None, velocities=None))
 
 
 def _white_lines(o):
     """Lines drawn white: a black body at T_MASK without Doppler velocities."""
-    return replace(o, temperature=T_MASK, color=(1.0, 1.0, 1.0), velocities=None)
+    return replace(o, material=replace(o.material, temperature=T_MASK, color=(1.0, 1.0, 1.0)),
+                   geometry=replace(o.geometry, temperatures=None, velocities=None))
 
 
 def _white_points(o):
     """Sprites drawn white: a black body at T_MASK, unit brightness, without Doppler velocities."""
-    return replace(o, temperature=T_MASK, color=(1.0, 1.0, 1.0), brightness=1.0, velocities=None)
+    return replace(o, material=replace(o.material, temperature=T_MASK, color=(1.0, 1.0, 1.0)),
+                   geometry=replace(o.geometry, temperatures=None, brightness=None, velocities=None))
 
 
 #: draw kind -> the object drawn white in the geometry frame

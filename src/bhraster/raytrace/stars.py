@@ -81,15 +81,15 @@ def flux_star_image(scene, camera, out_f, kind, dop, blackbody, shift, velocity)
     orders = np.array(sorted(scene.orders), np.int64)
     surface_swept = np.where((kind == K.TRIANGLE) | (kind == K.LINE), out_f[..., 8], np.inf)
     for o in scene.objects:
-        if object_kind(o).draw is not DrawKind.POINT or o.radiance != "blackbody":
+        if object_kind(o).draw is not DrawKind.POINT or o.material.radiance != "blackbody":
             continue
-        idx = np.nonzero(_valid(o.positions))[0]
+        idx = np.nonzero(_valid(o.geometry.positions))[0]
         if len(idx) == 0:
             continue
-        P = np.ascontiguousarray(o.positions[idx], np.float64)
+        P = np.ascontiguousarray(o.geometry.positions[idx], np.float64)
         res = np.zeros((len(idx), len(orders), 7))
         _star_images(P, orders, cam, params, magnify, res)
-        sigma = max(PSF_SIGMA_PER_SIZE * o.size_px, PSF_SIGMA_MIN_PX)
+        sigma = max(PSF_SIGMA_PER_SIZE * o.material.size_px, PSF_SIGMA_MIN_PX)
         reach = int(math.ceil(4.0 * sigma + 1.0))
         for j, k in enumerate(orders):
             ok = res[:, j, 4] > 0.5
@@ -101,15 +101,15 @@ def flux_star_image(scene, camera, out_f, kind, dop, blackbody, shift, velocity)
             x, y, gam, swept = x[on], y[on], res[ok, j, 3][on], res[ok, j, 5][on]
             mag = np.nan_to_num(res[ok, j, 2][on], nan=MAG_MAX)
             mag = np.clip(mag, 0.0, MAG_MAX)
-            Q = o.positions[sel]
+            Q = o.geometry.positions[sel]
             view = np.empty((len(sel), 3))
             for n in range(len(sel)):
                 K._image_view(Q[n, 0], Q[n, 1], Q[n, 2], int(k), cam, gam[n], view[n])
-            vel = velocity(o, Q, lambda: o.velocities[sel])
+            vel = velocity(o, Q, lambda: o.geometry.velocities[sel])
             col = np.clip(np.floor(x).astype(np.int64), 0, W - 1)
             row = np.clip(np.floor(y).astype(np.int64), 0, H - 1)
             f = shift(np.linalg.norm(Q, axis=1), v, vel, view) * dop[row, col]
-            flux = (np.asarray(o.color, float) * o.brightness[sel][:, None] * blackbody(o.temperature[sel], f)
+            flux = (np.asarray(o.material.color, float) * o.brightness[sel][:, None] * blackbody(o.temperatures[sel], f)
                     * mag[:, None])
             _splat(img, x, y, sigma, reach, flux, swept, surface_swept)
     return img

@@ -146,7 +146,7 @@ def _velocity(o, P, interpolated):
     per-vertex velocities (`interpolated()`, None when the object has none)."""
     if o.motion is not None:
         return o.motion.beta_at(P)
-    return interpolated() if o.velocities is not None else None
+    return interpolated() if o.geometry.velocities is not None else None
 
 
 def _cam_array(camera) -> np.ndarray:
@@ -190,36 +190,37 @@ class _Prepared:
         hwmax = 1.0
         for j, o in enumerate(scene.objects):
             draw = object_kind(o).draw
+            g = o.geometry
             if draw is DrawKind.TRI:
-                if len(o.faces) == 0:
+                if len(g.indices) == 0:
                     continue
                 nrm = mesh_normals(o)  # the rasterizer's own normals
                 self.normals[j] = nrm
-                ok = np.any(_valid(o.positions)[o.faces], axis=1)  # hits are clipped to valid radii
-                f = o.faces[ok]
-                tri_p.append(o.positions[f])
+                ok = np.any(_valid(g.positions)[g.indices], axis=1)  # hits are clipped to valid radii
+                f = g.indices[ok]
+                tri_p.append(g.positions[f])
                 tri_n.append(nrm[f])
                 tri_single.append(np.full(len(f), not o.material.double_sided))
                 tri_obj.append(np.full(len(f), j))
                 tri_face.append(np.nonzero(ok)[0])
             elif draw is DrawKind.LINE:
-                if len(o.segments) == 0:
+                if len(g.indices) == 0:
                     continue
-                s = o.segments
-                ok = np.any(_valid(o.positions)[s], axis=1)  # hits are clipped to valid radii
-                hw = 0.5 * max(o.width_px, 1.0) + 0.01
-                seg_a.append(o.positions[s[ok, 0]])
-                seg_b.append(o.positions[s[ok, 1]])
+                s = g.indices
+                ok = np.any(_valid(g.positions)[s], axis=1)  # hits are clipped to valid radii
+                hw = 0.5 * max(o.material.width_px, 1.0) + 0.01
+                seg_a.append(g.positions[s[ok, 0]])
+                seg_b.append(g.positions[s[ok, 1]])
                 seg_hw.append(np.full(ok.sum(), hw))
                 seg_kind.append(np.zeros(ok.sum(), np.int64))
                 seg_obj.append(np.full(ok.sum(), j))
                 seg_loc.append(np.nonzero(ok)[0])
                 hwmax = max(hwmax, hw)
             else:  # DrawKind.POINT
-                ok = _valid(o.positions)
-                r0 = 0.5 * o.size_px
-                seg_a.append(o.positions[ok])
-                seg_b.append(o.positions[ok])
+                ok = _valid(g.positions)
+                r0 = 0.5 * o.material.size_px
+                seg_a.append(g.positions[ok])
+                seg_b.append(g.positions[ok])
                 seg_hw.append(np.full(ok.sum(), r0))
                 seg_kind.append(np.ones(ok.sum(), np.int64))
                 seg_obj.append(np.full(ok.sum(), j))
@@ -435,7 +436,8 @@ def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> Trace
         sel = (obj_id == j) & tm
         if sel.any() and object_kind(o).draw is DrawKind.TRI:
             prim = out_i[..., 1][sel]
-            face = o.faces[prep.tri_face[prim]]
+            g = o.geometry
+            face = g.indices[prep.tri_face[prim]]
             a = out_f[..., 0][sel][:, None]
             b = out_f[..., 1][sel][:, None]
             c = 1.0 - a - b
@@ -444,14 +446,14 @@ def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> Trace
             vw = view[sel]
             m = o.material
             base = np.ones((len(p), 3)) * np.asarray(m.color)
-            if o.colors is not None:
-                base = base * lerp(o.colors)
+            if g.colors is not None:
+                base = base * lerp(g.colors)
             if m.texture is not None:
-                uv = lerp(o.uvs) if o.uvs is not None else np.zeros((len(p), 2))
+                uv = lerp(g.uvs) if g.uvs is not None else np.zeros((len(p), 2))
                 base = base * _bilinear(_srgb_to_linear(m.texture), uv)
-            if m.temperature is not None or o.temperatures is not None:
-                t = o.temperatures if o.temperatures is not None else np.full(len(o.positions), m.temperature)
-                vel = _velocity(o, pos[sel], lambda: lerp(o.velocities))
+            if o.black_body:
+                t = g.temperatures if g.temperatures is not None else np.full(g.n_vertices, m.temperature)
+                vel = _velocity(o, pos[sel], lambda: lerp(g.velocities))
                 base = base * blackbody(lerp(t[:, None])[:, 0], _shift(p, v, vel, vw) * dop[sel], m.radiance)
             if m.emissive:
                 rgb = base
@@ -473,13 +475,16 @@ def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> Trace
         sel = (obj_id == j) & lm
         if sel.any() and object_kind(o).draw is DrawKind.LINE:
             loc = prep.seg_loc[out_i[..., 1][sel]]
-            sg = o.segments[loc]
+            g = o.geometry
+            sg = g.indices[loc]
             t = out_f[..., 0][sel]
-            T = (1 - t) * o.temperature[sg[:, 0]] + t * o.temperature[sg[:, 1]]
-            vel = _velocity(o, pos[sel], lambda: (1 - t)[:, None] * o.velocities[sg[:, 0]]
-                            + t[:, None] * o.velocities[sg[:, 1]])
+            temps = o.temperatures
+            T = (1 - t) * temps[sg[:, 0]] + t * temps[sg[:, 1]]
+            vel = _velocity(o, pos[sel], lambda: (1 - t)[:, None] * g.velocities[sg[:, 0]]
+                            + t[:, None] * g.velocities[sg[:, 1]])
             p = np.linalg.norm(pos[sel], axis=1)
-            img[sel] = np.asarray(o.color) * blackbody(T, _shift(p, v, vel, view[sel]) * dop[sel], o.radiance)
+            img[sel] = np.asarray(o.material.color) * blackbody(T, _shift(p, v, vel, view[sel]) * dop[sel],
+                                                                 o.material.radiance)
     # point sprites, added on top
     add = np.zeros((H, W, 3))
     have = pts_idx >= 0
@@ -493,14 +498,14 @@ def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> Trace
         pdop = np.broadcast_to(dop[..., None], have.shape)[have]
         for j in np.unique(objs):
             o = scene.objects[j]
-            if o.radiance == "blackbody":  # stars by flux: flux_star_image
+            if o.material.radiance == "blackbody":  # stars by flux: flux_star_image
                 continue
             s = objs == j
             li = locs[s]
-            P = o.positions[li]
-            vel = _velocity(o, P, lambda: o.velocities[li])
+            P = o.geometry.positions[li]
+            vel = _velocity(o, P, lambda: o.geometry.velocities[li])
             f = _shift(np.linalg.norm(P, axis=1), v, vel, pv[s]) * pdop[s]
-            rgb[s] = (np.asarray(o.color) * o.brightness[li][:, None] * blackbody(o.temperature[li], f)
+            rgb[s] = (np.asarray(o.material.color) * o.brightness[li][:, None] * blackbody(o.temperatures[li], f)
                       * wgt[s][:, None])
         contrib = np.zeros(have.shape + (3,))
         contrib[have] = rgb
@@ -541,5 +546,5 @@ def _sprite_positions(scene, prep, idx):
     objs = prep.seg_obj[idx]
     for j in np.unique(objs):
         s = objs == j
-        out[s] = scene.objects[j].positions[prep.seg_loc[idx[s]]]
+        out[s] = scene.objects[j].geometry.positions[prep.seg_loc[idx[s]]]
     return out

@@ -28,6 +28,7 @@ import numpy as np
 
 from ..colour import RADIANCE_CODES
 from ..errors import InputError
+from ..scene.geometry import vertex_normals
 from ..scene.objects import Lines, Mesh, Points
 from ..wgsl_layout import shader_text, struct_layout
 
@@ -70,21 +71,11 @@ def pack_wverts(positions, temperature=None, normals=None, uvs=None, colors=None
     return a
 
 
-def vertex_normals(mesh: Mesh) -> np.ndarray:
-    """(N, 3) area-weighted unit vertex normals of a Mesh, world frame (zero where undefined: shaded as
-    facing the viewer): the sum of the unnormalised face normals (p1 − p0) × (p2 − p0) round a vertex."""
-    p, f = mesh.positions, mesh.faces
-    fn = np.cross(p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]])
-    n = np.zeros_like(p)
-    for j in range(3):
-        np.add.at(n, f[:, j], fn)
-    ln = np.linalg.norm(n, axis=1, keepdims=True)
-    return np.where(ln > 0, n / np.where(ln > 0, ln, 1.0), 0.0)
-
-
 def mesh_normals(mesh: Mesh) -> np.ndarray:
-    """(N, 3) the normals a Mesh is shaded with: its own, or vertex_normals where it has none."""
-    return mesh.normals if mesh.normals is not None else vertex_normals(mesh)
+    """(N, 3) the normals a Mesh is shaded with, world frame: its geometry's, else the area-weighted
+    vertex normals (zero where undefined: shaded as facing the viewer)."""
+    g = mesh.geometry
+    return g.normals if g.normals is not None else vertex_normals(g.positions, g.indices, fallback=(0.0, 0.0, 0.0))
 
 
 def morton_order(points: np.ndarray) -> np.ndarray:
@@ -121,32 +112,36 @@ def chunks(wv: np.ndarray, prims: np.ndarray | None) -> list:
 
 def _pack_points(obj: Points, line_id: int) -> tuple[np.ndarray, None]:
     """Points: per-vertex temperature, the brightness as colour factor, velocities; no primitives."""
-    return pack_wverts(obj.positions, obj.temperature, colors=obj.brightness[:, None], velocities=obj.velocities,
-                       line_id=line_id), None
+    return pack_wverts(obj.geometry.positions, obj.temperatures, colors=obj.brightness[:, None],
+                       velocities=obj.geometry.velocities, line_id=line_id), None
 
 
 def _pack_lines(obj: Lines, line_id: int) -> tuple[np.ndarray, np.ndarray]:
     """Lines: per-vertex temperature and velocities; the segments (M, 2) as uint32."""
-    return (pack_wverts(obj.positions, obj.temperature, velocities=obj.velocities, line_id=line_id),
-            obj.segments.astype(np.uint32))
+    g = obj.geometry
+    return (pack_wverts(g.positions, obj.temperatures, velocities=g.velocities, line_id=line_id),
+            g.indices.astype(np.uint32))
 
 
 def _pack_mesh(obj: Mesh, line_id: int) -> tuple[np.ndarray, np.ndarray]:
     """Mesh: per-vertex temperatures (else the material's, else 0), normals (mesh_normals), uvs, colours,
     velocities; the faces (M, 3) as uint32."""
-    t = obj.temperatures if obj.temperatures is not None else (obj.material.temperature or 0.0)
-    return (pack_wverts(obj.positions, t, mesh_normals(obj), obj.uvs, obj.colors, obj.velocities, line_id),
-            obj.faces.astype(np.uint32))
+    g = obj.geometry
+    t = g.temperatures if g.temperatures is not None else (obj.material.temperature or 0.0)
+    return (pack_wverts(g.positions, t, mesh_normals(obj), g.uvs, g.colors, g.velocities, line_id),
+            g.indices.astype(np.uint32))
 
 
 def _sprite_style(obj: Points) -> np.ndarray:
     """Style of a point draw (points.wgsl): colour, radiance code, sprite diameter (px), 3 unused."""
-    return np.array([*obj.color, RADIANCE_CODES[obj.radiance], obj.size_px, 0.0, 0.0, 0.0], np.float32)
+    m = obj.material
+    return np.array([*m.color, RADIANCE_CODES[m.radiance], m.size_px, 0.0, 0.0, 0.0], np.float32)
 
 
 def _line_style(obj: Lines) -> np.ndarray:
     """Style of a line draw (lines.wgsl): colour, radiance code, line width (px), 3 unused."""
-    return np.array([*obj.color, RADIANCE_CODES[obj.radiance], obj.width_px, 0.0, 0.0, 0.0], np.float32)
+    m = obj.material
+    return np.array([*m.color, RADIANCE_CODES[m.radiance], m.width_px, 0.0, 0.0, 0.0], np.float32)
 
 
 @dataclass(frozen=True)

@@ -115,7 +115,7 @@ class _ObjectGPU:
     def update_material(self, device, lights, wire=None):
         """Write the Material buffer (mesh.wgsl); wire: linear RGB of the wireframe overlay, or None."""
         m = self.obj.material
-        bb = m.temperature is not None or self.obj.temperatures is not None
+        bb = self.obj.black_body
         light_rows = np.zeros((MATERIAL.field("lights").size // 16, 4), np.float32)  # (direction, colour) pairs
         for i, light in enumerate(lights[: len(light_rows) // 2]):
             light_rows[2 * i, :3] = -np.asarray(light.direction)
@@ -284,7 +284,7 @@ class Renderer:
         self._ensure_tables(orders)  # (first use: load or build the tables; not counted in the times)
         t0 = time.perf_counter()
         lights = list(scene.lights) or [DirectionalLight()]
-        objs = [o for o in scene.objects if o.n_primitives > 0 and len(o.positions) > 0]
+        objs = [o for o in scene.objects if o.n_primitives > 0]
         worldlines, line_ids = world_lines(objs)
         wl_mode = world_line_mode(worldlines)  # the pipeline variant every pass of this frame uses
         d.queue.write_buffer(self.frame_buf, 0, frame_uniform(camera, scene.subdivision_px, self.cull_px, self.flat,
@@ -301,7 +301,7 @@ class Renderer:
         jobs = []
         for og in ogs:
             if og.kind is DrawKind.POINT:
-                d.queue.write_buffer(og.style, POINT_STYLE.offset("size"), struct.pack("f", og.obj.size_px) +
+                d.queue.write_buffer(og.style, POINT_STYLE.offset("size"), struct.pack("f", og.obj.material.size_px) +
                                      struct.pack("f", 1.0 if scene.magnification else 0.0))
             stats.primitives_in += og.obj.n_primitives * len(orders)
             for j in (j for k in orders for j in og.jobs[k]):

@@ -104,10 +104,10 @@ def inside_cone(camera, psi: float, beta: np.ndarray, supersample: int) -> np.nd
 
 def bright_shell(orders, subdivisions: int = 256, subdivision_px: float = 1.0):
     """The bright-shell scene: an emissive 6500 K sphere of radius SHELL_R about the hole."""
-    from ..scene import Material, Mesh, Scene
+    from ..scene import Geometry, Material, Mesh, Scene
 
-    shell = Mesh.sphere(radius=SHELL_R, n_lat=subdivisions, n_lon=2 * subdivisions,
-                        material=Material(temperature=6500.0, emissive=True))
+    shell = Mesh(Geometry.sphere(radius=SHELL_R, n_lat=subdivisions, n_lon=2 * subdivisions),
+                 Material(temperature=6500.0, emissive=True))
     return Scene(orders=tuple(orders), subdivision_px=subdivision_px).add(shell)
 
 

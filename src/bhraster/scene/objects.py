@@ -1,4 +1,7 @@
-"""Scene objects (pygfx / three.js style): geometry + material, lights, and the Scene itself.
+"""Scene objects (pygfx / three.js style), lights and the Scene itself. Each object is a Geometry
+(bhraster.scene.geometry: its vertex data) plus a material: Points + PointsMaterial, Lines +
+LineMaterial, Mesh + Material; the renderers dispatch on the object's class through one registry
+(bhraster.render.packing.KINDS).
 
 Positions are world coordinates in units of a = 2GM/c²; temperatures in kelvin (rest frame of a static
 emitter); colours linear RGB.
@@ -11,47 +14,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
+from .geometry import Geometry, finite_array
 
 
-def _finite_array(value, shape_tail: tuple, name: str, dtype=np.float64) -> np.ndarray:
-    try:
-        a = np.asarray(value, dtype=dtype)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be an array of numbers") from None
-    if a.ndim != 1 + len(shape_tail) or tuple(a.shape[1:]) != shape_tail:
-        want = "N×" + "×".join(str(s) for s in shape_tail) if shape_tail else "N"
-        raise InputError(f"{name} must have shape {want}, got {tuple(a.shape)}")
-    if a.dtype.kind == "f" and not np.all(np.isfinite(a)):
-        bad = int(np.argwhere(~np.all(np.isfinite(a.reshape(len(a), -1)), axis=1))[0, 0])
-        raise InputError(f"{name}: entry {bad} is not finite (NaN or inf)")
-    return a
-
-
-def _per_vertex(value, n: int, name: str, positive: bool = True) -> np.ndarray:
-    """A scalar broadcast to (n,), or an (n,) array; finite (and > 0 if positive)."""
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number or one number per vertex") from None
-    if a.ndim == 0:
-        a = np.full(n, float(a))
-    if a.shape != (n,) or not np.all(np.isfinite(a)) or (positive and not np.all(a > 0)):
-        raise InputError(f"{name} must be one {'positive ' if positive else ''}finite number or one per vertex "
-                         f"({n})")
-    return a
-
-
-def _velocities(value, n: int, name: str):
-    """Optional (n, 3) 3-velocities in units of c in the local static frame, |β| < 1."""
-    if value is None:
-        return None
-    v = _finite_array(value, (3,), name)
-    if len(v) != n or not np.all(np.linalg.norm(v, axis=1) < 1.0):
-        raise InputError(f"{name} must be one 3-velocity per vertex with |v| < 1 (units of c)")
-    return v
-
-
-def _motion(motion, positions: np.ndarray, velocities, name: str):
+def _motion(motion, geometry: Geometry, name: str):
     """Bind an optional world line (bhraster.scene.motion: Orbit, Fall, Linear, Keyframes) to the object's
     vertices at t = 0 and check that it stays slower than light."""
     if motion is None:
@@ -59,9 +25,9 @@ def _motion(motion, positions: np.ndarray, velocities, name: str):
     if not hasattr(motion, "bind"):
         raise InputError(f"{name} motion must be an Orbit, Fall, Linear, Keyframes or Rotation world line "
                          f"(bhraster.scene.motion)")
-    if velocities is not None:
+    if geometry.velocities is not None:
         raise InputError(f"{name}: give either per-vertex velocities or a motion (world line), not both")
-    return motion.bind(positions, f"{name} motion")
+    return motion.bind(geometry.positions, f"{name} motion")
 
 
 def _temperature(t, name="temperature") -> float:
@@ -88,7 +54,7 @@ TONE_CURVES = ("clip", "aces")
 
 
 def _color(value, name: str) -> tuple:
-    c = _finite_array(value, (), name)
+    c = finite_array(value, (), name)
     if c.shape != (3,):
         raise InputError(f"{name} must be 3 numbers (linear RGB)")
     return tuple(float(x) for x in c)
@@ -96,7 +62,7 @@ def _color(value, name: str) -> tuple:
 
 @dataclass
 class Material:
-    """Surface appearance. Base colour = `color` × texture(uv) (if `texture`, an H×W×3/4 uint8 sRGB image)
+    """A mesh's surface appearance. Base colour = `color` × texture(uv) (if `texture`, an H×W×3/4 uint8 sRGB image)
     × black body at T' = f·`temperature` (if `temperature` is set; f = redshift). `emissive`: drawn as
     is, no shading (the paper's §2.1 first case); otherwise Phong: ambient + diffuse·(N·L) + specular·
     (R·V)^shininess per light. `double_sided = False`: a surface point is drawn only where the ray to
@@ -134,144 +100,146 @@ def BlackbodyMaterial(temperature: float = 6500.0, **kw) -> Material:
 
 
 @dataclass
-class Points:
-    """Point sprites: `positions` (N, 3); `temperature` (scalar or (N,) kelvin); `size_px` diameter;
-    `brightness` (scalar or (N,)) multiplies the colour; optional `velocities` (N, 3) (Doppler) or
-    `motion` (a world line, bhraster.scene.motion; `positions` at t = 0). `radiance = "blackbody"`:
-    stars by flux — each point is a point source of flux `brightness` (linear image units × pixels, at
-    rest and unlensed), times the magnification and Y(f·T)/Y(T), spread over a normalised Gaussian PSF
-    of σ = size_px / 4 (docs/photometry.md)."""
+class PointsMaterial:
+    """Point sprites' appearance: `size_px` diameter in pixels; colour = `color` × the black body at
+    T' = f·T (T: the geometry's temperatures, else `temperature`; f = redshift) × the geometry's
+    brightness. `radiance = "blackbody"`: stars by flux — each point is a point source of flux
+    `brightness` (linear image units × pixels, at rest and unlensed), times the magnification and
+    Y(f·T)/Y(T), spread over a normalised Gaussian PSF of σ = size_px / 4 (docs/photometry.md)."""
 
-    positions: np.ndarray
-    temperature: float | np.ndarray = 6500.0
     size_px: float = 3.0
     color: tuple = (1.0, 1.0, 1.0)
-    brightness: float | np.ndarray = 1.0
-    velocities: np.ndarray | None = None
-    motion: object | None = None
+    temperature: float = 6500.0
     radiance: str = "color"
 
     def __post_init__(self):
         self.radiance = _radiance(self.radiance, "points radiance")
-        self.positions = _finite_array(self.positions, (3,), "points positions")
-        n = len(self.positions)
-        self.temperature = _per_vertex(self.temperature, n, "points temperature")
-        self.brightness = _per_vertex(self.brightness, n, "points brightness", positive=False)
-        self.velocities = _velocities(self.velocities, n, "points velocities")
-        self.motion = _motion(self.motion, self.positions, self.velocities, "points")
+        self.temperature = _temperature(self.temperature, "points temperature")
         self.color = _color(self.color, "points color")
-        self.size_px = float(self.size_px)
-        if not (0.0 < self.size_px <= 256.0):
-            raise InputError(f"points size_px must be in (0, 256], got {self.size_px}")
-
-    @property
-    def n_primitives(self) -> int:
-        return len(self.positions)
+        self.size_px = _pixels(self.size_px, "points size_px")
 
 
 @dataclass
-class Lines:
-    """Line segments: `positions` (N, 3), `segments` (M, 2) vertex indices, `width_px` (>= 1 drawn),
-    `temperature` (scalar or per vertex), optional `velocities` (N, 3) (Doppler) or `motion`;
-    `radiance` as for Material."""
+class LineMaterial:
+    """Line segments' appearance: `width_px` (at least 1 drawn); colour = `color` × the black body at
+    T' = f·T (T: the geometry's temperatures, else `temperature`); `radiance` as for Material."""
 
-    positions: np.ndarray
-    segments: np.ndarray
-    temperature: float | np.ndarray = 6500.0
     width_px: float = 1.0
     color: tuple = (1.0, 1.0, 1.0)
-    velocities: np.ndarray | None = None
-    motion: object | None = None
+    temperature: float = 6500.0
     radiance: str = "color"
 
     def __post_init__(self):
         self.radiance = _radiance(self.radiance, "lines radiance")
-        self.positions = _finite_array(self.positions, (3,), "lines positions")
-        seg = _finite_array(self.segments, (2,), "lines segments", dtype=np.int64)
-        if seg.size and (seg.min() < 0 or seg.max() >= len(self.positions)):
-            raise InputError(f"lines segments index a vertex outside 0..{len(self.positions) - 1}")
-        self.segments = seg
-        self.temperature = _per_vertex(self.temperature, len(self.positions), "lines temperature")
-        self.velocities = _velocities(self.velocities, len(self.positions), "lines velocities")
-        self.motion = _motion(self.motion, self.positions, self.velocities, "lines")
+        self.temperature = _temperature(self.temperature, "lines temperature")
         self.color = _color(self.color, "lines color")
-        self.width_px = float(self.width_px)
-        if not (0.0 < self.width_px <= 256.0):
-            raise InputError(f"lines width_px must be in (0, 256], got {self.width_px}")
+        self.width_px = _pixels(self.width_px, "lines width_px")
+
+
+def _pixels(value, name: str) -> float:
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a number of pixels, got {value!r}") from None
+    if not (0.0 < value <= 256.0):
+        raise InputError(f"{name} must be in (0, 256], got {value}")
+    return value
+
+
+def _geometry(geometry, kind: str, index_width: int | None) -> Geometry:
+    """`geometry` checked for an object of `kind`: a Geometry with indices of `index_width` columns (None:
+    no indices, point sprites)."""
+    if not isinstance(geometry, Geometry):
+        raise InputError(f"{kind} geometry must be a bhraster.scene.Geometry, got {type(geometry).__name__}")
+    if index_width is None:
+        if geometry.indices is not None:
+            raise InputError(f"{kind} geometry must have no indices (point sprites are its vertices)")
+    elif geometry.indices is None or geometry.indices.shape[1] != index_width:
+        raise InputError(f"{kind} geometry must have indices of shape M×{index_width}")
+    return geometry
+
+
+@dataclass
+class Points:
+    """Point sprites at the vertices of `geometry` (no indices), drawn with `material` (PointsMaterial);
+    `motion`: a world line (bhraster.scene.motion) moving them all, the positions being those at t = 0."""
+
+    geometry: Geometry
+    material: PointsMaterial = field(default_factory=PointsMaterial)
+    motion: object | None = None
+
+    def __post_init__(self):
+        self.geometry = _geometry(self.geometry, "points", None)
+        if self.geometry.temperatures is not None and not np.all(self.geometry.temperatures > 0):
+            raise InputError("points temperatures must be positive")
+        self.motion = _motion(self.motion, self.geometry, "points")
+
+    @property
+    def temperatures(self) -> np.ndarray:
+        """(N,) kelvin: the geometry's temperatures, else the material's for every point."""
+        g = self.geometry
+        return g.temperatures if g.temperatures is not None else np.full(g.n_vertices, self.material.temperature)
+
+    @property
+    def brightness(self) -> np.ndarray:
+        """(N,): the geometry's brightness, else 1 for every point."""
+        g = self.geometry
+        return g.brightness if g.brightness is not None else np.ones(g.n_vertices)
 
     @property
     def n_primitives(self) -> int:
-        return len(self.segments)
+        return self.geometry.n_vertices
+
+
+@dataclass
+class Lines:
+    """Line segments between the vertex pairs of `geometry` (indices M×2), drawn with `material`
+    (LineMaterial); `motion` as for Points."""
+
+    geometry: Geometry
+    material: LineMaterial = field(default_factory=LineMaterial)
+    motion: object | None = None
+
+    def __post_init__(self):
+        self.geometry = _geometry(self.geometry, "lines", 2)
+        if self.geometry.temperatures is not None and not np.all(self.geometry.temperatures > 0):
+            raise InputError("lines temperatures must be positive")
+        self.motion = _motion(self.motion, self.geometry, "lines")
+
+    @property
+    def temperatures(self) -> np.ndarray:
+        """(N,) kelvin: the geometry's temperatures, else the material's at every vertex."""
+        g = self.geometry
+        return g.temperatures if g.temperatures is not None else np.full(g.n_vertices, self.material.temperature)
+
+    @property
+    def n_primitives(self) -> int:
+        return len(self.geometry.indices)
 
 
 @dataclass
 class Mesh:
-    """Triangle mesh: `positions` (N, 3), `faces` (M, 3), optional per vertex: `normals` (N, 3), `uvs`
-    (N, 2, v = 0 at the image's top row), `temperatures` (N,) kelvin (replace the material's),
-    `colors` (N, 3) linear factors, `velocities` (N, 3) static-frame 3-velocities / c (Doppler), or
-    `motion`: a world line (bhraster.scene.motion) moving the whole mesh, `positions` being at t = 0."""
+    """A triangle mesh: `geometry` (indices M×3) drawn with `material` (Material); the geometry's
+    temperatures replace the material's, its colours multiply the base colour; `motion` as for Points."""
 
-    positions: np.ndarray
-    faces: np.ndarray
+    geometry: Geometry
     material: Material = field(default_factory=Material)
-    normals: np.ndarray | None = None
-    uvs: np.ndarray | None = None
-    temperatures: np.ndarray | None = None
-    colors: np.ndarray | None = None
-    velocities: np.ndarray | None = None
     motion: object | None = None
 
     def __post_init__(self):
-        self.positions = _finite_array(self.positions, (3,), "mesh vertices")
-        f = _finite_array(self.faces, (3,), "mesh faces", dtype=np.int64)
-        if f.size and (f.min() < 0 or f.max() >= len(self.positions)):
-            raise InputError(f"mesh faces index a vertex outside 0..{len(self.positions) - 1}")
-        self.faces = f
-        if self.normals is not None:
-            self.normals = _finite_array(self.normals, (3,), "mesh normals")
-            if len(self.normals) != len(self.positions):
-                raise InputError("mesh normals must have one row per vertex")
-        if self.uvs is not None:
-            self.uvs = _finite_array(self.uvs, (2,), "mesh uvs")
-            if len(self.uvs) != len(self.positions):
-                raise InputError("mesh uvs must have one row per vertex")
-        n = len(self.positions)
-        if self.temperatures is not None:
-            self.temperatures = _per_vertex(self.temperatures, n, "mesh temperatures", positive=False)
-            if np.any(self.temperatures < 0):
-                raise InputError("mesh temperatures must not be negative")
-        if self.colors is not None:
-            self.colors = _finite_array(self.colors, (3,), "mesh colors")
-            if len(self.colors) != n:
-                raise InputError("mesh colors must have one row per vertex")
-        self.velocities = _velocities(self.velocities, n, "mesh velocities")
-        self.motion = _motion(self.motion, self.positions, self.velocities, "mesh")
+        self.geometry = _geometry(self.geometry, "mesh", 3)
+        if not isinstance(self.material, Material):
+            raise InputError(f"mesh material must be a bhraster.scene.Material, got {type(self.material).__name__}")
+        self.motion = _motion(self.motion, self.geometry, "mesh")
+
+    @property
+    def black_body(self) -> bool:
+        """Whether the base colour includes a black body (geometry or material temperatures)."""
+        return self.material.temperature is not None or self.geometry.temperatures is not None
 
     @property
     def n_primitives(self) -> int:
-        return len(self.faces)
-
-    @classmethod
-    def sphere(cls, center=(0.0, 0.0, 0.0), radius=1.0, n_lat=24, n_lon=48, material=None) -> "Mesh":
-        """A closed UV sphere with normals and equirectangular UVs (u = longitude / 2π, v = colatitude / π).
-        The seam and pole vertices are duplicated for their UVs, at bit-identical positions, so the
-        surface stays watertight (the subdivision decides every edge from its end points' positions)."""
-        lat = np.linspace(0.0, np.pi, n_lat + 1)
-        lon = np.linspace(0.0, 2.0 * np.pi, n_lon + 1)
-        th, ph = np.meshgrid(lat, lon, indexing="ij")
-        n = np.stack([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)], axis=-1)
-        n[:, -1] = n[:, 0]  # seam
-        n[0, :] = (0.0, 0.0, 1.0)  # poles
-        n[-1, :] = (0.0, 0.0, -1.0)
-        uv = np.stack([ph / (2 * np.pi), th / np.pi], axis=-1).reshape(-1, 2)
-        n = n.reshape(-1, 3)
-        idx = np.arange((n_lat + 1) * (n_lon + 1)).reshape(n_lat + 1, n_lon + 1)
-        a, b, c, d = idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]
-        t1 = np.stack([a, b, c], -1)[:-1].reshape(-1, 3)  # (a, b, c) is degenerate at the south pole
-        t2 = np.stack([a, c, d], -1)[1:].reshape(-1, 3)   # (a, c, d) is degenerate at the north pole
-        faces = np.concatenate([t1, t2])
-        pos = np.asarray(center, float) + radius * n
-        return cls(pos, faces, material or Material(), normals=n, uvs=uv)
+        return len(self.geometry.indices)
 
 
 @dataclass
@@ -283,12 +251,12 @@ class DirectionalLight:
     intensity: float = 1.0
 
     def __post_init__(self):
-        d = _finite_array(self.direction, (), "light direction")
+        d = finite_array(self.direction, (), "light direction")
         if d.shape != (3,) or not np.any(d != 0.0):
             raise InputError("light direction must be 3 numbers, not all zero")
         d = d / np.max(np.abs(d))  # first to the order of 1: the norm of |x| ~ 1e200 would overflow
         self.direction = d / np.linalg.norm(d)
-        c = _finite_array(self.color, (), "light color")
+        c = finite_array(self.color, (), "light color")
         if c.shape != (3,):
             raise InputError("light color must be 3 numbers")
         self.color = c
@@ -325,7 +293,7 @@ class Scene:
         self.subdivision_px = float(self.subdivision_px)
         if not (0.05 <= self.subdivision_px <= 1000.0):
             raise InputError(f"render subdivision_px must be in [0.05, 1000], got {self.subdivision_px}")
-        bg = _finite_array(self.background, (), "render background")
+        bg = finite_array(self.background, (), "render background")
         if bg.shape != (3,):
             raise InputError("render background must be 3 numbers (linear RGB)")
         self.background = tuple(float(x) for x in bg)

@@ -26,7 +26,8 @@ import numpy as np
 from ..errors import InputError
 from .camera import Camera
 from .hygiene import Cleaned, drop_unusable, outside_domain, report
-from .objects import DirectionalLight, Lines, Material, Mesh, Points, Scene
+from .geometry import Geometry, finite_array
+from .objects import DirectionalLight, LineMaterial, Lines, Material, Mesh, Points, PointsMaterial, Scene
 
 _KEYS = {
     "camera": {"position", "look_at", "up", "fov_deg", "width", "height", "velocity", "motion", "fall_from",
@@ -114,7 +115,7 @@ def _report(where: str, section: str, obj, cleaned: Cleaned | None) -> None:
 
     from ..errors import InputWarning
 
-    outside = int(outside_domain(obj.positions).sum()) if obj is not None else 0
+    outside = int(outside_domain(obj.geometry.positions).sum()) if obj is not None else 0
     if cleaned is None:
         cleaned = drop_unusable(np.zeros((0, 3)))
     text = report(where, cleaned, outside, section, moving=obj is not None and obj.motion is not None)
@@ -163,17 +164,18 @@ def _build(section: str, t: dict, base: Path, where: str):
 
         t = dict(t, motion=worldline_from_dict(t["motion"], "motion"))
     if section == "points":
-        for k in ("positions",):
-            if k not in t:
-                raise InputError(f"missing key {k}")
+        if "positions" not in t:
+            raise InputError("missing key positions")
         pos = _vertex_rows(t["positions"])
-        if pos is None:
-            return Points(**t), None
-        c = drop_unusable(pos)
-        if c.n_dropped:
-            t = _keep_per_vertex(dict(t, positions=pos[c.keep_vertex]), ("temperature", "brightness"),
-                                 c.keep_vertex)
-        return (Points(**t) if c.n_dropped < c.n_vertices else None), c
+        c = None
+        if pos is not None:
+            c = drop_unusable(pos)
+            if c.n_dropped == c.n_vertices:
+                return None, c
+            if c.n_dropped:
+                t = _keep_per_vertex(dict(t, positions=pos[c.keep_vertex]), ("temperature", "brightness"),
+                                     c.keep_vertex)
+        return _points(t), c
     if section == "lines":
         for k in ("positions", "segments"):
             if k not in t:
@@ -184,16 +186,47 @@ def _build(section: str, t: dict, base: Path, where: str):
         except (TypeError, ValueError):
             seg = None
         if pos is None or seg is None or seg.ndim != 2 or seg.dtype.kind not in "iu":
-            return Lines(**t), None
+            return _lines(t), None
         c = drop_unusable(pos, seg)
         if c.n_dropped:
             t = _keep_per_vertex(dict(t, positions=pos[c.keep_vertex], segments=c.primitives), ("temperature",),
                                  c.keep_vertex)
-        obj = Lines(**t)
+        obj = _lines(t)
         return (obj if obj.n_primitives or not c.n_dropped else None), c
     if section == "lights":
         return DirectionalLight(**t), None
     return _mesh(t, base)
+
+
+def _temperature_split(t: dict) -> tuple[dict, object]:
+    """(material keywords, per-vertex temperatures or None) of a [[points]] or [[lines]] table: one
+    temperature belongs to the material, a list of them to the geometry."""
+    mat = {k: t[k] for k in ("color", "radiance") if k in t}
+    temps = t.get("temperature")
+    if temps is not None and np.ndim(temps) == 0:
+        mat["temperature"], temps = temps, None
+    return mat, temps
+
+
+def _points(t: dict) -> Points:
+    """The [[points]] table t as Points."""
+    mat, temps = _temperature_split(t)
+    if "size_px" in t:
+        mat["size_px"] = t["size_px"]
+    geometry = Geometry(t["positions"], temperatures=temps, brightness=t.get("brightness"))
+    return Points(geometry, PointsMaterial(**mat), motion=t.get("motion"))
+
+
+def _lines(t: dict) -> Lines:
+    """The [[lines]] table t as Lines."""
+    mat, temps = _temperature_split(t)
+    if "width_px" in t:
+        mat["width_px"] = t["width_px"]
+    seg = finite_array(t["segments"], (2,), "segments", dtype=np.int64)
+    pos = _vertex_rows(t["positions"])
+    if pos is not None and seg.size and (seg.min() < 0 or seg.max() >= len(pos)):
+        raise InputError(f"segments index a vertex outside 0..{len(pos) - 1}")
+    return Lines(Geometry(t["positions"], seg, temperatures=temps), LineMaterial(**mat), motion=t.get("motion"))
 
 
 def _mesh(t: dict, base: Path) -> tuple[Mesh | None, Cleaned]:
@@ -211,8 +244,8 @@ def _mesh(t: dict, base: Path) -> tuple[Mesh | None, Cleaned]:
         n = int(t.get("subdivisions", 24))
         if not (4 <= n <= 512):
             raise InputError(f"subdivisions must be in 4..512, got {n}")
-        s = Mesh.sphere(radius=1.0, n_lat=n, n_lon=2 * n)
-        pos, faces, normals, uvs = s.positions, s.faces, s.normals, s.uvs
+        s = Geometry.sphere(radius=1.0, n_lat=n, n_lon=2 * n)
+        pos, faces, normals, uvs = s.positions, s.indices, s.normals, s.uvs
         in_file = None
     elif "shape" in t:
         raise InputError(f"unknown shape {t['shape']!r} (known: sphere)")
@@ -245,7 +278,7 @@ def _mesh(t: dict, base: Path) -> tuple[Mesh | None, Cleaned]:
     material = Material(temperature=temperature, texture=texture, **mat_kw)
     if len(faces) == 0:  # every triangle used a dropped vertex
         return None, c
-    return Mesh(pos, faces, material, normals=normals, uvs=uvs, motion=t.get("motion")), c
+    return Mesh(Geometry(pos, faces, normals=normals, uvs=uvs), material, motion=t.get("motion")), c
 
 
 def _image(path: Path) -> np.ndarray:

@@ -188,7 +188,7 @@ def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
     files = {}
     objects = []
     textures = {}
-    objs = [o for o in scene.objects if o.n_primitives > 0 and len(o.positions) > 0]
+    objs = [o for o in scene.objects if o.n_primitives > 0]
     # moving objects: world lines by scene order, WVert.vel.w = line id, packed as the Frame
     # holds them (keyframed ones index a shared key pool)
     lines, line_ids = world_lines(objs)
@@ -197,12 +197,12 @@ def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
         kind = object_kind(obj)
         wv, prims = kind.pack(obj, line_ids[i])
         material = None
+        m = obj.material
         if kind.draw is DrawKind.POINT:
-            desc = {"kind": kind.name, "color": list(obj.color), "size_px": obj.size_px, "radiance": obj.radiance}
+            desc = {"kind": kind.name, "color": list(m.color), "size_px": m.size_px, "radiance": m.radiance}
         elif kind.draw is DrawKind.LINE:
-            desc = {"kind": kind.name, "color": list(obj.color), "width_px": obj.width_px, "radiance": obj.radiance}
+            desc = {"kind": kind.name, "color": list(m.color), "width_px": m.width_px, "radiance": m.radiance}
         else:
-            m = obj.material
             tex_uri, tex_index = None, None
             if m.texture is not None:  # one PNG per distinct image
                 key = id(m.texture)
@@ -212,7 +212,7 @@ def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
                     textures[key] = (uri, g.add_image_uri(uri))
                 tex_uri, tex_index = textures[key]
             mat = {"color": list(m.color), "texture": tex_uri,
-                   "blackbody": m.temperature is not None or obj.temperatures is not None, "radiance": m.radiance,
+                   "blackbody": obj.black_body, "radiance": m.radiance,
                    "emissive": m.emissive, "ambient": m.ambient, "diffuse": m.diffuse, "specular": m.specular,
                    "shininess": m.shininess, "double_sided": m.double_sided}
             material = g.add_material(m.color, tex_index, m.double_sided, {"bhraster": mat})

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..camera import Camera
-from ..objects import DirectionalLight, Lines, Material, Mesh, Points, Scene
+from ..geometry import Geometry
+from ..objects import DirectionalLight, LineMaterial, Lines, Material, Mesh, Points, PointsMaterial, Scene
 from ..registry import builtin_scene
 
 
@@ -32,7 +33,7 @@ def lattice(half: float = 20.0, step: float = 2.0, pieces: int = 8, temperature:
                 a = np.array([lo, c, 0.0]) if axis == 0 else np.array([c, lo, 0.0])
                 b = np.array([hi, c, 0.0]) if axis == 0 else np.array([c, hi, 0.0])
                 polyline(a, b)
-    return Lines(np.array(pos), np.array(seg), temperature=temperature, width_px=1.0)
+    return Lines(Geometry(np.array(pos), np.array(seg)), LineMaterial(width_px=1.0, temperature=temperature))
 
 
 def star_field(n: int = 1500, radius: float = 200.0, seed: int = 7) -> Points:
@@ -41,7 +42,7 @@ def star_field(n: int = 1500, radius: float = 200.0, seed: int = 7) -> Points:
     d = rng.normal(size=(n, 3))
     d /= np.linalg.norm(d, axis=1, keepdims=True)
     t = 3000.0 * (20000.0 / 3000.0) ** rng.random(n)
-    return Points(radius * d, temperature=t, size_px=2.0)
+    return Points(Geometry(radius * d, temperatures=t), PointsMaterial(size_px=2.0))
 
 
 @builtin_scene("default", family="default")
@@ -50,10 +51,10 @@ def default_scene(width: int = 1280, height: int = 720) -> tuple[Scene, Camera]:
     in front, a star field; viewer at r ≈ 30 slightly above the equator."""
     scene = Scene(orders=(0, 1), subdivision_px=1.0, background=(0.0, 0.0, 0.0))
     scene.add(lattice(),
-              Mesh.sphere(center=(-14.0, 1.5, 1.0), radius=2.5, n_lat=16, n_lon=32,
-                          material=Material(temperature=5000.0)),
-              Mesh.sphere(center=(6.0, -8.0, 1.5), radius=1.5, n_lat=12, n_lon=24,
-                          material=Material(temperature=12000.0)),
+              Mesh(Geometry.sphere(center=(-14.0, 1.5, 1.0), radius=2.5, n_lat=16, n_lon=32),
+                   Material(temperature=5000.0)),
+              Mesh(Geometry.sphere(center=(6.0, -8.0, 1.5), radius=1.5, n_lat=12, n_lon=24),
+                   Material(temperature=12000.0)),
               star_field(),
               DirectionalLight(direction=(-0.6, -0.5, -0.6)))
     camera = Camera(position=(30.0, 0.0, 2.5), look_at=(0.0, 0.0, 0.0), up=(0.0, 0.0, 1.0), fov_deg=60.0,

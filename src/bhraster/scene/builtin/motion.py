@@ -16,10 +16,9 @@ import numpy as np
 
 from ...assets.shuttle import space_shuttle
 from ...assets.teapot import teapot_mesh
-from ..assets import to_object
 from ..camera import Camera
 from ..motion import Linear, Orbit
-from ..objects import DirectionalLight, Material, Scene
+from ..objects import DirectionalLight, Material, Mesh, Scene
 from ..registry import builtin_scene
 from .default import default_scene, star_field
 
@@ -45,10 +44,8 @@ def orbit_ship(width: int = 1280, height: int = 720) -> tuple[Scene, Camera]:
     a = math.radians(-75.0)  # azimuth of the ship at t = 0: coming towards the viewer
     center = (r * math.cos(a), r * math.sin(a), 0.0)
     ahead = (-math.sin(a), math.cos(a), 0.0)  # prograde about +z
-    ship = to_object("mesh", space_shuttle(center=center, size=1.2, direction=ahead, up=(0.0, 0.0, 1.0),
-                                           detail=0.5))
-    ship.material.temperature = 6500.0
-    ship.motion = Orbit().bind(ship.positions, "orbit-ship")
+    ship = space_shuttle(center=center, size=1.2, direction=ahead, up=(0.0, 0.0, 1.0), detail=0.5)
+    ship = Mesh(ship.geometry, ship.material, motion=Orbit())
     scene = Scene(orders=(0, 1), objects=[ship], lights=[DirectionalLight(direction=(-0.6, -0.3, -0.5))])
     scene.add(star_field(n=800))
     # t_obs: the light from the ship's t = 0 position reaches r = 20 about 21 units of time later
@@ -58,9 +55,9 @@ def orbit_ship(width: int = 1280, height: int = 720) -> tuple[Scene, Camera]:
 
 @builtin_scene("teapot-fast", family="motion")
 def teapot_fast(width: int = 1280, height: int = 720) -> tuple[Scene, Camera]:
-    pot = to_object("mesh", teapot_mesh(center=(TEAPOT_X, 0.0, 0.0), size=2.5))
-    pot.material = Material(temperature=12000.0, emissive=True)
-    pot.motion = Linear(velocity=TEAPOT_VELOCITY, t_start=-30.0, t_end=30.0).bind(pot.positions, "teapot-fast")
+    pot = teapot_mesh(center=(TEAPOT_X, 0.0, 0.0), size=2.5)
+    pot = Mesh(pot.geometry, Material(temperature=6500.0, emissive=True),
+               motion=Linear(velocity=TEAPOT_VELOCITY, t_start=-30.0, t_end=30.0))
     scene = Scene(orders=(0, 1), objects=[pot], exposure=0.6)
     # light from behind the hole reaches the viewer at r = 30 about 47 units of time after it left:
     # t_obs = 47 shows the teapot as it passes behind the hole (an Einstein ring)

@@ -20,19 +20,20 @@ Every other object keeps the colour-only black body (unit luminance at rest).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ...assets.disc import accretion_disc
 from ...assets.galaxy import FIG17_VIEWER, galaxy_billboard
 from ...assets.lattice import xy_lattice
-from ...assets.shapes import big_triangle, uv_sphere
+from ...assets.shapes import big_triangle, earth as earth_mesh
 from ...assets.shuttle import space_shuttle
 from ...assets.stars import hipparcos_star_field, star_field
 from ...assets.teapot import teapot_mesh, teapot_wireframe
 from ...assets.train import space_train
-from ..assets import to_object
 from ..camera import Camera
-from ..objects import DirectionalLight, Mesh, Points, Scene
+from ..objects import DirectionalLight, Mesh, Points, PointsMaterial, Scene
 from ..registry import builtin_scene
 
 #: The paper's light: a parallel light at infinity (§2.1); ours shines from behind the viewer (on +x),
@@ -40,13 +41,12 @@ from ..registry import builtin_scene
 SUN = (-0.80, -0.35, -0.50)
 
 
-def stars_object(ps) -> Points:
-    """Star catalogue → point sprites (bhraster.scene.assets.to_object), with the brightness
-    10^(−0.4 (V − V_min)) compressed perceptually: intensity 3 b^0.35 (at most 4), sprites 2.5 px;
-    the magnification then multiplies the flux (the paper's Fig. 8 look)."""
-    pts = to_object("points", ps, size_px=2.5)
-    pts.brightness = np.clip(3.0 * np.asarray(ps.brightness, dtype=np.float64) ** 0.35, 0.0, 4.0)
-    return pts
+def stars_object(pts: Points) -> Points:
+    """Star catalogue (bhraster.assets.stars) → point sprites of 2.5 px with the brightness
+    10^(−0.4 (V − V_min)) compressed perceptually: intensity 3 b^0.35 (at most 4); the magnification
+    then multiplies the flux (the paper's Fig. 8 look)."""
+    b = np.clip(3.0 * pts.geometry.brightness ** 0.35, 0.0, 4.0)
+    return replace(pts, geometry=replace(pts.geometry, brightness=b), material=PointsMaterial(size_px=2.5))
 
 
 #: Stars by flux (fig17, disc-sky): the visual magnitude whose star has a total flux of 1 (linear image
@@ -55,30 +55,16 @@ def stars_object(ps) -> Points:
 STAR_ZERO_POINT_MAG = 6.0
 
 
-def stars_by_flux(ps, size_px: float = 2.5) -> Points:
+def stars_by_flux(pts: Points, size_px: float = 2.5) -> Points:
     """Star catalogue with fluxes (bhraster.assets.stars.star_field(zero_point_mag=...)) → stars by flux
-    (radiance "blackbody", points.wgsl): flux = ps.brightness, times the magnification and the band
-    factor Y(g·T)/Y(T), spread over a normalised Gaussian PSF of σ = size_px / 4."""
-    pts = to_object("points", ps, size_px=size_px)
-    pts.radiance = "blackbody"
-    return pts
+    (radiance "blackbody", points.wgsl): flux = the geometry's brightness, times the magnification and
+    the band factor Y(g·T)/Y(T), spread over a normalised Gaussian PSF of σ = size_px / 4."""
+    return replace(pts, material=PointsMaterial(size_px=size_px, radiance="blackbody"))
 
 
-def physical_disc(tm) -> Mesh:
-    """An accretion-disc TriMesh as an emissive mesh radiating a physical black body (B_ν(g·T))."""
-    m = to_mesh(tm, emissive=True)
-    m.material.radiance = "blackbody"
-    return m
-
-
-def to_mesh(tm, temperature="keep", emissive=None) -> Mesh:
-    """A TriMesh asset as a Mesh; optionally override the material's temperature / emissive flag."""
-    m = to_object("mesh", tm)
-    if temperature != "keep":
-        m.material.temperature = temperature
-    if emissive is not None:
-        m.material.emissive = bool(emissive)
-    return m
+def physical_disc(disc: Mesh) -> Mesh:
+    """An accretion disc (bhraster.assets.disc) radiating a physical black body (B_ν(g·T))."""
+    return replace(disc, material=replace(disc.material, radiance="blackbody"))
 
 
 def figure_camera(position, fov_deg: float, width: int, height: int, look_at=(0.0, 0.0, 0.0)) -> Camera:
@@ -138,21 +124,21 @@ def stars(width=1280, height=720):
 @builtin_scene("teapot-lines", family="paper", gallery=True)
 def teapot_lines(width=1280, height=720):
     """Fig. 11: the teapot's wireframe at p_o = 5 (s_o = 2), seen from v = 10."""
-    return (_scene([to_object("lines", teapot_wireframe())], lights=False),
+    return (_scene([teapot_wireframe()], lights=False),
             figure_camera(*FIG11_VIEW, width, height))
 
 
 @builtin_scene("lattice", family="paper", gallery=True)
 def lattice(width=1280, height=720):
     """Fig. 12: the x–y lattice, seen from v = 30, 20° above the plane."""
-    return (_scene([to_object("lines", xy_lattice())], lights=False),
+    return (_scene([xy_lattice()], lights=False),
             figure_camera(*FIG12_VIEW, width, height))
 
 
 @builtin_scene("teapot", family="paper", gallery=True)
 def teapot(width=1280, height=720):
-    """Table 3 #4: the teapot's polygons (5500 K), placed and seen as in Fig. 11."""
-    return (_scene([to_mesh(teapot_mesh(), temperature=5500.0)]),
+    """Table 3 #4: the teapot's polygons (a 6500 K black body, lit), placed and seen as in Fig. 11."""
+    return (_scene([teapot_mesh()]),
             figure_camera(*FIG11_VIEW, width, height))
 
 
@@ -162,14 +148,13 @@ def earth(width=1280, height=720):
     # the 17° field of view is aimed at the Earth (the shadow alone is 9.8° across from v = 30)
     position, fov_deg = FIG15_VIEW
     cam = figure_camera(position, fov_deg, width, height, look_at=EARTH_CENTER)
-    return _scene([to_mesh(uv_sphere(center=EARTH_CENTER))]), cam
+    return _scene([earth_mesh(center=EARTH_CENTER)]), cam
 
 
 @builtin_scene("galaxy", family="paper", gallery=True)
 def galaxy(width=1280, height=720):
     """Fig. 17's galaxy: an emissive textured billboard behind the hole."""
-    m = to_mesh(galaxy_billboard(), emissive=True)
-    return _scene([m], lights=False), figure_camera(*FIG17_VIEW, width, height)
+    return _scene([galaxy_billboard()], lights=False), figure_camera(*FIG17_VIEW, width, height)
 
 
 @builtin_scene("disc", family="paper", gallery=True)
@@ -185,7 +170,7 @@ def disc(width=1280, height=720):
 def shuttle(width=1280, height=720):
     """Fig. 16: the space shuttle at SHUTTLE_CENTER, seen from v = 10 with the field of view aimed at it."""
     # seen from above: the orbiter's top faces the viewer on +x, its nose points along +z
-    m = to_mesh(space_shuttle(center=SHUTTLE_CENTER, direction=(0.0, 0.0, 1.0), up=(1.0, 0.0, 0.0)))
+    m = space_shuttle(center=SHUTTLE_CENTER, direction=(0.0, 0.0, 1.0), up=(1.0, 0.0, 0.0))
     position, fov_deg = FIG16_VIEW
     return _scene([m]), figure_camera(position, fov_deg, width, height, look_at=SHUTTLE_CENTER)
 
@@ -193,7 +178,7 @@ def shuttle(width=1280, height=720):
 @builtin_scene("train", family="paper", gallery=True)
 def train(width=1280, height=720):
     """Fig. 17's space train (p_o = 5, length 18, width 0.2) alone."""
-    m = to_mesh(space_train(center=FIG17_TRAIN_CENTER))
+    m = space_train(center=FIG17_TRAIN_CENTER)
     return _scene([m]), figure_camera(*FIG17_VIEW, width, height)
 
 
@@ -201,9 +186,9 @@ def train(width=1280, height=720):
 def fig17(width=1280, height=720):
     """Fig. 17: stars by flux, the galaxy, the physical accretion disc (r = 3..8) and the train."""
     objs = [stars_by_flux(star_field(zero_point_mag=STAR_ZERO_POINT_MAG)),
-            to_mesh(galaxy_billboard(), emissive=True),
+            galaxy_billboard(),
             physical_disc(accretion_disc(r_out=8.0)),
-            to_mesh(space_train(center=FIG17_TRAIN_CENTER))]
+            space_train(center=FIG17_TRAIN_CENTER)]
     # exposure: the physical disc (luminance 1.4..9 here) below the filmic curve's shoulder; the galaxy
     # and the train keep their colour-only brightness (unit luminance at rest)
     return (_scene(objs, exposure=DISC_EXPOSURE, tonemap="aces"),
@@ -212,9 +197,8 @@ def fig17(width=1280, height=720):
 
 @builtin_scene("triangle", family="paper", gallery=True)
 def triangle(width=1280, height=720):
-    """Fig. 14: one emissive triangle (p_o = 200, s_o = 200) behind the hole, seen from v = 50."""
-    mesh = to_mesh(big_triangle(), temperature=4500.0, emissive=True)
-    return _scene([mesh], lights=False, exposure=0.5), figure_camera(*FIG14_VIEW, width, height)
+    """Fig. 14: one emissive 6500 K triangle (p_o = 200, s_o = 200) behind the hole, seen from v = 50."""
+    return _scene([big_triangle()], lights=False, exposure=0.5), figure_camera(*FIG14_VIEW, width, height)
 
 
 @builtin_scene("disc-classic", family="paper", gallery=True)
