@@ -19,10 +19,10 @@ export const PARAMS = GPUBufferUsage.UNIFORM | GPUBufferUsage.STORAGE | GPUBuffe
 /** PassInfo.final_level (project.wgsl): refine further, or the last level (memory budget / level cap). */
 export const [LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP] =
   ["LEVEL_CONTINUE", "LEVEL_FINAL_BUDGET", "LEVEL_FINAL_CAP"].map((n) => wgslConst(n, PROJECT_WGSL) as number);
-/** struct Counters (subdivide_common.wgsl, storage rules): read back after every level. */
-export const COUNTERS = structLayout("Counters", SHADERS["subdivide_common.wgsl"], "storage");
+/** struct Counters (project.wgsl, storage rules): read back after every level. */
+export const COUNTERS = structLayout("Counters", PROJECT_WGSL, "storage");
 /** struct PassInfo (project.wgsl) and struct Caps (subdivide_common.wgsl), bound as storage or uniform. */
-export const PASS_INFO = structLayout("PassInfo", PROJECT_WGSL), CAPS = structLayout("Caps", SHADERS["subdivide_common.wgsl"]);
+export const PASS_INFO = structLayout("PassInfo", PROJECT_WGSL), CAPS = structLayout("Caps", PROJECT_WGSL);
 export type Kind = "tri" | "line" | "point";
 
 /** Workgroups for n invocations (2D beyond 65535 groups; the shaders use i = gid.x + gid.y·65535·64). */

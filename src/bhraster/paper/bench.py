@@ -72,9 +72,11 @@ def measure(names, width, height, frames, warmup=2, progress=True, raytrace=Fals
 
 
 def _stage_medians(stats) -> dict:
-    """Median per-stage times (ms: projection, subdivision, raster, readback) over frames' FrameStats."""
-    keys = ("projection", "subdivision", "raster", "readback")
-    return {k: statistics.median(s.times_ms[k] for s in stats) for k in keys} if stats else {}
+    """Median GPU milliseconds per stage (projection, subdivision, raster; timestamp queries) and host
+    readback wait over frames' FrameStats."""
+    keys = sorted({k for s in stats for k in s.gpu_ms})
+    out = {k: statistics.median(s.gpu_ms.get(k, 0.0) for s in stats) for k in keys}
+    return out | ({"readback": statistics.median(s.times_ms["readback"] for s in stats)} if stats else {})
 
 
 def print_table(res, out=sys.stdout):

@@ -79,7 +79,9 @@ def new_device(adapter=None):
         "max-texture-dimension-3d": int(lim["max-texture-dimension-3d"]),
         "max-compute-workgroups-per-dimension": int(lim["max-compute-workgroups-per-dimension"]),
     }
-    return adapter.request_device_sync(required_limits=required, label="bhraster")
+    # GPU time per stage (render/timing.py) where the adapter can take timestamps
+    features = [f for f in ("timestamp-query",) if f in adapter.features]
+    return adapter.request_device_sync(required_features=features, required_limits=required, label="bhraster")
 
 
 def replace_device(lost):

@@ -23,7 +23,7 @@ import wgpu
 from ..colour import LUT_T_MAX, LUT_T_MIN, blackbody_lut
 from ..wgsl_layout import bind_entries, layout_entries, struct_layout
 from .packing import DrawKind
-from .projection import _read, dispatch_size
+from .projection import _read
 
 COLOR_FORMAT = wgpu.TextureFormat.rgba16float
 DEPTH_FORMAT = wgpu.TextureFormat.depth32float
@@ -39,6 +39,22 @@ _DRAW_VARS = {DrawKind.POINT: ("wverts", "pverts"), DrawKind.LINE: ("wverts", "p
 MESH_WGSL = _DRAW_WGSL[DrawKind.TRI]
 MATERIAL = struct_layout("Material", MESH_WGSL)
 POINT_STYLE = struct_layout("PointStyle", _DRAW_WGSL[DrawKind.POINT])
+
+
+class Draw(NamedTuple):
+    """One draw of the render pass: its pipeline, bind groups 1 (style or material) and 2 (vertices and
+    drawn list), and its counts: `counts` (vertex count, instances) for a direct draw (point sprites),
+    else the arguments the subdivision wrote on the GPU — `indirect`, a job's Indirect buffer
+    (subdivide_args.wgsl) with its field `offsets` — and for an indexed mesh draw `index` = (index-pass
+    bind group, index buffer)."""
+
+    pipeline: "DrawPipeline"
+    group1: object
+    group2: object
+    counts: tuple | None = None
+    indirect: object = None
+    offsets: dict | None = None
+    index: tuple | None = None
 
 
 class DrawPipeline(NamedTuple):
@@ -219,50 +235,52 @@ class Raster:
         names = _DRAW_VARS[kind]
         return bind_entries(_DRAW_WGSL[kind], dict(zip(names, (wverts, pverts, drawn))))
 
-    def draw(self, frame_group, draws, width: int, height: int, background) -> None:
-        """draws: (DrawPipeline, group1, group2, vertex_count, instance_count[, index]), drawn in DRAW_ORDER
-        (meshes and lines before points); an indexed mesh draw carries index = (index-pass bind group,
-        index buffer) and vertex_count = 3 × triangles."""
+    def draw(self, enc, frame_group, draws: list[Draw], width: int, height: int, background,
+             timestamp_writes=None) -> None:
+        """Encode the frame's draws into `enc` (the caller submits): the index passes of indexed mesh draws,
+        then one render pass with the draws in DRAW_ORDER (meshes and lines before points) and the
+        shadow. timestamp_writes: of the render pass (GPU timing), or None."""
         color, cview, dview, msaa = self.targets(width, height)
-        enc = self.device.create_command_encoder()
-        indexed = [d for d in draws if d[0].indexed and d[3] > 0]
+        indexed = [d for d in draws if d.pipeline.indexed]
         if indexed:  # index buffers from the triangle lists, before the render pass
             cp = enc.begin_compute_pass()
             cp.set_pipeline(self.index_pipeline)
             cp.set_bind_group(0, frame_group)
             for d in indexed:
-                cp.set_bind_group(1, d[5][0])
-                cp.dispatch_workgroups(*dispatch_size(d[3] // 3))
+                cp.set_bind_group(1, d.index[0])
+                cp.dispatch_workgroups_indirect(d.indirect, d.offsets["index_dispatch"])
             cp.end()
         attachment = {"view": cview, "load_op": "clear", "store_op": "store", "clear_value": (*background, 1.0)}
         if msaa is not None:
             attachment.update(view=msaa, resolve_target=cview, store_op="discard")
+        extra = {} if timestamp_writes is None else {"timestamp_writes": timestamp_writes}
         rp = enc.begin_render_pass(
             color_attachments=[attachment],
             depth_stencil_attachment={"view": dview, "depth_load_op": "clear", "depth_store_op": "store",
-                                      "depth_clear_value": 1.0})
+                                      "depth_clear_value": 1.0}, **extra)
         if not self.shadow_mask:
             self._draw_fullscreen(rp, self.shadow, frame_group)
         masked = not self.shadow_mask  # the mask goes between the meshes and the lines and points
-        for pipeline, g1, g2, nv, ni, *index in sorted(draws, key=lambda d: DRAW_ORDER[d[0].kind]):
-            if not masked and DRAW_ORDER[pipeline.kind] > 0:
+        for d in sorted(draws, key=lambda d: DRAW_ORDER[d.pipeline.kind]):
+            if not masked and DRAW_ORDER[d.pipeline.kind] > 0:
                 self._draw_fullscreen(rp, self.mask, frame_group)
                 masked = True
-            if nv == 0 or ni == 0:
+            if d.counts is not None and 0 in d.counts:
                 continue
-            rp.set_pipeline(self.pipelines[pipeline])
+            rp.set_pipeline(self.pipelines[d.pipeline])
             rp.set_bind_group(0, frame_group)
-            rp.set_bind_group(1, g1)
-            rp.set_bind_group(2, g2)
-            if index:
-                rp.set_index_buffer(index[0][1], wgpu.IndexFormat.uint32)
-                rp.draw_indexed(nv, ni)
+            rp.set_bind_group(1, d.group1)
+            rp.set_bind_group(2, d.group2)
+            if d.counts is not None:
+                rp.draw(*d.counts)
+            elif d.index is not None:
+                rp.set_index_buffer(d.index[1], wgpu.IndexFormat.uint32)
+                rp.draw_indexed_indirect(d.indirect, d.offsets["indexed"])
             else:
-                rp.draw(nv, ni)
+                rp.draw_indirect(d.indirect, d.offsets["draw"])
         if not masked:
             self._draw_fullscreen(rp, self.mask, frame_group)
         rp.end()
-        self.device.queue.submit([enc.finish()])
 
     @staticmethod
     def _draw_fullscreen(rp, pipeline, frame_group) -> None:
@@ -272,21 +290,24 @@ class Raster:
         rp.set_bind_group(0, frame_group)
         rp.draw(6, 1)
 
-    def read(self, width: int, height: int) -> np.ndarray:
-        """The colour target as float32 (height, width, 3), linear RGB."""
+    def copy_out(self, enc, width: int, height: int) -> None:
+        """Encode the copy of the colour target into the readback buffer (read with read())."""
         color = self.targets(width, height)[0]
-        row = width * 8
-        padded = -(-row // 256) * 256
+        padded = -(-width * 8 // 256) * 256
         if self._staging is None or self._staging.size != padded * height:
             if self._staging is not None:
                 self._staging.destroy()
             self._staging = self.device.create_buffer(size=padded * height,
                                                       usage=wgpu.BufferUsage.COPY_DST | wgpu.BufferUsage.MAP_READ)
-        buf = self._staging
-        enc = self.device.create_command_encoder()
-        enc.copy_texture_to_buffer({"texture": color}, {"buffer": buf, "offset": 0, "bytes_per_row": padded,
+        enc.copy_texture_to_buffer({"texture": color}, {"buffer": self._staging, "offset": 0, "bytes_per_row": padded,
                                                         "rows_per_image": height}, (width, height, 1))
-        self.device.queue.submit([enc.finish()])
+
+    def read(self, width: int, height: int) -> np.ndarray:
+        """The colour target as float32 (height, width, 3), linear RGB, from the readback buffer (after
+        copy_out was submitted; waits for it)."""
+        row = width * 8
+        padded = -(-row // 256) * 256
+        buf = self._staging
         buf.map_sync(wgpu.MapMode.READ)
         data = np.frombuffer(buf.read_mapped(), np.uint8).reshape(height, padded)[:, :row].copy()
         buf.unmap()

@@ -13,6 +13,7 @@ from __future__ import annotations
 import struct
 import sys
 import time
+from collections import deque
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -27,8 +28,9 @@ from .gpu import GPUFault, get_device, gpu_fault, max_binding_size
 from .projection import (FRAME_BYTES, PROJECT_WGSL, PVERT, ProjectionPass, TableBindings, dispatch_size, frame_uniform,
                          pass_info, world_line_mode, world_lines)
 from .packing import DrawKind, chunks, object_kind, pack_wverts
-from .raster import MATERIAL, MESH_WGSL, POINT_STYLE, DrawPipeline, Raster
-from .subdivision import Budget, Job, Subdivider
+from .raster import MATERIAL, MESH_WGSL, POINT_STYLE, Draw, DrawPipeline, Raster
+from .subdivision import INDIRECT_OFFSETS, Budget, FrameReports, Job, Subdivider
+from .timing import GpuTimer
 
 _ALL = wgpu.ShaderStage.COMPUTE | wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
 #: Style and material buffers of the draws: bound as read-only storage, not as uniforms. Lavapipe inlines
@@ -44,8 +46,12 @@ class FrameStats:
     primitives_out: before / after subdivision (points: sprites); primitives_culled: dropped (invalid
     radius, no continuous image); einstein_fans: triangles cut into a fan of sectors about the pierce
     point of a singular half-axis (Einstein-ring fans); levels: deepest subdivision level; budget_hits:
-    jobs that stopped early for lack of memory (drawn coarser but connected). times_ms: projection, subdivision, raster, readback,
-    total, measured on the host around synchronised GPU work."""
+    jobs that stopped early for lack of memory (drawn coarser but connected). paced: the subdivision was
+    sized on the host level by level (the first frame of new objects, or after a frame ran out of room)
+    instead of recorded whole. times_ms (host clock): host (encoding and submitting), readback (waiting
+    for the image), total. gpu_ms: GPU time per stage (projection, subdivision, raster) from timestamp
+    queries; empty where the adapter has no timestamp-query. A frame rendered without readback takes its
+    counts and gpu_ms from the latest frame whose report came back (one or two frames earlier)."""
 
     vertices_projected: int = 0
     primitives_in: int = 0
@@ -55,14 +61,17 @@ class FrameStats:
     levels: int = 0
     budget_hits: int = 0
     times_ms: dict = field(default_factory=dict)
+    gpu_ms: dict = field(default_factory=dict)
+    paced: bool = False
 
     def as_dict(self) -> dict:
         """The stats as a plain dict (JSON-ready)."""
         return asdict(self)
 
     def summary(self) -> str:
-        """One line: counts, then the stage times."""
-        t = ", ".join(f"{k} {v:.1f} ms" for k, v in self.times_ms.items())
+        """One line: counts, then the host and GPU times."""
+        gpu = ", ".join(f"{k} {v:.1f} ms" for k, v in self.gpu_ms.items()) or "no timestamp queries"
+        t = ", ".join(f"{k} {v:.1f} ms" for k, v in self.times_ms.items()) + f"; GPU {gpu}"
         return (f"vertices projected {self.vertices_projected}, primitives {self.primitives_in} -> "
                 f"{self.primitives_out} (culled {self.primitives_culled}, levels {self.levels}, "
                 f"budget hits {self.budget_hits}); {t}")
@@ -192,7 +201,10 @@ class Renderer:
             raise InputError(f"samples (MSAA) must be 1 or 4, got {samples}")
         self.raster = Raster(d, self.frame_layout, samples)
         self._objects: dict[int, _ObjectGPU] = {}
-        self._tiny = d.create_buffer(size=16, usage=wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST)
+        self._timer = GpuTimer(d)
+        self._reports = FrameReports(d)
+        self._in_flight: deque = deque()  # FrameReports of recorded frames without readback, oldest first
+        self._gpu_ms: dict = {}  # GPU milliseconds per stage of the latest frame read back
         self.last_stats = FrameStats()
         #: Draw the edges of the triangles actually rasterized (after subdivision) over meshes.
         self.wireframe = False
@@ -248,23 +260,69 @@ class Renderer:
         lists, index buffers, styles), the frame uniform, the counter readback and the image readback
         (the ray tables and render targets are textures, not counted)."""
         n = sum(og.buffer_bytes() for og in self._objects.values())
-        n += self.frame_buf.size + self._tiny.size + self.raster.buffer_bytes()
+        n += self.frame_buf.size + self.raster.buffer_bytes() + self._reports.held
         return n + (0 if self.subdivider._gather is None else self.subdivider._gather.size)
 
     def release(self) -> None:
         """Destroy the GPU copies of every scene object and the render targets (the pipelines and
         tables stay; the next render uploads the scene again)."""
+        self._collect_reports(all_=True)
         for og in self._objects.values():
             og.release()
         self._objects.clear()
         self.raster.release_targets()
+        self._reports.release()
 
-    def _sync(self):
-        self.device.queue.read_buffer(self._tiny, 0, 4)
+    #: Frames without readback whose reports may be outstanding: beyond that many the oldest is waited
+    #: for (the host runs at most this far ahead of the GPU).
+    IN_FLIGHT = 3
+
+    def _collect_reports(self, all_: bool = False) -> None:
+        """Read the reports of earlier frames without readback that have come back (normally one or two
+        frames late; all_: every one, waiting) and size the lists for the next frames by them."""
+        while self._in_flight and (all_ or self._in_flight[0].ready() or len(self._in_flight) >= self.IN_FLIGHT):
+            rep = self._in_flight.popleft()
+            self._apply(rep.read(), paced=False)
+            self._reports.give_back(rep)
+
+    def _apply(self, result, paced: bool) -> bool:
+        """Take a frame's reports (FrameReport.read) into the jobs: their statistics, and more room where
+        a recorded frame ran out of it. Returns False when some list had to grow."""
+        rows, self._gpu_ms = result
+        ok = True
+        for j, counters, report in rows:
+            if j.released:
+                continue
+            if paced:  # sized on the host; the report gives the draw counts it already knows
+                continue
+            self.subdivider.apply_report(j, report, counters)
+            ok &= j.sized
+        return ok
+
+    def _frame_stats(self, ogs, orders, paced: bool) -> FrameStats:
+        """The frame's statistics from its jobs (for a recorded frame without readback: as its latest
+        report, read one or two frames later, left them)."""
+        stats = FrameStats(paced=paced)
+        for og in ogs:
+            stats.primitives_in += og.obj.n_primitives * len(orders)
+            for j in (j for k in orders for j in og.jobs[k]):
+                stats.vertices_projected += j.n_base_verts
+                if og.kind is DrawKind.POINT:
+                    stats.primitives_out += j.n_base_verts
+                    continue
+                rep = j.reported
+                stats.primitives_out += rep["done"]
+                stats.primitives_culled += rep["culled"]
+                stats.einstein_fans += rep["fans"]
+                stats.levels = max(stats.levels, rep["levels"])
+                stats.budget_hits += int(rep["budget_hit"])
+                stats.vertices_projected += rep["verts"] - j.n_base_verts
+        return stats
 
     def render(self, scene, camera, read_back: bool = True) -> np.ndarray | None:
-        """Draw `scene` from `camera`; returns (H, W, 3) float32 linear RGB (None if not read_back).
-        A lost or failing device raises GPUFault (one line; the renderer is then unusable)."""
+        """Draw `scene` from `camera`; returns (H, W, 3) float32 linear RGB. Without read_back the frame is
+        submitted and not waited for (None is returned; its statistics come back one or two frames
+        later). A lost or failing device raises GPUFault (one line; the renderer is then unusable)."""
         try:
             image = self._render(scene, camera, read_back)
         except GPUFault:
@@ -278,11 +336,12 @@ class Renderer:
                             f"(said once per renderer; raise memory_budget_mib for finer)")
         return image
 
-    def _render(self, scene, camera, read_back: bool) -> np.ndarray | None:
+    def _render(self, scene, camera, read_back: bool, paced: bool = False) -> np.ndarray | None:
         d = self.device
         orders = self.orders_for(scene)
         self._ensure_tables(orders)  # (first use: load or build the tables; not counted in the times)
         t0 = time.perf_counter()
+        self._collect_reports()
         lights = list(scene.lights) or [DirectionalLight()]
         objs = [o for o in scene.objects if o.n_primitives > 0]
         worldlines, line_ids = world_lines(objs)
@@ -293,33 +352,36 @@ class Renderer:
         keep = {id(o) for o in objs}
         for key in [k for k in self._objects if k not in keep]:  # objects of earlier scenes
             self._objects.pop(key).release()
-        stats = FrameStats()
+        jobs = [j for og in ogs for k in orders for j in og.jobs[k]]
+        sub_jobs = [j for j in jobs if j.kind != DrawKind.POINT]
+        # a recorded frame needs lists sized by an earlier frame, and room for level 0 (else: paced)
+        paced = paced or not all(j.sized for j in sub_jobs) or not self.subdivider.begin(sub_jobs)
+        timer = self._timer
+        timer.begin_frame()
         # 1. projection of the base vertices, every order
         enc = d.create_command_encoder()
-        cp = enc.begin_compute_pass()
+        cp = enc.begin_compute_pass(**timer.writes("projection"))
         cp.set_pipeline(self.projection.pipeline_for(wl_mode))
-        jobs = []
         for og in ogs:
             if og.kind is DrawKind.POINT:
                 d.queue.write_buffer(og.style, POINT_STYLE.offset("size"), struct.pack("f", og.obj.material.size_px) +
                                      struct.pack("f", 1.0 if scene.magnification else 0.0))
-            stats.primitives_in += og.obj.n_primitives * len(orders)
-            for j in (j for k in orders for j in og.jobs[k]):
-                j.reset()
-                jobs.append(j)
-                d.queue.write_buffer(j.info, 0, pass_info(j.n_base_verts, j.order))
-                cp.set_bind_group(0, self.frame_group)
-                cp.set_bind_group(1, self.tables.group(j.order))
-                cp.set_bind_group(2, self._project_group(j))
-                cp.dispatch_workgroups(*dispatch_size(j.n_base_verts))
-                stats.vertices_projected += j.n_base_verts
+        for j in jobs:
+            d.queue.write_buffer(j.info_project, 0, pass_info(j.n_base_verts, j.order))
+            cp.set_bind_group(0, self.frame_group)
+            cp.set_bind_group(1, self.tables.group(j.order))
+            cp.set_bind_group(2, self._project_group(j))
+            cp.dispatch_workgroups(*dispatch_size(j.n_base_verts))
         cp.end()
-        d.queue.submit([enc.finish()])
-        self._sync()
-        t1 = time.perf_counter()
-        # 2. subdivision of lines and triangles
-        self.subdivider.run(self.frame_group, [j for j in jobs if j.kind != DrawKind.POINT], wl_mode)
-        t2 = time.perf_counter()
+        # 2. subdivision of lines and triangles: recorded here, or paced level by level
+        if paced:
+            d.queue.submit([enc.finish()])
+            self.subdivider.run_paced(self.frame_group, sub_jobs, wl_mode)
+            enc = d.create_command_encoder()
+        else:
+            cp = enc.begin_compute_pass(**timer.writes("subdivision"))
+            self.subdivider.record(cp, self.frame_group, sub_jobs, wl_mode)
+            cp.end()
         # 3. raster, all orders into one frame
         draws = []
         for og in ogs:
@@ -327,31 +389,37 @@ class Renderer:
                 og.update_material(d, lights, self.wireframe_color if self.wireframe else None)
             for j in (j for k in orders for j in og.jobs[k]):
                 if og.kind is DrawKind.POINT:
-                    draws.append((DrawPipeline(DrawKind.POINT), og.group1, og.draw_group(self, j), 6, j.n_base_verts))
-                    stats.primitives_out += j.n_base_verts
-                else:
-                    nv, ni = (3 * j.n_done, 1) if og.kind is DrawKind.TRI else (6, j.n_done)
-                    single = og.kind is DrawKind.TRI and not og.obj.material.double_sided
-                    if og.kind is DrawKind.TRI and self.indexed_draw and not self.wireframe:
-                        draws.append((DrawPipeline(og.kind, True, single), og.group1, og.draw_group(self, j), nv, ni,
-                                      og.index_buffer(self, j)))
-                    else:
-                        draws.append((DrawPipeline(og.kind, False, single), og.group1, og.draw_group(self, j), nv, ni))
-                    stats.primitives_out += j.n_done
-                    stats.primitives_culled += j.n_culled
-                    stats.einstein_fans += j.n_fans
-                    stats.levels = max(stats.levels, j.levels)
-                    stats.budget_hits += int(j.budget_hit)
-                    stats.vertices_projected += j.n_verts - j.n_base_verts
-        self.raster.draw(self.frame_group, draws, camera.width, camera.height, scene.background)
-        self._sync()
-        t3 = time.perf_counter()
-        image = self.raster.read(camera.width, camera.height) if read_back else None
-        if image is not None and scene.exposure != 1.0:
-            image *= scene.exposure
-        t4 = time.perf_counter()
-        stats.times_ms = {"projection": 1e3 * (t1 - t0), "subdivision": 1e3 * (t2 - t1),
-                          "raster": 1e3 * (t3 - t2), "readback": 1e3 * (t4 - t3), "total": 1e3 * (t4 - t0)}
+                    draws.append(Draw(DrawPipeline(DrawKind.POINT), og.group1, og.draw_group(self, j),
+                                      counts=(6, j.n_base_verts)))
+                    continue
+                single = og.kind is DrawKind.TRI and not og.obj.material.double_sided
+                indexed = og.kind is DrawKind.TRI and self.indexed_draw and not self.wireframe
+                draws.append(Draw(DrawPipeline(og.kind, indexed, single), og.group1, og.draw_group(self, j),
+                                  indirect=j.indirect, offsets=INDIRECT_OFFSETS,
+                                  index=og.index_buffer(self, j) if indexed else None))
+        self.raster.draw(enc, self.frame_group, draws, camera.width, camera.height, scene.background,
+                         **timer.writes("raster"))
+        reports = self._reports.encode(enc, sub_jobs, timer)
+        if read_back:
+            self.raster.copy_out(enc, camera.width, camera.height)
+        d.queue.submit([enc.finish()])
+        t1 = time.perf_counter()
+        image = None
+        if read_back:
+            image = self.raster.read(camera.width, camera.height)
+            ok = self._apply(reports.read(), paced)
+            self._reports.give_back(reports)
+            if not ok:  # a recorded frame ran out of room: this frame again, sized exactly
+                return self._render(scene, camera, read_back, paced=True)
+            if scene.exposure != 1.0:
+                image *= scene.exposure
+        else:
+            reports.map()
+            self._in_flight.append(reports)
+        t2 = time.perf_counter()
+        stats = self._frame_stats(ogs, orders, paced)
+        stats.times_ms = {"host": 1e3 * (t1 - t0), "readback": 1e3 * (t2 - t1), "total": 1e3 * (t2 - t0)}
+        stats.gpu_ms = dict(self._gpu_ms)
         self.last_stats = stats
         return image
 
@@ -368,7 +436,7 @@ class Renderer:
         d.queue.write_buffer(self.frame_buf, 0, frame_uniform(camera, 1.0, self.cull_px, self.flat, lines, (order,)))
         job = Job(d, Budget(1 << 30, max_binding_size(), 16), DrawKind.POINT, order,
                   pack_wverts(pts, line_id=len(lines)), None)
-        d.queue.write_buffer(job.info, 0, pass_info(len(pts), order))
+        d.queue.write_buffer(job.info_project, 0, pass_info(len(pts), order))
         enc = d.create_command_encoder()
         cp = enc.begin_compute_pass()
         cp.set_pipeline(self.projection.pipeline_for(world_line_mode(lines)))
@@ -396,7 +464,7 @@ class Renderer:
         if g is None or g[0] != key:
             b = job.bufs
             grp = self.device.create_bind_group(layout=self.projection.layout,
-                                                entries=self.projection.group_entries(job.info, b["wverts"], b["pverts"]))
+                                                entries=self.projection.group_entries(job.info_project, b["wverts"], b["pverts"]))
             job.project_group = g = (key, grp)
         return g[1]
 

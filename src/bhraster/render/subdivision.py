@@ -6,16 +6,24 @@ split decision taken once) and then per triangle from those decisions (subdivide
 levels after it run per triangle. A triangle whose image lies outside the picture by more than its
 edges' midpoint deviation (+ 2 Δ) is culled at any level instead of being refined and drawn.
 
-Host loop: all jobs advance one level per submit; after each level the counters of every job are read
-back in one small copy, which sizes the next level exactly. Before a level the host makes sure the
-worst case fits (worst_case(): 3 new vertices, 4 children and 4 drawn triangles per triangle at level 0,
-4, 6 and 4 after it, where a triangle may become an Einstein-ring fan), growing the buffers (×2, contents copied)
-up to the per-binding limit (device max binding size, ≤ 128 MiB) and the renderer's memory budget. When
-that is impossible, or at the level cap, the level is the last one: everything left is drawn as is —
-coarser but connected, since the split decision is per edge — and the budget hit is counted.
+The level loop runs on the GPU: before each level L ≥ 1 an args pass (subdivide_args.wgsl) takes the
+level's input count from the counters the level before left, decides whether the level may refine (its
+worst case — worst_case(): 3 new vertices, 4 children and 4 drawn triangles per triangle at level 0, 4,
+6 and 4 after it, where a triangle may become an Einstein-ring fan — fits every list) or is the last one,
+and writes the level's indirect dispatch; after the last level it writes the indirect draw arguments.
+A frame is recorded whole (Subdivider.record): every level in one compute pass, nothing read back,
+the lists at the capacity earlier frames left them. A level that finds no room is the last one —
+everything left is drawn as is, coarser but connected, since the split decision is per edge — and the
+job's Report says how much room it wanted; the report comes back with the image, or one or two frames
+later through mappable buffers (FrameReport), and the lists grow for the next frame. A frame is paced
+(Subdivider.run_paced: one submit per level, the counters read back after each) when its jobs are
+new or a report asked for room: the host then grows the lists (×2, contents copied) as each level
+needs, up to the per-binding limit (device max binding size, ≤ 128 MiB) and the renderer's memory
+budget; where that is impossible, or at the level cap, the level is the last one and the budget hit is
+counted. A frame with readback whose recorded subdivision ran out of room is drawn again paced, so
+every picture read back is the exactly sized one.
 
-Lavapipe (CPU Vulkan) notes, measured: a round trip per level costs ~0.2-0.4 ms, not the bottleneck;
-what cost milliseconds per level was (1) uniform buffers whose values steer branches — lavapipe inlines
+Lavapipe (CPU Vulkan) notes, measured: what cost milliseconds per level was (1) uniform buffers whose values steer branches — lavapipe inlines
 them and recompiles the shader whenever they change, i.e. at every level and every switch between jobs
 or image orders — so the per-pass parameters (PassInfo, Caps), the frame and the table map are bound as
 read-only storage; (2) workgroupBarrier(), run as coroutine switches: slots are reserved with one
@@ -31,11 +39,20 @@ import wgpu
 from ..wgsl_layout import (bind_entries, layout_entries, pack_struct, shader_const, shader_text, struct_layout,
                            type_layout)
 from .projection import FLOW, PVERT_BYTES, WVERT_BYTES, compute_source, dispatch_size, pass_info, pipeline_constants
+from .timing import GpuTimer
 
 _COMMON_WGSL = shader_text("subdivide_common.wgsl")
 PRIM_BYTES = type_layout("vec4<u32>", _COMMON_WGSL).size  # a primitive of the work and done lists
-COUNTERS = struct_layout("Counters", _COMMON_WGSL)  # the atomics a pass bumps, read back after each level
-CAPS = struct_layout("Caps", _COMMON_WGSL)          # capacities (entries) of the lists
+_PROJECT_WGSL = shader_text("project.wgsl")
+COUNTERS = struct_layout("Counters", _PROJECT_WGSL)  # the atomics a pass bumps
+CAPS = struct_layout("Caps", _PROJECT_WGSL)          # capacities (entries) of the lists
+_ARGS_WGSL = shader_text("subdivide_args.wgsl")
+PLAN = struct_layout("Plan", _ARGS_WGSL)          # per job: worst cases, level cap, kind (the args pass)
+REPORT = struct_layout("Report", _ARGS_WGSL)      # per job and frame: levels, room wanted, overflow
+INDIRECT = struct_layout("Indirect", _ARGS_WGSL)  # per job: indirect dispatch and draw arguments
+#: byte offsets of the indirect arguments in a job's Indirect buffer
+INDIRECT_OFFSETS = {name: INDIRECT.offset(name) for name in ("dispatch", "draw", "indexed", "index_dispatch")}
+KIND_LINE, KIND_TRI = (int(shader_const("subdivide_args.wgsl", n)) for n in ("KIND_LINE", "KIND_TRI"))
 _USAGE = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST
 #: Per-pass parameters (PassInfo, Caps): bound as read-only storage, not as uniforms. Lavapipe inlines
 #: uniform values that steer branches into the shader and recompiles it (milliseconds for these shaders)
@@ -109,8 +126,21 @@ class Job:
         self.n_base_verts = len(wverts)
         self.n_base_prims = 0 if prims is None else len(prims)
         self.info = device.create_buffer(size=len(pass_info(0, 0)), usage=_PARAMS)
+        self.info_project = device.create_buffer(size=len(pass_info(0, 0)), usage=_PARAMS)  # the projection's
         self.caps_buf = device.create_buffer(size=CAPS.size, usage=_PARAMS)
         self.counters = device.create_buffer(size=COUNTERS.size, usage=_USAGE)
+        self.plan = self.report = self.indirect = None
+        if kind != "point":  # the GPU side of the level loop (subdivide_args.wgsl)
+            self.plan = device.create_buffer(size=PLAN.size, usage=_PARAMS)
+            self.report = device.create_buffer(size=REPORT.size, usage=_USAGE)
+            self.indirect = device.create_buffer(size=INDIRECT.size, usage=_USAGE | wgpu.BufferUsage.INDIRECT)
+        self.args_group = None
+        #: the lists were sized by a host-paced frame and no report since asked for more room
+        self.sized = False
+        self.released = False
+        #: the latest subdivision results that came back: verts, done, culled, fans, levels, budget_hit
+        self.reported = {"verts": self.n_base_verts, "done": 0, "culled": 0, "fans": 0, "levels": 0,
+                         "budget_hit": False}
         self.bufs: dict[str, object] = {}
         self.caps = {"verts": 0, "work": 0, "done": 0}
         self.project_group = None  # (buffer key, bind group) of the projection pass (Renderer._project_group)
@@ -205,8 +235,9 @@ class Job:
 
     def _fixed_buffers(self) -> list:
         """The buffers of fixed size: parameters, counters, base primitives and edges."""
-        return [b for b in (self.info, self.caps_buf, self.counters, getattr(self, "base", None),
-                            getattr(self, "edges", None), getattr(self, "edge_mid", None)) if b is not None]
+        return [b for b in (self.info, self.info_project, self.caps_buf, self.counters, self.plan, self.report, self.indirect,
+                            getattr(self, "base", None), getattr(self, "edges", None), getattr(self, "edge_mid", None))
+                if b is not None]
 
     def gpu_bytes(self) -> int:
         """Bytes of GPU buffers this job holds (vertex pool, lists, parameters, base primitives)."""
@@ -220,7 +251,8 @@ class Job:
         for b in [*self.bufs.values(), *self._fixed_buffers()]:
             b.destroy()
         self.bufs.clear()
-        self.groups = self.project_group = None
+        self.groups = self.project_group = self.args_group = None
+        self.released = True
 
     # -- per frame ---------------------------------------------------------------------------------
     def reset(self):
@@ -246,12 +278,13 @@ _PASS_VARS = {
     "line": ("info", "wverts", "pverts", "work_in", "work_out", "done", "counters", "caps"),
     "edge": ("info", "wverts", "pverts", "counters", "caps", "edges", "edge_mid"),
     "tri0": ("info", "pverts", "work_in", "work_out", "done", "counters", "caps", "edge_mid"),
+    "args": ("info", "counters", "caps", "plan", "report", "indirect"),
 }
 
 
 def counters_bytes(verts: int, work: int, done: int, culled: int, fans: int) -> bytes:
     """struct Counters (subdivide_common.wgsl) at the start of a level."""
-    return pack_struct(COUNTERS, _COMMON_WGSL, verts=verts, work=work, done=done, culled=culled, fans=fans)
+    return pack_struct(COUNTERS, _PROJECT_WGSL, verts=verts, work=work, done=done, culled=culled, fans=fans)
 
 
 def read_counters(data: bytes) -> dict:
@@ -261,7 +294,16 @@ def read_counters(data: bytes) -> dict:
 
 
 class Subdivider:
-    """Compute pipelines of the two subdivision passes, and the level loop over jobs."""
+    """Compute pipelines of the subdivision passes and of the level loop's GPU side, and the level loop.
+
+    A frame records level 0 of every job directly (its sizes are the base counts), then levels 1 ..
+    level_cap as an args pass (subdivide_args.wgsl `level`: sizes the level from the counters, or ends
+    the job) and the level pass dispatched indirectly, then `finish` (the draw arguments). Two pacings of
+    the same passes: `record` puts every level into the caller's compute pass — nothing is read back,
+    the lists keep their capacity for the frame, and a level that finds no room stops the job (drawn
+    coarser, reported for the next frame); `run_paced` submits level by level and reads the counters
+    back after each, growing the lists exactly as needed (the first frame of new jobs, and whenever a
+    report asked for more room)."""
 
     def __init__(self, device, frame_layout, tables, flat: bool, level_cap: int = 12, fans: bool = True,
                  edge_chords: bool = True):
@@ -272,8 +314,10 @@ class Subdivider:
         self.edge_chords = bool(edge_chords)  # two-chord finished edges (EDGE_CHORDS, edge_bends)
         # tri/line: one level; level 0 of meshes: per unique edge (edge), then per triangle (tri0)
         passes = {"tri": "subdivide_triangles.wgsl", "line": "subdivide_lines.wgsl",
-                  "edge": "subdivide_edges.wgsl", "tri0": "subdivide_triangles0.wgsl"}
-        self._sources = {kind: compute_source(("subdivide_common.wgsl", name), flat) for kind, name in passes.items()}
+                  "edge": "subdivide_edges.wgsl", "tri0": "subdivide_triangles0.wgsl",
+                  "args": "subdivide_args.wgsl"}
+        self._sources = {kind: compute_source((name,) if kind == "args" else ("subdivide_common.wgsl", name), flat)
+                         for kind, name in passes.items()}
         cs = wgpu.ShaderStage.COMPUTE
         self.layout = device.create_bind_group_layout(entries=layout_entries(self._sources["tri"], _PASS_VARS["tri"], cs))
         self._playout = device.create_pipeline_layout(bind_group_layouts=[frame_layout, tables.layout, self.layout])
@@ -282,13 +326,18 @@ class Subdivider:
             self._sources["edge"], _PASS_VARS["edge"], cs))
         self.tri0_layout = device.create_bind_group_layout(entries=layout_entries(
             self._sources["tri0"], _PASS_VARS["tri0"], cs))
+        self.args_layout = device.create_bind_group_layout(entries=layout_entries(
+            self._sources["args"], _PASS_VARS["args"], cs))
         self._empty = device.create_bind_group_layout(entries=[])
         self._empty_group = device.create_bind_group(layout=self._empty, entries=[])
         self._layouts = {
             "edge": device.create_pipeline_layout(bind_group_layouts=[frame_layout, tables.layout, self.edge_layout]),
             "tri0": device.create_pipeline_layout(bind_group_layouts=[frame_layout, self._empty, self.tri0_layout])}
+        args_layout = device.create_pipeline_layout(bind_group_layouts=[frame_layout, self._empty, self.args_layout])
+        self._args = {ep: device.create_compute_pipeline(layout=args_layout, compute={
+            "module": self._modules["args"], "entry_point": ep}) for ep in ("level", "finish")}
         self._pipelines = {}
-        self._gather = None  # readback of every active job's counters after a level (grown on demand)
+        self._gather = None  # readback of every active job's counters after a paced level (grown on demand)
 
     def pipeline(self, kind: str, world_lines: bool):
         """Pipeline of one pass ('tri', 'line', or level 0 of meshes: 'edge', 'tri0'), with or without the
@@ -334,24 +383,118 @@ class Subdivider:
                                                  "caps": job.caps_buf, "edge_mid": job.edge_mid}))
         return job.groups["level0"]
 
-    def run(self, frame_group, jobs: list[Job], world_lines: bool = True) -> None:
-        """Subdivide every job of this frame (after projection of the base vertices); world_lines: some
-        vertex follows a world line (else the passes without the moving-object code are used)."""
+    def _args_group(self, job: Job):
+        if job.args_group is None:
+            job.args_group = self.device.create_bind_group(layout=self.args_layout, entries=bind_entries(
+                self._sources["args"], {"info": job.info, "counters": job.counters, "caps": job.caps_buf,
+                                        "plan": job.plan, "report": job.report, "indirect": job.indirect}))
+        return job.args_group
+
+    # -- the level loop --------------------------------------------------------------------------------
+    def _write_lists(self, j: Job) -> None:
+        """The job's list capacities (Caps) as the passes see them."""
+        self.device.queue.write_buffer(j.caps_buf, 0, pack_struct(CAPS, _PROJECT_WGSL, verts=j.caps["verts"],
+                                                                  work=j.caps["work"], done=j.caps["done"]))
+
+    def begin(self, jobs: list[Job], stop_level: int | None = None) -> bool:
+        """Start of a frame's subdivision: every job at its base counts, level 0 sized on the host (its
+        input is the base list). Returns whether level 0 refines every job within the lists' present
+        capacity (else a paced frame must size it). stop_level: levels from this one on are the last one
+        (paced frames decide it on the host)."""
+        fits = True
+        for j in jobs:
+            j.reset()
+            new_verts, children, drawn = worst_case(j.kind, True)
+            fits &= (j.n_verts + new_verts * j.n_in <= j.caps["verts"] and children * j.n_in <= j.caps["work"]
+                     and drawn * j.n_in <= j.caps["done"]) and self.level_cap > 0
+            nv, nc, nd = worst_case(j.kind, False)
+            self.device.queue.write_buffer(j.plan, 0, pack_struct(
+                PLAN, _ARGS_WGSL, new_verts=nv, children=nc, drawn=nd, level_cap=self.level_cap,
+                kind=KIND_TRI if j.kind == "tri" else KIND_LINE,
+                stop_level=self.level_cap + 1 if stop_level is None else stop_level))
+            self.device.queue.write_buffer(j.report, 0, pack_struct(REPORT, _ARGS_WGSL, levels=int(j.n_in > 0)))
+            self.device.queue.write_buffer(j.info, 0, pass_info(j.n_in, j.order, LEVEL_CONTINUE, j.n_edges))
+            self.device.queue.write_buffer(j.counters, 0, counters_bytes(j.n_verts, 0, 0, 0, 0))
+            self._write_lists(j)
+        return fits
+
+    def _dispatch_level0(self, cp, frame_group, j: Job, world_lines) -> None:
+        cp.set_bind_group(0, frame_group)
+        if j.kind == "tri":  # level 0 of a mesh: edges, then triangles
+            g_edge, g_tri = self._level0_groups(j)
+            cp.set_pipeline(self.pipeline("edge", world_lines))
+            cp.set_bind_group(1, self.tables.group(j.order))
+            cp.set_bind_group(2, g_edge)
+            cp.dispatch_workgroups(*dispatch_size(j.n_edges))
+            cp.set_pipeline(self.pipeline("tri0", world_lines))
+            cp.set_bind_group(1, self._empty_group)
+            cp.set_bind_group(2, g_tri)
+            cp.dispatch_workgroups(*dispatch_size(j.n_in))
+        else:
+            cp.set_pipeline(self.pipeline(j.kind, world_lines))
+            cp.set_bind_group(1, self.tables.group(j.order))
+            cp.set_bind_group(2, self._group(j, "base", "work_a"))
+            cp.dispatch_workgroups(*dispatch_size(j.n_in))
+
+    def _dispatch_level(self, cp, frame_group, j: Job, level: int, world_lines) -> None:
+        """Level ≥ 1 of a job: the args pass, then the level pass over the list the level before wrote."""
+        cp.set_bind_group(0, frame_group)
+        cp.set_pipeline(self._args["level"])
+        cp.set_bind_group(1, self._empty_group)
+        cp.set_bind_group(2, self._args_group(j))
+        cp.dispatch_workgroups(1)
+        src = "work_a" if level % 2 == 1 else "work_b"
+        cp.set_pipeline(self.pipeline(j.kind, world_lines))
+        cp.set_bind_group(1, self.tables.group(j.order))
+        cp.set_bind_group(2, self._group(j, src, "work_b" if src == "work_a" else "work_a"))
+        cp.dispatch_workgroups_indirect(j.indirect, INDIRECT_OFFSETS["dispatch"])
+
+    def _dispatch_finish(self, cp, frame_group, j: Job) -> None:
+        cp.set_bind_group(0, frame_group)
+        cp.set_pipeline(self._args["finish"])
+        cp.set_bind_group(1, self._empty_group)
+        cp.set_bind_group(2, self._args_group(j))
+        cp.dispatch_workgroups(1)
+
+    def record(self, cp, frame_group, jobs: list[Job], world_lines=True) -> None:
+        """Every level of every job into the compute pass cp (after begin() returned True): nothing is read
+        back; a level that finds no room ends its job, and the job's Report says so."""
+        for j in jobs:
+            self._dispatch_level0(cp, frame_group, j, world_lines)
+        for level in range(1, self.level_cap + 1):
+            for j in jobs:
+                self._dispatch_level(cp, frame_group, j, level, world_lines)
+        for j in jobs:
+            self._dispatch_finish(cp, frame_group, j)
+
+    def run_paced(self, frame_group, jobs: list[Job], world_lines=True) -> None:
+        """Subdivide every job level by level, reading the counters back after each level and growing
+        the lists as the next level needs (within the memory budget; a level that does not fit is the
+        last one, drawn coarser but connected, and counted as a budget hit). Ends with `finish`."""
+        self.begin(jobs, stop_level=self.level_cap + 1)
         for level in range(self.level_cap + 1):
             active = [j for j in jobs if j.n_in > 0]
             if not active:
                 break
-            again = self._level(frame_group, active, level, world_lines, sized=())
+            again = self._paced_level(frame_group, active, level, world_lines, sized=())
             if again:  # level 0 again for the meshes whose bending edges were only counted
-                self._level(frame_group, again, level, world_lines, sized=again)
+                self._paced_level(frame_group, again, level, world_lines, sized=again)
+        enc = self.device.create_command_encoder()
+        cp = enc.begin_compute_pass()
+        for j in jobs:
+            self._dispatch_finish(cp, frame_group, j)
+            j.sized = True
+            j.reported = {"verts": j.n_verts, "done": j.n_done, "culled": j.n_culled, "fans": j.n_fans,
+                          "levels": j.levels, "budget_hit": j.budget_hit}
+        cp.end()
+        self.device.queue.submit([enc.finish()])
 
-    def _level(self, frame_group, active: list[Job], level: int, world_lines: bool, sized) -> list[Job]:
-        """One subdivision level of the active jobs: list sizes, passes, counters read back. Returns the
-        meshes whose final level 0 must run again: their bending edges did not fit the budget, so this run
-        only counted them (the edge pass writes no vertex beyond the list's capacity), and their vertex
+    def _paced_level(self, frame_group, active: list[Job], level: int, world_lines, sized) -> list[Job]:
+        """One level of the active jobs, sized on the host: list sizes, passes, counters read back. Returns
+        the meshes whose final level 0 must run again: their bending edges did not fit the budget, so this
+        run only counted them (the edge pass writes no vertex beyond the list's capacity), and their vertex
         list is now sized to that count, beyond the budget. sized: jobs whose vertex list was so sized."""
         device = self.device
-        gather = self._gather
         finals, counted = [], []
         for j in active:
             final = LEVEL_FINAL_CAP if level == self.level_cap else LEVEL_CONTINUE
@@ -374,12 +517,15 @@ class Subdivider:
                     j.ensure("verts", j.n_verts + new_verts * j.n_in, j.n_verts, force=True)
                 j.ensure("done", j.n_done + drawn * j.n_in, j.n_done, force=True)
             finals.append(final)
-            device.queue.write_buffer(j.info, 0, pass_info(j.n_in, j.order, final, j.n_edges))
-            device.queue.write_buffer(j.caps_buf, 0, pack_struct(CAPS, _COMMON_WGSL, verts=j.caps["verts"],
-                                                                 work=j.caps["work"], done=j.caps["done"]))
-            device.queue.write_buffer(j.counters, 0, counters_bytes(j.n_verts, 0, j.n_done, j.n_culled, j.n_fans))
+            self._write_lists(j)
+            if level == 0:
+                device.queue.write_buffer(j.info, 0, pass_info(j.n_in, j.order, final, j.n_edges))
+                device.queue.write_buffer(j.counters, 0, counters_bytes(j.n_verts, 0, j.n_done, j.n_culled, j.n_fans))
+            elif final == LEVEL_FINAL_BUDGET:  # the args pass makes this level the last one
+                device.queue.write_buffer(j.plan, PLAN.offset("stop_level"), np.uint32(level).tobytes())
         stride = COUNTERS.size
         size = stride * len(active)
+        gather = self._gather
         if gather is None or gather.size < size:
             if gather is not None:
                 gather.destroy()
@@ -388,22 +534,10 @@ class Subdivider:
         enc = device.create_command_encoder()
         cp = enc.begin_compute_pass()
         for j in active:
-            cp.set_bind_group(0, frame_group)
-            if j.kind == "tri" and j.src == "base":  # level 0 of a mesh: edges, then triangles
-                g_edge, g_tri = self._level0_groups(j)
-                cp.set_pipeline(self.pipeline("edge", world_lines))
-                cp.set_bind_group(1, self.tables.group(j.order))
-                cp.set_bind_group(2, g_edge)
-                cp.dispatch_workgroups(*dispatch_size(j.n_edges))
-                cp.set_pipeline(self.pipeline("tri0", world_lines))
-                cp.set_bind_group(1, self._empty_group)
-                cp.set_bind_group(2, g_tri)
-                cp.dispatch_workgroups(*dispatch_size(j.n_in))
-                continue
-            cp.set_pipeline(self.pipeline(j.kind, world_lines))
-            cp.set_bind_group(1, self.tables.group(j.order))
-            cp.set_bind_group(2, self._group(j, j.src, j.dst()))
-            cp.dispatch_workgroups(*dispatch_size(j.n_in))
+            if level == 0:
+                self._dispatch_level0(cp, frame_group, j, world_lines)
+            else:
+                self._dispatch_level(cp, frame_group, j, level, world_lines)
         cp.end()
         for i, j in enumerate(active):
             enc.copy_buffer_to_buffer(j.counters, 0, gather, stride * i, stride)
@@ -414,6 +548,8 @@ class Subdivider:
             c = read_counters(raw[stride * i: stride * (i + 1)])
             if j in counted:  # only counted: size the vertex list, and run level 0 again
                 j.ensure("verts", c["verts"], j.n_verts, force=True)
+                self._write_lists(j)
+                device.queue.write_buffer(j.counters, 0, counters_bytes(j.n_verts, 0, j.n_done, j.n_culled, j.n_fans))
                 again.append(j)
                 continue
             j.levels = level + 1
@@ -427,3 +563,104 @@ class Subdivider:
                 j.n_in = min(c["work"], j.caps["work"])
                 j.src = j.dst()
         return again
+
+    def apply_report(self, j: Job, report: dict, counters: dict) -> None:
+        """What a recorded frame's Report (read back later) asks of job j: room for a level that stopped
+        for lack of it (within the budget; a refusal is a budget hit, as in a paced frame) or for entries
+        dropped past a capacity (beyond the budget, as the last level of a paced frame takes it). Any
+        growth makes the next frame paced. Also the job's frame statistics."""
+        j.levels = report["levels"]
+        j.n_verts = min(counters["verts"], j.caps["verts"])
+        j.n_done = min(counters["done"], j.caps["done"])
+        j.n_culled, j.n_fans = counters["culled"], counters["fans"]
+        j.budget_hit = False
+        want = {"verts": report["want_verts"], "work": report["want_work"], "done": report["want_done"]}
+        if report["limited"] or report["overflow"]:
+            j.sized = False
+            for what in ("verts", "work", "done"):
+                keep = j.n_base_verts if what == "verts" else 0  # the base vertices stay
+                if want[what] > j.caps[what] and not j.ensure(what, want[what], keep):
+                    j.budget_hit = True
+                    if report["overflow"]:
+                        j.ensure(what, want[what], keep, force=True)
+        j.reported = {"verts": j.n_verts, "done": j.n_done, "culled": j.n_culled, "fans": j.n_fans,
+                      "levels": j.levels, "budget_hit": j.budget_hit}
+
+
+def read_report(data: bytes) -> dict:
+    """Every field of one struct Report (subdivide_args.wgsl) read back (name -> int)."""
+    words = np.frombuffer(bytes(data), "<u4")
+    return {name: int(words[f.offset // 4]) for name, f in REPORT.fields.items()}
+
+
+#: bytes per job in a frame's report buffer: its Counters, then its Report
+REPORT_STRIDE = -(-(COUNTERS.size + REPORT.size) // 16) * 16
+
+
+class FrameReport:
+    """One frame's subdivision results on their way back to the host: every job's Counters and Report,
+    and the frame's GPU timestamps, copied into one mappable buffer at the end of the frame's commands.
+    A frame with image readback reads it at once (read); the others map it without waiting (map) and
+    are read a few frames later (FrameReports)."""
+
+    def __init__(self, buf, jobs: list[Job], stages: tuple[int, ...]):
+        self.buf, self.jobs, self.stages = buf, jobs, stages
+        self.promise = None
+
+    def map(self) -> None:
+        """Start mapping (returns at once; the buffer is read when its frame is long finished)."""
+        self.promise = self.buf.map_async(wgpu.MapMode.READ)
+
+    def ready(self) -> bool:
+        """Whether the mapping has completed, so that read() does not wait. (wgpu-py's promises have no
+        public state: their thread event is set by the device's poller when the map completes.)"""
+        event = getattr(self.promise, "_thread_event", None)
+        return event is None or event.is_set()
+
+    def read(self) -> tuple[list, dict]:
+        """([(job, counters, report)], GPU milliseconds per stage); waits for the frame if it runs still."""
+        if self.promise is None:
+            self.buf.map_sync(wgpu.MapMode.READ)
+        else:
+            self.promise.sync_wait()
+        raw = bytes(self.buf.read_mapped())
+        self.buf.unmap()
+        out = []
+        for i, j in enumerate(self.jobs):
+            at = i * REPORT_STRIDE
+            out.append((j, read_counters(raw[at: at + COUNTERS.size]),
+                        read_report(raw[at + COUNTERS.size: at + COUNTERS.size + REPORT.size])))
+        return out, GpuTimer.milliseconds(raw[len(self.jobs) * REPORT_STRIDE:], self.stages)
+
+
+class FrameReports:
+    """The mappable buffers of the frames' reports (reused; one in use per frame in flight)."""
+
+    def __init__(self, device):
+        self.device = device
+        self._free: list = []
+        self.held = 0  # bytes of the buffers made
+
+    def encode(self, enc, jobs: list[Job], timer) -> FrameReport:
+        """Copy the jobs' Counters and Reports and the timestamps into a free buffer (in `enc`)."""
+        size = max(len(jobs) * REPORT_STRIDE + timer.nbytes, 16)
+        buf = next((b for b in self._free if b.size >= size), None)
+        if buf is None:
+            buf = self.device.create_buffer(size=max(size, 256), usage=wgpu.BufferUsage.COPY_DST
+                                            | wgpu.BufferUsage.MAP_READ)
+            self.held += buf.size
+        else:
+            self._free.remove(buf)
+        for i, j in enumerate(jobs):
+            enc.copy_buffer_to_buffer(j.counters, 0, buf, i * REPORT_STRIDE, COUNTERS.size)
+            enc.copy_buffer_to_buffer(j.report, 0, buf, i * REPORT_STRIDE + COUNTERS.size, REPORT.size)
+        return FrameReport(buf, jobs, timer.copy(enc, buf, len(jobs) * REPORT_STRIDE))
+
+    def give_back(self, report: FrameReport) -> None:
+        self._free.append(report.buf)
+
+    def release(self) -> None:
+        for b in self._free:
+            b.destroy()
+        self._free.clear()
+        self.held = 0

@@ -86,6 +86,14 @@ struct WVert {
 // level is the last one (LEVEL_*), and the number of unique edges of a mesh (subdivide_edges.wgsl).
 struct PassInfo { n: u32, order: u32, final_level: u32, n_edges: u32 };
 
+// Per-level counters of one subdivision job: pool vertices, work_out and done entries, primitives culled,
+// and Einstein-ring fans made (triangles cut into sectors about a pierce point; a statistic only).
+struct Counters { verts: atomic<u32>, work: atomic<u32>, done: atomic<u32>, culled: atomic<u32>,
+                  fans: atomic<u32> };
+
+// Capacities (entries) of a subdivision job's vertex pool, work lists and final list.
+struct Caps { verts: u32, work: u32, done: u32, pad: u32 };
+
 const LEVEL_CONTINUE: u32 = 0u;      // refine further
 const LEVEL_FINAL_BUDGET: u32 = 1u;  // last level: the memory budget allows no more
 const LEVEL_FINAL_CAP: u32 = 2u;     // last level: the level cap

@@ -5,13 +5,6 @@
 // decided from the edge's own end points only, with commutative arithmetic, so the two primitives that
 // share an edge always agree (crack-free).
 
-// Per-level counters of one job: pool vertices, work_out and done entries, primitives culled, and
-// Einstein-ring fans made (triangles cut into sectors about a pierce point; a statistic only).
-struct Counters { verts: atomic<u32>, work: atomic<u32>, done: atomic<u32>, culled: atomic<u32>,
-                  fans: atomic<u32> };
-
-struct Caps { verts: u32, work: u32, done: u32, pad: u32 };
-
 @group(2) @binding(0) var<storage, read> info: PassInfo;      // n = primitives in, order, final_level
 @group(2) @binding(1) var<storage, read_write> wverts: array<WVert>;
 @group(2) @binding(2) var<storage, read_write> pverts: array<PVert>;
@@ -333,7 +326,8 @@ fn put_sectors(w: u32, x: u32, a: u32, b: u32, m: u32, split: bool, area: f32, b
 // requests first needs workgroupBarrier(), which CPU Vulkan drivers run as coroutine switches: the
 // two-step scheme made a level about 1.5× slower on lavapipe.)
 
-// Writes vertex i (world + projected) if it fits (the host sizes the lists so that it always does).
+// Writes vertex i (world + projected) if it fits; entries past a capacity are dropped, and the counts
+// that ran past it are reported (subdivide_args.wgsl).
 fn put_vertex(i: u32, w: WVert, q: PVert) {
   if (i < caps.verts) { wverts[i] = w; pverts[i] = q; }
 }
