@@ -389,3 +389,32 @@ def test_wireframe_draws_the_drawn_triangles_edges(flat_renderer, bh_renderer):
     assert len(d) > 0.8 * perimeter  # ... and all along it (about a pixel wide)
     assert flat_renderer.render(scene, cam)[..., 0].max() > 0.5  # off: no wireframe (white triangle)
     assert green(bh_renderer).sum() > 1.5 * g.sum()  # the lensed triangle, subdivided
+
+
+def test_window_frames_are_tone_mapped_on_the_gpu(gpu_device):
+    """The window's frames go from the renderer's target through the present pass into the canvas
+    texture, not read back (rendercanvas's offscreen canvas stands in for the window here and reads the
+    texture back itself): the picture is the host path's bitmap within one sRGB level, overlay included,
+    and the view keeps no read-back image. A scene with bloom (image statistics) takes the host path."""
+    import dataclasses
+
+    from rendercanvas.offscreen import RenderCanvas
+
+    from bhraster.scene.builtin import BUILTIN
+    from bhraster.viewer.canvas import CanvasBinding
+    from bhraster.viewer.live import LiveView
+
+    canvas = RenderCanvas(size=(160, 90))
+    view = LiveView(*BUILTIN["default"](), tables_size="test", device=gpu_device)
+    binding = CanvasBinding(canvas, view)
+    assert binding.gpu_present
+    canvas.draw()
+    view.fps_text = lambda: "12 ms/frame"  # the same status line in both pictures
+    shown = np.asarray(canvas.draw()).astype(int)
+    assert binding.error is None and view.last_image is None  # nothing read back
+    host = view.frame(160, 90).astype(int)
+    assert np.abs(shown - host).max() <= 1 and (np.abs(shown - host).max(axis=2) > 0).mean() < 0.1
+    assert (host[..., :3].max(axis=2) > 20).sum() > 500  # (a picture, not an empty frame)
+    scene, camera = BUILTIN["default"]()
+    bloom = LiveView(dataclasses.replace(scene, bloom=0.2), camera, tables_size="test", device=gpu_device)
+    assert not CanvasBinding(RenderCanvas(size=(160, 90)), bloom).gpu_present

@@ -56,7 +56,9 @@ class BlackHoleView(_JupyterCanvas):
             raise InputError("BlackHoleView(scene, camera): a Scene object needs a Camera")
         self.view = LiveView(scene, camera, tables_size=tables_size, scale=scale, name=name)
         self.view.renderer()  # the GPU and the ray tables (built on first use, with a progress bar) now
-        self.binding = CanvasBinding(self, self.view, screenshot_dir, quit_closes=False, on_message=print)
+        # bitmaps: jupyter_rfb sends each frame's pixels from the kernel to the browser in any case
+        self.binding = CanvasBinding(self, self.view, screenshot_dir, quit_closes=False, on_message=print,
+                                     gpu_present=False)
 
     @property
     def controller(self):

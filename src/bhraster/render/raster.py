@@ -186,7 +186,8 @@ class Raster:
         key = (width, height)
         if key not in self._targets:
             self.release_targets()
-            usage = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC
+            # (sampled by the present pass of a live view, render/present.py)
+            usage = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC | wgpu.TextureUsage.TEXTURE_BINDING
             n = self.samples
             color = self.device.create_texture(size=(width, height, 1), format=COLOR_FORMAT, usage=usage)
             depth = self.device.create_texture(size=(width, height, 1), format=DEPTH_FORMAT, sample_count=n,

@@ -319,12 +319,15 @@ class Renderer:
                 stats.vertices_projected += rep["verts"] - j.n_base_verts
         return stats
 
-    def render(self, scene, camera, read_back: bool = True) -> np.ndarray | None:
+    def render(self, scene, camera, read_back: bool = True, present=None) -> np.ndarray | None:
         """Draw `scene` from `camera`; returns (H, W, 3) float32 linear RGB. Without read_back the frame is
         submitted and not waited for (None is returned; its statistics come back one or two frames
-        later). A lost or failing device raises GPUFault (one line; the renderer is then unusable)."""
+        later). present: called as present(encoder, frame_view, (width, height)) to encode more passes
+        on the frame's linear colour target into the frame's command buffer (a live view's present
+        pass, render/present.py). A lost or failing device raises GPUFault (one line; the renderer is
+        then unusable)."""
         try:
-            image = self._render(scene, camera, read_back)
+            image = self._render(scene, camera, read_back, present=present)
         except GPUFault:
             raise
         except wgpu.GPUError as exc:
@@ -336,7 +339,7 @@ class Renderer:
                             f"(said once per renderer; raise memory_budget_mib for finer)")
         return image
 
-    def _render(self, scene, camera, read_back: bool, paced: bool = False) -> np.ndarray | None:
+    def _render(self, scene, camera, read_back: bool, paced: bool = False, present=None) -> np.ndarray | None:
         d = self.device
         orders = self.orders_for(scene)
         self._ensure_tables(orders)  # (first use: load or build the tables; not counted in the times)
@@ -400,6 +403,8 @@ class Renderer:
         self.raster.draw(enc, self.frame_group, draws, camera.width, camera.height, scene.background,
                          **timer.writes("raster"))
         reports = self._reports.encode(enc, sub_jobs, timer)
+        if present is not None:
+            present(enc, self.raster.targets(camera.width, camera.height)[1], (camera.width, camera.height))
         if read_back:
             self.raster.copy_out(enc, camera.width, camera.height)
         d.queue.submit([enc.finish()])
@@ -410,7 +415,7 @@ class Renderer:
             ok = self._apply(reports.read(), paced)
             self._reports.give_back(reports)
             if not ok:  # a recorded frame ran out of room: this frame again, sized exactly
-                return self._render(scene, camera, read_back, paced=True)
+                return self._render(scene, camera, read_back, paced=True, present=present)
             if scene.exposure != 1.0:
                 image *= scene.exposure
         else:

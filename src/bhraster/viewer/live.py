@@ -1,11 +1,13 @@
-"""Frames of a live view: a ViewController's state rendered by bhraster.render.Renderer, encoded to
-sRGB, with a text overlay (help table, status line, frame time), as an RGBA uint8 bitmap.
+"""Frames of a live view: a ViewController's state rendered by bhraster.render.Renderer, tone-mapped
+to sRGB, with a text overlay (help table, status line, frame time).
 
-How frames reach the screen (window and notebook alike): each frame is rendered to a numpy image
-(Renderer.render, linear RGB, read back from the GPU) and handed to the canvas's *bitmap* context
-(rendercanvas `get_bitmap_context().set_bitmap`), which uploads and presents it (glfw) or sends it to
-the browser (jupyter_rfb). The read-back costs a copy per frame, but the same code path serves both
-views, the overlay is drawn with Pillow on the bitmap, and a screenshot is exactly the frame shown.
+How frames reach the screen. The window: each frame is rendered and tone-mapped on the GPU straight
+into the canvas's texture (rendercanvas's wgpu context; the present pass of bhraster.render.present
+composites the overlay, drawn with Pillow and uploaded each frame), so nothing is read back but a frame
+that is saved (a screenshot, `--frames N -o`). The notebook widget, and scenes whose tone-map stage
+needs image statistics (auto exposure, bloom): the frame is read back, tone-mapped and overlaid on the
+host, and the bitmap (`frame`) goes to the canvas's bitmap context — jupyter_rfb sends every frame's
+pixels from the kernel to the browser in any case.
 """
 
 from __future__ import annotations
@@ -110,6 +112,31 @@ class LiveView:
         self.log("the GPU device was recreated; the view goes on")
         return image
 
+    def present(self, presenter, target_view, width: int, height: int, read_back: bool = False,
+                overlay: bool = True) -> None:
+        """Render the current state at (width, height) / scale and draw it, tone-mapped, with the overlay,
+        into `target_view` (a canvas texture of width × height) through `presenter` (a
+        bhraster.render.present.Presenter), in the frame's one command buffer. read_back: also keep the
+        linear frame (last_image), for a screenshot."""
+        w, h = max(1, int(width) // self.scale), max(1, int(height) // self.scale)
+        c = self.controller
+        scene = c.base_scene
+        presenter.set_overlay(overlay_image(int(width), int(height), self.overlay_lines()) if overlay else None)
+
+        def encode(enc, frame_view, size):
+            presenter.encode(enc, frame_view, size, target_view, (int(width), int(height)), scene.exposure,
+                             scene.tonemap)
+
+        t0 = time.perf_counter()
+        try:
+            image = self.renderer().render(c.scene(), c.camera(w, h), read_back=read_back, present=encode)
+        except GPUFault as exc:
+            image = self._recover(exc, w, h)
+        self.frame_ms = 1e3 * (time.perf_counter() - t0)
+        if image is not None:
+            self.last_image = image
+        self.frames += 1
+
     def frame(self, width: int, height: int, overlay: bool = True) -> np.ndarray:
         """Render and compose one bitmap: (h, w, 4) uint8 sRGB with the overlay drawn in (the linear
         image through the scene's tone-map stage, bhraster.render.tonemap, as `bhraster render`)."""
@@ -149,6 +176,12 @@ class LiveView:
         if self.last_image is None:
             raise RuntimeError("no frame rendered yet")
         write_png(self.last_image, path, self.controller.base_scene)
+
+
+def overlay_image(width: int, height: int, lines: tuple[list, list[str]]) -> np.ndarray:
+    """The overlay alone: (height, width, 4) uint8, transparent but for the text boxes of draw_overlay
+    (composited over a frame by the present pass, it gives draw_overlay's picture)."""
+    return draw_overlay(np.zeros((height, width, 4), np.uint8), lines)
 
 
 def draw_overlay(rgba: np.ndarray, lines: tuple[list, list[str]]) -> np.ndarray:
