@@ -71,6 +71,8 @@ class FrameStats:
     def summary(self) -> str:
         """One line: counts, then the host and GPU times."""
         gpu = ", ".join(f"{k} {v:.1f} ms" for k, v in self.gpu_ms.items()) or "no timestamp queries"
+        if self.paced and self.gpu_ms:
+            gpu += " (subdivision paced level by level on the host: not timed)"
         t = ", ".join(f"{k} {v:.1f} ms" for k, v in self.times_ms.items()) + f"; GPU {gpu}"
         return (f"vertices projected {self.vertices_projected}, primitives {self.primitives_in} -> "
                 f"{self.primitives_out} (culled {self.primitives_culled}, levels {self.levels}, "
