@@ -453,6 +453,78 @@ def test_page_flat_space_matches_python_renderer(site, flat_renderer, tmp_path):
     assert abs(info["stats"]["primitivesOut"] - n_ref) <= 0.01 * n_ref
 
 
+def _frames(url, *extra, **bench_opts):
+    """The page's bench (web/src/main.ts api.bench) with its GPU calls counted (page.mjs --count-gpu):
+    the page's JSON report, and per bench frame what it did (paced, submits, mapAsync calls, mappings
+    completed while the frame ran, onSubmittedWorkDone calls, difference from the frame before)."""
+    n = bench_opts.pop("frames")
+    info = _page(url, "--count-gpu", "--bench", str(n), "--bench-opts", json.dumps(bench_opts), *extra)
+    assert info["state"] == "ready" and info.get("bench"), info
+    frames = info["bench"]["frames"]
+    assert len(frames) == n and all("submits" in f for f in frames), frames  # (the calls were counted)
+    return info, frames
+
+
+@needs_browser
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["default", MOVING])
+def test_page_recorded_frames_draw_the_paced_picture_and_wait_for_nothing(site, bh_renderer, tmp_path, name):
+    """Frames of one scene and camera after the first frame of new objects: that first frame is paced on
+    the host (one awaited counter readback per level — the negative control: the counting sees them),
+    the frames after it are recorded whole (the args pass sizes each level on the GPU): at most 2 queue
+    submits, no mapping completed while the frame ran (none waited for; the frame's own report is mapped
+    and read later), no onSubmittedWorkDone, and the paced frame's picture: every linear value (default;
+    teapot-fast within SwiftShader's frame-to-frame noise, which two paced frames show as well).
+    Their counts, which come back with the reports, are the paced frame's; the GPU stage times come from
+    timestamp queries where the adapter has them. The last, recorded, canvas matches the Python renderer
+    as the paced one does (test_page_matches_python_renderer)."""
+    url = site[0]
+    shot = tmp_path / f"recorded-{name}.png"
+    info, frames = _frames(f"{url}?scene={name}&width={W}&height={H}", "--screenshot", str(shot),
+                           frames=4, still=True, fresh=True, compare=True)
+    first, steady = frames[0], frames[1:]
+    assert first["paced"] and first["settled"] >= info["stats"]["levels"] > 3, (first, info["stats"])
+    assert first["submits"] > 3, first
+    for f in steady:
+        assert not f["paced"], frames
+        assert f["submits"] <= 2 and f["settled"] == 0 and f["work_done"] == 0 and f["maps"] <= 1, frames
+        if name == "default":
+            assert f["diff"] == {"values": 0, "max": 0}, frames
+        else:  # (SwiftShader draws teapot-fast's picture with a few values one float16 step apart from one
+            # frame to the next, paced or recorded alike: ≤ 3 of 230,400 measured, paced after paced too)
+            assert f["diff"]["values"] <= 20 and f["diff"]["max"] <= 2 ** -8, frames
+    stats = info["bench"]["stats"]
+    assert not stats["paced"]
+    for k in ("primitivesOut", "culled", "levels", "einsteinFans", "verticesProjected", "budgetHits"):
+        assert stats[k] == info["stats"][k], (k, stats, info["stats"])
+    if stats["gpuTiming"] == "timestamp-query":
+        assert set(stats["gpuMs"]) == {"projection", "subdivision", "raster"}, stats["gpuMs"]
+        assert all(v > 0 for v in stats["gpuMs"].values()), stats["gpuMs"]
+    else:
+        assert stats["gpuTiming"] == "unsupported" and stats["gpuMs"] == {}, stats
+    if name == "default":
+        from PIL import Image
+
+        page = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+        ref = _python_image(bh_renderer, site[1], site[2])
+        assert float((_drawn(page) == _drawn(ref)).mean()) >= 0.99
+        assert np.abs(page - ref).mean() < 4.0
+
+
+@needs_browser
+@pytest.mark.slow
+def test_page_frame_out_of_room_is_drawn_again_paced(site):
+    """Lists sized for a wide view (fov 60°), then a narrow one (20°) that subdivides further: the recorded
+    frame runs out of room (drawn coarser: it differs from the next picture), its report asks for room,
+    so the next frame is paced and the one after it recorded again, with the same picture."""
+    _, frames = _frames(f"{site[0]}?scene=default&width={W}&height={H}", frames=4, still=True, fresh=True,
+                        compare=True, fov=[60.0, 20.0])
+    assert [f["paced"] for f in frames] == [True, False, True, False], frames
+    assert frames[2]["diff"]["values"] > 100, frames  # the frame that ran out of room was drawn coarser
+    assert frames[3]["diff"] == {"values": 0, "max": 0}, frames
+    assert frames[3]["submits"] <= 2 and frames[3]["settled"] == 0, frames
+
+
 @needs_browser
 def test_page_without_webgpu_says_so(site):
     """WebGPU disabled in Chromium (no adapter), and a browser without navigator.gpu: a message, no blank page."""

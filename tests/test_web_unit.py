@@ -2,7 +2,8 @@
 the subdivision's bookkeeping, scene.json checks), run without a browser against golden JSON written
 here from the Python side: struct Frame as projection.frame_uniform packs it for exported scenes,
 subdivision.worst_case / unique_edges / boundary_flags, projection.dispatch_size and world_line_mode,
-and broken scene documents whose camera Python's Camera refuses too."""
+the layouts of the level loop's GPU side (subdivide_args.wgsl Plan, Report, Indirect; the frame
+report's stride), and broken scene documents whose camera Python's Camera refuses too."""
 
 from __future__ import annotations
 
@@ -16,7 +17,8 @@ import pytest
 
 from bhraster.errors import InputError
 from bhraster.render.projection import dispatch_size, frame_uniform, world_line_mode, world_lines
-from bhraster.render.subdivision import COUNTERS, boundary_flags, unique_edges, worst_case
+from bhraster.render.subdivision import (COUNTERS, INDIRECT, KIND_LINE, KIND_TRI, PLAN, REPORT, REPORT_STRIDE,
+                                         boundary_flags, unique_edges, worst_case)
 from bhraster.scene import Camera
 from bhraster.scene.builtin import BUILTIN
 from bhraster.web.export import export_scene
@@ -99,7 +101,13 @@ def golden(tmp_path_factory):
         if b["field"] in camera_fields:
             assert _python_refuses(b["doc"]["camera"]), b["name"]
     assert not _python_refuses(docs["default"]["camera"])  # (control: the exported camera itself is fine)
-    g = {"counters": {"size": COUNTERS.size, "fields": list(COUNTERS.fields)}, "frame_bytes": len(frame_uniform(_camera(docs["default"]["camera"]), 1.0, 1.0)),
+    def layout(s):
+        return {"size": s.size, "offsets": {n: f.offset for n, f in s.fields.items()}}
+
+    args = {"plan": layout(PLAN), "report": layout(REPORT), "indirect": layout(INDIRECT), "counters": layout(COUNTERS),
+            "report_stride": REPORT_STRIDE, "kind_line": KIND_LINE, "kind_tri": KIND_TRI}
+    g = {"counters": {"size": COUNTERS.size, "fields": list(COUNTERS.fields)}, "args": args,
+         "frame_bytes": len(frame_uniform(_camera(docs["default"]["camera"]), 1.0, 1.0)),
          "worst_case": [{"kind": k, "level0": l0, "counts": list(worst_case(k, l0))}
                         for k in ("tri", "line", "point") for l0 in (True, False)],
          "dispatch": [{"n": n, "groups": list(dispatch_size(n))} for n in (0, 1, 64, 65, 65535 * 64, 65535 * 64 + 1,

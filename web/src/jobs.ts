@@ -1,10 +1,11 @@
 // GPU state of the subdivision (bhraster/render/subdivision.py Budget and Job): per object chunk and image
 // order a vertex pool (world + projected), base primitives, two work lists (ping-pong) and the final
 // list, grown ×2 within a memory budget and the per-binding limit; for meshes also the unique edges of
-// the base mesh and their level-0 decisions (subdivide_edges.wgsl -> subdivide_triangles0.wgsl).
+// the base mesh and their level-0 decisions (subdivide_edges.wgsl -> subdivide_triangles0.wgsl), and the
+// buffers of the level loop's GPU side (subdivide_args.wgsl: Plan, Report, the indirect arguments).
 import { structLayout } from "./frame";
 import { PROJECT_WGSL, SHADERS } from "./shaders";
-import { typeLayout, wgslConst } from "./wgsl_layout";
+import { type Layout, typeLayout, wgslConst } from "./wgsl_layout";
 import type { Piece } from "./scene";
 
 export const WORKGROUP = 64;
@@ -19,11 +20,34 @@ export const PARAMS = GPUBufferUsage.UNIFORM | GPUBufferUsage.STORAGE | GPUBuffe
 /** PassInfo.final_level (project.wgsl): refine further, or the last level (memory budget / level cap). */
 export const [LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP] =
   ["LEVEL_CONTINUE", "LEVEL_FINAL_BUDGET", "LEVEL_FINAL_CAP"].map((n) => wgslConst(n, PROJECT_WGSL) as number);
-/** struct Counters (project.wgsl, storage rules): read back after every level. */
+/** struct Counters (project.wgsl, storage rules): read back after every paced level, and with each
+ * frame's report. */
 export const COUNTERS = structLayout("Counters", PROJECT_WGSL, "storage");
-/** struct PassInfo (project.wgsl) and struct Caps (subdivide_common.wgsl), bound as storage or uniform. */
+/** struct PassInfo and struct Caps (project.wgsl), bound as storage or uniform. */
 export const PASS_INFO = structLayout("PassInfo", PROJECT_WGSL), CAPS = structLayout("Caps", PROJECT_WGSL);
+const ARGS_WGSL = SHADERS["subdivide_args.wgsl"];
+/** subdivide_args.wgsl (subdivision.py PLAN, REPORT, INDIRECT): per job the worst cases, level cap, draw
+ * kind and stop level of the args pass; per job and frame what the host needs to size the next frame;
+ * per job the indirect dispatch and draw arguments. Storage rules (bound as storage). */
+export const PLAN = structLayout("Plan", ARGS_WGSL, "storage");
+export const REPORT = structLayout("Report", ARGS_WGSL, "storage");
+export const INDIRECT = structLayout("Indirect", ARGS_WGSL, "storage");
+/** Plan.kind: the draw kind `finish` writes the draw arguments for (subdivide_args.wgsl). */
+export const [KIND_LINE, KIND_TRI] = ["KIND_LINE", "KIND_TRI"].map((n) => wgslConst(n, ARGS_WGSL) as number);
+/** Bytes per job in a frame's report buffer: its Counters, then its Report (subdivision.py REPORT_STRIDE). */
+export const REPORT_STRIDE = Math.ceil((COUNTERS.size + REPORT.size) / 16) * 16;
 export type Kind = "tri" | "line" | "point";
+
+/** Every field of a struct of u32 fields (Counters, Report) in `words` from byte `at` (name -> value). */
+export function readU32(layout: Layout, words: Uint32Array, at = 0): Record<string, number> {
+  const out: Record<string, number> = {};
+  for (const [name, off] of layout.fields!) out[name] = words[(at + off) / 4];
+  return out;
+}
+
+/** The latest subdivision results of a job that came back (subdivision.py Job.reported): pool
+ * vertices, drawn entries, culled, Einstein-ring fans, levels, budget hit. */
+export interface Reported { verts: number; done: number; culled: number; fans: number; levels: number; budgetHit: boolean }
 
 /** Workgroups for n invocations (2D beyond 65535 groups; the shaders use i = gid.x + gid.y·65535·64). */
 export function dispatchSize(n: number): [number, number] {
@@ -80,7 +104,16 @@ export function worstCase(kind: Kind, level0: boolean): [number, number, number]
 /** GPU state of one object chunk for one image order (subdivision.py Job). */
 export class Job {
   readonly info: GPUBuffer;
+  /** The projection pass' PassInfo (level 0's PassInfo, `info`, is written for the same submit). */
+  readonly infoProject: GPUBuffer;
   capsBuf: GPUBuffer | null = null; counters: GPUBuffer | null = null; src = "base";
+  /** subdivide_args.wgsl's Plan, Report and Indirect (lines and meshes). */
+  plan: GPUBuffer | null = null; report: GPUBuffer | null = null; indirect: GPUBuffer | null = null;
+  /** The lists were sized by a host-paced frame and no report since asked for more room. */
+  sized = false;
+  released = false;
+  /** The latest subdivision results that came back (a paced frame's, or a recorded frame's report). */
+  reported: Reported;
   readonly bufs = new Map<string, GPUBuffer>();
   readonly caps: Record<What, number> = { verts: 0, work: 0, done: 0 };
   base: GPUBuffer | null = null;
@@ -94,9 +127,14 @@ export class Job {
     this.nBaseVerts = p.nVerts;
     this.nBasePrims = p.nPrims;
     this.info = device.createBuffer({ size: PASS_INFO.size, usage: PARAMS });
-    if (kind !== "point") { // per-level counters (struct Counters) and list capacities
+    this.infoProject = device.createBuffer({ size: PASS_INFO.size, usage: PARAMS });
+    this.reported = { verts: p.nVerts, done: 0, culled: 0, fans: 0, levels: 0, budgetHit: false };
+    if (kind !== "point") { // per-level counters (struct Counters) and list capacities, and the args pass' buffers
       this.capsBuf = device.createBuffer({ size: CAPS.size, usage: PARAMS });
       this.counters = device.createBuffer({ size: COUNTERS.size, usage: STORAGE });
+      this.plan = device.createBuffer({ size: PLAN.size, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
+      this.report = device.createBuffer({ size: REPORT.size, usage: STORAGE });
+      this.indirect = device.createBuffer({ size: INDIRECT.size, usage: STORAGE | GPUBufferUsage.INDIRECT });
     }
     const grow = kind === "point" ? 1 : 4;
     this.alloc("verts", Math.max(p.nVerts * grow, budget.minEntries), 0, true);
@@ -129,10 +167,12 @@ export class Job {
   }
 
   /** The buffer bound to WGSL variable `name` (subdivide_common.wgsl, subdivide_edges.wgsl,
-   * subdivide_triangles0.wgsl) when the pass reads list `src` and writes list `dst`. */
+   * subdivide_triangles0.wgsl, subdivide_args.wgsl) when the pass reads list `src` and writes list `dst`
+   * (the projection pass binds `info_project` as its `info`). */
   resource(name: string, src: string, dst: string): GPUBuffer {
-    const b = ({ info: this.info, caps: this.capsBuf, counters: this.counters, work_in: src === "base" ? this.base : this.bufs.get(src),
-                 work_out: this.bufs.get(dst), edges: this.edges, edge_mid: this.edgeMid } as Record<string, GPUBuffer | null | undefined>)[name]
+    const b = ({ info: this.info, info_project: this.infoProject, caps: this.capsBuf, counters: this.counters,
+                 work_in: src === "base" ? this.base : this.bufs.get(src), work_out: this.bufs.get(dst), edges: this.edges,
+                 edge_mid: this.edgeMid, plan: this.plan, report: this.report, indirect: this.indirect } as Record<string, GPUBuffer | null | undefined>)[name]
       ?? this.bufs.get(name);
     if (!b) throw new Error(`the subdivision passes bind ${name}, which the page does not know`);
     return b;
@@ -186,6 +226,13 @@ export class Job {
     this.edgeMid?.destroy();
     this.capsBuf?.destroy();
     this.counters?.destroy();
+    this.info.destroy();
+    this.infoProject.destroy();
+    this.plan?.destroy();
+    this.report?.destroy();
+    this.indirect?.destroy();
     this.bufs.clear();
+    this.groups.clear();
+    this.released = true;
   }
 }

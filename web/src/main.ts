@@ -26,12 +26,35 @@ interface PageApi {
   packFrame?: (cam: CameraDesc) => number[];
   camera?: CameraDesc; // the camera of the last frame
   readPverts?: (job: number, count: number) => Promise<number[]>;
-  bench?: (frames: number) => Promise<{ median_ms: number; fps: number; stats: FrameStats }>;
+  bench?: (frames: number, opts?: BenchOptions) => Promise<BenchResult>;
+  /** Optional features the device was created with (timestamp-query where the adapter has it). */
+  features?: string[];
   /** How the parameter structs are bound, the storage buffers per stage that needs, the limits asked for
    * and the device's storage-buffer limit. */
   idle?: boolean;
   binding?: { mode: BindMode; storageBuffersPerStage: number; requiredLimits: Record<string, number>; deviceLimit: number };
 }
+/** api.bench's options: still — the same camera every frame (else the view turns a little each frame);
+ * fov — the field of view (degrees) of frame i: fov[min(i, length − 1)] (else the slider's); fresh —
+ * drop the GPU copies of the scene first, so that the first frame is paced (new objects); compare —
+ * read the picture after each frame and compare it with the frame before's; pipelined — then also
+ * `frames` frames submitted back to back, waited for once at the end (throughput). */
+interface BenchOptions { still?: boolean; fov?: number[]; fresh?: boolean; compare?: boolean; pipelined?: boolean }
+/** Per frame of api.bench: ms = the whole frame (render() and then the GPU until it is idle: the
+ * bench's own wait, outside the frame), render_ms = render() alone, whether it was paced; where a test
+ * counts the page's GPU calls (window.bhrasterGpuCalls, web/tests/page.mjs --count-gpu) the calls
+ * made inside render(): queue submits, buffer mapAsync calls, mappings that completed while the frame
+ * ran (readbacks the frame waited for) and onSubmittedWorkDone calls; with compare (from the second
+ * frame on), how many linear values differ from the frame before's picture and by how much at most. */
+interface BenchFrame {
+  ms: number; render_ms: number; paced: boolean;
+  submits?: number; maps?: number; settled?: number; work_done?: number; diff?: { values: number; max: number };
+}
+interface BenchResult { median_ms: number; fps: number; stats: FrameStats; frames: BenchFrame[]; pipelined_ms?: number }
+/** The counters web/tests/page.mjs --count-gpu installs (wrapping GPUQueue.submit / onSubmittedWorkDone
+ * and GPUBuffer.mapAsync before the page loads). */
+interface GpuCalls { submits: number; maps: number; settled: number; workDone: number }
+
 /** Binding of the parameter structs unless the URL says: "uniform" runs within the default limits on
  * every device (measured on SwiftShader: as fast as "storage", docs/web.md). */
 const AUTO_BIND: BindMode = "uniform";
@@ -68,9 +91,10 @@ async function gpuDevice(): Promise<GPUDevice | null> {
     return null;
   }
   try {
-    // default limits and no optional feature. The package's shaders bind Frame, TableMap, PassInfo and
-    // Caps as read-only storage (10 storage buffers per stage in the subdivision); bound as uniforms the
-    // page needs at most 6, within the default 8.
+    // default limits; the optional feature timestamp-query where the adapter has it (GPU time per stage).
+    // The package's shaders bind Frame, TableMap, PassInfo and Caps as read-only storage (10 storage
+    // buffers per stage in the subdivision); bound as uniforms the page needs at most 6, within the
+    // default 8.
     if (bindParam !== "auto" && bindParam !== "uniform" && bindParam !== "storage") {
       fail(`URL parameter bind=${bindParam}: use auto, uniform or storage.`);
       return null;
@@ -87,7 +111,9 @@ async function gpuDevice(): Promise<GPUDevice | null> {
       }
       requiredLimits.maxStorageBuffersPerShaderStage = need;
     }
-    const device = await adapter.requestDevice({ label: "bhraster", requiredLimits });
+    const requiredFeatures: GPUFeatureName[] = adapter.features.has("timestamp-query") ? ["timestamp-query"] : [];
+    const device = await adapter.requestDevice({ label: "bhraster", requiredLimits, requiredFeatures });
+    api.features = [...requiredFeatures];
     (window as unknown as { bhrasterAdapter: GPUAdapter }).bhrasterAdapter = adapter; // keep the adapter alive
     api.binding = { mode, storageBuffersPerStage: need, requiredLimits, deviceLimit: device.limits.maxStorageBuffersPerShaderStage };
     device.lost.then((info) => { if (info.reason !== "destroyed") fail(`The WebGPU device was lost: ${info.message || info.reason}`); });
@@ -210,13 +236,17 @@ async function main() {
 
   const times: number[] = [];
   let busy = false;
-  // for tests: no frame in flight and none pending (the last input's frame is on the canvas)
-  Object.defineProperty(api, "idle", { get: () => !busy && !dirty && !spin.checked && !play.checked });
+  // for tests: no frame in flight and none pending (the last input's frame is on the canvas, and no
+  // report of it is outstanding that could still ask for it to be drawn again)
+  Object.defineProperty(api, "idle", { get: () => !busy && !dirty && !spin.checked && !play.checked && renderer.reportsInFlight === 0 });
   const frame = async () => {
     requestAnimationFrame(frame);
     const playing = play.checked;
     if (!playing) lastTick = -1;
-    if (busy || !(dirty || spin.checked || playing) || api.state === "error") return;
+    if (busy || api.state === "error") return;
+    // nothing changed: read the reports that came back; one that says the last frame ran out of room
+    // (drawn coarser) has it drawn again, paced
+    if (!(dirty || spin.checked || playing) && !renderer.poll()) return;
     busy = true; dirty = false;
     try {
       if (spin.checked) orbit.rotate(0.01, 0);
@@ -239,9 +269,12 @@ async function main() {
       const now = performance.now();
       times.push(now);
       while (times.length && times[0] < now - 1000) times.shift();
-      // while the view keeps changing: frames in the last second; else what the last frame's time allows
-      const fps = spin.checked || playing || times.length > 1 ? `${times.length}` : (1000 / s.ms.total).toFixed(1);
-      $("fps").textContent = `${fps} fps · ${s.ms.total.toFixed(0)} ms`;
+      // while the view keeps changing: frames in the last second; else what the latest frame's GPU time
+      // (timestamp queries, from a report one or two frames late) or the host's time allows
+      const gpu = Object.values(s.gpuMs).reduce((a, b) => a + b, 0);
+      const ms = gpu > 0 ? gpu : s.ms.total;
+      const fps = spin.checked || playing || times.length > 1 ? `${times.length}` : (1000 / ms).toFixed(1);
+      $("fps").textContent = `${fps} fps · ${ms.toFixed(0)} ms${gpu > 0 ? " GPU" : ""}`;
       status(`${w}×${h}, orders ${orders().join(",") || "none"}: ${s.primitivesIn} → ${s.primitivesOut} primitives, ` +
         `${s.levels} levels${s.budgetHits ? `, ${s.budgetHits} budget hits` : ""}`);
       if (api.state === "loading") { api.state = "ready"; document.body.dataset.state = "ready"; }
@@ -251,24 +284,56 @@ async function main() {
   };
   requestAnimationFrame(frame);
   // steady-state timing of whole frames (projection + subdivision + raster + present), the view turning
-  api.bench = async (n: number) => {
+  // (unless still): each frame, then the GPU until idle — the bench waits, the frame does not
+  api.bench = async (n: number, opts: BenchOptions = {}) => {
     while (busy) await new Promise((r) => setTimeout(r, 10));
     busy = true;
-    const ms: number[] = [];
-    let s: FrameStats | undefined;
+    const frames: BenchFrame[] = [];
+    const calls = (window as unknown as { bhrasterGpuCalls?: GpuCalls }).bhrasterGpuCalls;
+    let s: FrameStats | undefined, last: Float32Array | null = null, pipelined: number | undefined;
+    const draw = (i: number) => {
+      if (!opts.still) orbit.rotate(0.002, 0);
+      const [w, h] = size();
+      renderer.flat = flat.checked;
+      const deg = opts.fov?.length ? opts.fov[Math.min(i, opts.fov.length - 1)] : Number(fov.value);
+      return renderer.render(scene, orbit.camera(deg, w, h, time), orders(), () => ctx.getCurrentTexture());
+    };
     try {
+      if (opts.fresh) renderer.retain([]); // new GPU copies: the first frame is paced
       for (let i = 0; i < n; i++) {
-        orbit.rotate(0.002, 0);
-        const [w, h] = size();
+        const before = calls ? { ...calls } : null;
         const t0 = performance.now();
-        renderer.flat = flat.checked;
-        s = await renderer.render(scene, orbit.camera(Number(fov.value), w, h, time), orders(), () => ctx.getCurrentTexture());
-        ms.push(performance.now() - t0);
+        s = await draw(i);
+        const t1 = performance.now();
+        const f: BenchFrame = { ms: 0, render_ms: t1 - t0, paced: s.paced };
+        if (calls && before) Object.assign(f, { submits: calls.submits - before.submits, maps: calls.maps - before.maps,
+                                                 settled: calls.settled - before.settled, work_done: calls.workDone - before.workDone });
+        await device.queue.onSubmittedWorkDone();
+        f.ms = performance.now() - t0;
+        if (opts.compare) {
+          const pic = (await renderer.readLinear()).data;
+          if (last) {
+            let values = 0, max = 0;
+            for (let k = 0; k < pic.length; k++) {
+              const dv = Math.abs(pic[k] - last[k]);
+              if (dv !== 0 || Number.isNaN(dv)) { values++; max = Math.max(max, dv); }
+            }
+            f.diff = { values, max };
+          }
+          last = pic;
+        }
+        frames.push(f);
+      }
+      if (opts.pipelined) { // throughput: frames back to back (the host may run IN_FLIGHT frames ahead)
+        const t0 = performance.now();
+        for (let i = 0; i < n; i++) s = await draw(n);
+        await device.queue.onSubmittedWorkDone();
+        pipelined = (performance.now() - t0) / n;
       }
     } finally { busy = false; }
-    ms.sort((a, b) => a - b);
+    const ms = frames.map((f) => f.ms).sort((a, b) => a - b);
     const median = ms[Math.floor(ms.length / 2)];
-    return { median_ms: median, fps: 1000 / median, stats: s! };
+    return { median_ms: median, fps: 1000 / median, stats: s!, frames, pipelined_ms: pipelined };
   };
 }
 

@@ -1,20 +1,31 @@
 // One frame = projection -> adaptive subdivision -> raster, with the project's WGSL passes, as
-// bhraster/render/renderer.py, subdivision.py and raster.py do it (same passes, same host side): every
-// job advances one level per submission, its counters read back to size the next level; level 0 of a
-// mesh runs per unique edge (subdivide_edges.wgsl) and then per triangle (subdivide_triangles0.wgsl),
+// bhraster/render/renderer.py, subdivision.py and raster.py do it (same passes, same host side). Level 0
+// of a mesh runs per unique edge (subdivide_edges.wgsl) and then per triangle (subdivide_triangles0.wgsl),
 // the levels after it per triangle (subdivide_triangles.wgsl), lines per segment (subdivide_lines.wgsl).
+// The level loop runs on the GPU: before each level ≥ 1 the args pass (subdivide_args.wgsl `level`)
+// sizes the level from the counters the level before left and writes its indirect dispatch; after the
+// last level `finish` writes the indirect draw arguments. A steady frame (objects sized by an earlier
+// frame) is recorded whole — projection, every level, raster, present — into one command buffer and one
+// submit, and waits for nothing: its report (Counters, Report, timestamps) comes back through a ring of
+// MAP_READ buffers one or two frames later (reports.ts) and grows the lists where a level ran out of
+// room (the next frame is then paced). The first frame of new objects, and a frame after a report asked
+// for room, is paced on the host: one submit per level, the counters read back after each, the lists
+// grown exactly as needed (the same passes, levels ≥ 1 through the args pass too).
 // Compute pipelines are specialised with WORLD_LINES = false for scenes without moving objects.
 // Bind-group layouts of the compute passes hold the bindings each pass uses (shaders.ts usedNames), as
 // the Python renderer's explicit layouts do.
 // Device: WebGPU default limits (128 MiB storage bindings, 8 storage buffers per stage in the "uniform"
-// bind mode, 3D textures up to 2048), no optional feature.
+// bind mode, 3D textures up to 2048); the optional feature timestamp-query where the adapter has it
+// (GPU time per stage, else the stats say "unsupported").
 import { frameBytes, packFrame, structLayout, type CameraDesc } from "./frame";
-import { Budget, CAPS, COUNTERS, dispatchSize, Job, type Kind, LEVEL_CONTINUE, LEVEL_FINAL_BUDGET, LEVEL_FINAL_CAP, PASS_INFO, PVERT_BYTES, worstCase } from "./jobs";
-import { COMPUTE_PASSES, computeSource, declared, declaredEntries, projectWgsl, renderSource, shader, usedNames } from "./shaders";
+import { Budget, CAPS, COUNTERS, dispatchSize, INDIRECT, Job, type Kind, KIND_LINE, KIND_TRI, LEVEL_CONTINUE, LEVEL_FINAL_BUDGET,
+         LEVEL_FINAL_CAP, PASS_INFO, PLAN, PVERT_BYTES, readU32, REPORT, type What, worstCase } from "./jobs";
+import { FrameReport, FrameReports, GpuTimer, type ReportRow, type Stage } from "./reports";
+import { COMPUTE_PASSES, computeSource, declared, declaredEntries, entryPoints, projectWgsl, renderSource, shader, usedByAny } from "./shaders";
 import type { LoadedScene, SceneObject } from "./scene";
 import type { Tables } from "./tables";
-import { packU32 } from "./wgsl_layout";
 import presentWgsl from "./present.wgsl?raw";
+import { packU32 } from "./wgsl_layout";
 
 const COLOR_FORMAT: GPUTextureFormat = "rgba16float";
 const DEPTH_FORMAT: GPUTextureFormat = "depth32float";
@@ -29,9 +40,21 @@ function toneCurve(name: string | undefined): number {
 }
 
 
+/** One frame's statistics (renderer.py FrameStats). The counts of a recorded frame are those of the
+ * latest report that came back (one or two frames earlier); a paced frame's are its own. */
 export interface FrameStats {
   primitivesIn: number; primitivesOut: number; culled: number; einsteinFans: number; levels: number; budgetHits: number;
-  verticesProjected: number; ms: { projection: number; subdivision: number; raster: number; total: number };
+  verticesProjected: number;
+  /** The subdivision was sized on the host level by level (new objects, or a report asked for room)
+   * instead of recorded whole. */
+  paced: boolean;
+  /** Host clock: host = encoding and submitting (and a paced frame's waits for its levels), total =
+   * until render() returned. A steady frame does not wait for the GPU: these are not its GPU time. */
+  ms: { host: number; total: number };
+  /** GPU milliseconds per stage (projection, subdivision — recorded frames only —, raster) from
+   * timestamp queries, of the latest frame whose report came back; {} where unsupported. */
+  gpuMs: Partial<Record<Stage, number>>;
+  gpuTiming: "timestamp-query" | "unsupported";
   jobs?: (string | number)[][]; // per job: kind, order, base primitives, drawn, culled, levels, budget hit
 }
 
@@ -111,12 +134,12 @@ class ComputePass {
   readonly g2Layout: GPUBindGroupLayout;
   private module: GPUShaderModule;
   private layout: GPUPipelineLayout;
-  private pipelines = new Map<WorldLineMode, GPUComputePipeline>();
+  private pipelines = new Map<string, GPUComputePipeline>();
 
   constructor(r: Renderer, readonly kind: string, readonly flat: boolean) {
     const d = r.device;
     this.src = computeSource(COMPUTE_PASSES[kind], flat);
-    const used = usedNames(this.src);
+    const used = usedByAny(this.src, entryPoints(kind)); // (the args pass: `level` and `finish` share one layout)
     this.g1Layout = r.group1Layout(declared(this.src, 1, CS, used).map((x) => x.name), flat);
     this.g2 = declared(this.src, 2, CS, used);
     this.g2Layout = d.createBindGroupLayout({ label: kind, entries: this.g2.map((x) => x.entry) });
@@ -124,17 +147,19 @@ class ComputePass {
     this.layout = d.createPipelineLayout({ bindGroupLayouts: [r.frameLayout, this.g1Layout, this.g2Layout] });
   }
 
-  /** The pipeline for frames without world lines (false), with only stationary flows ("flow") or with
-   * moving objects (true): projection.py pipeline_constants. */
-  pipeline(d: GPUDevice, worldLines: WorldLineMode): GPUComputePipeline {
-    let p = this.pipelines.get(worldLines);
+  /** The pipeline of entry point `entry` for frames without world lines (false), with only stationary
+   * flows ("flow") or with moving objects (true): projection.py pipeline_constants. (The args pass is
+   * built with true: no constants, as subdivision.py builds it.) */
+  pipeline(d: GPUDevice, worldLines: WorldLineMode, entry = "main"): GPUComputePipeline {
+    const key = `${entry}:${worldLines}`;
+    let p = this.pipelines.get(key);
     if (!p) {
       const has = (name: string) => new RegExp(`override\\s+${name}\\b`).test(this.src);
       let constants: Record<string, number> | undefined;
       if (has("WORLD_LINES") && worldLines === false) constants = { WORLD_LINES: 0 };
       else if (worldLines === "flow" && has("MOVING_WORLD_LINES")) constants = { MOVING_WORLD_LINES: 0 };
-      p = d.createComputePipeline({ label: this.kind, layout: this.layout, compute: { module: this.module, entryPoint: "main", constants } });
-      this.pipelines.set(worldLines, p);
+      p = d.createComputePipeline({ label: `${this.kind}.${entry}`, layout: this.layout, compute: { module: this.module, entryPoint: entry, constants } });
+      this.pipelines.set(key, p);
     }
     return p;
   }
@@ -182,6 +207,15 @@ export class Renderer {
   cullPx = 8.0;
   lastStats: FrameStats | null = null;
   private lastJobs: Job[] = [];
+  private timer: GpuTimer;
+  private reports: FrameReports;
+  /** Reports of recorded and paced frames not read yet, oldest first. */
+  private inFlight: FrameReport[] = [];
+  /** GPU milliseconds per stage of the latest frame whose report was read. */
+  private gpuMs: Partial<Record<Stage, number>> = {};
+  /** Frames whose reports may be outstanding: beyond that many the oldest is waited for (the host runs
+   * at most this far ahead of the GPU; renderer.py Renderer.IN_FLIGHT). */
+  static readonly IN_FLIGHT = 3;
 
   constructor(readonly device: GPUDevice, readonly tables: Tables, lut: Float32Array<ArrayBuffer>, tMin: number, tMax: number,
               readonly canvasFormat: GPUTextureFormat, budgetMiB = 512) {
@@ -251,6 +285,8 @@ export class Renderer {
       fragment: { module: pmod, entryPoint: "fs_main", targets: [{ format: canvasFormat }] },
     });
     this.exposureBuf = d.createBuffer({ size: 16, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    this.timer = new GpuTimer(d);
+    this.reports = new FrameReports(d);
   }
 
   /** Compute pass `kind` (shaders.ts COMPUTE_PASSES) of the current ray model. */
@@ -312,13 +348,16 @@ export class Renderer {
     for (const [o, og] of this.objects) if (!keep.includes(o)) { og.release(); this.objects.delete(o); }
   }
 
-  /** Group 2 of compute pass p for job j reading list src and writing dst (projection: wverts -> pverts). */
+  /** Group 2 of compute pass p for job j reading list src and writing dst (projection: wverts -> pverts,
+   * with the job's projection PassInfo as `info`; the args pass: info, counters, caps, plan, report,
+   * indirect). */
   private group2(p: ComputePass, j: Job, src = "base", dst = "work_a"): GPUBindGroup {
     const key = `${p.kind}:${p.flat}:${src}:${dst}`;
     let g = j.groups.get(key);
     if (!g) {
+      const name = (n: string) => (p.kind === "project" && n === "info" ? "info_project" : n);
       g = this.device.createBindGroup({ label: p.kind, layout: p.g2Layout,
-        entries: p.g2.map((x) => ({ binding: x.entry.binding, resource: { buffer: j.resource(x.name, src, dst) } })) });
+        entries: p.g2.map((x) => ({ binding: x.entry.binding, resource: { buffer: j.resource(name(x.name), src, dst) } })) });
       j.groups.set(key, g);
     }
     return g;
@@ -349,161 +388,338 @@ export class Renderer {
     return this.targets;
   }
 
-  /** Draw the scene from `camera` with image `orders` into the canvas texture `out()` (taken after the
-   * subdivision's read-back, in the task that submits to it). */
+  /** Draw the scene from `camera` with image `orders` into the canvas texture `out()` (taken in the task
+   * that submits to it, after a paced frame's read-backs) — renderer.py Renderer._render. A steady frame
+   * (every job sized, level 0 fits) is one command buffer and one submit: projection, every subdivision
+   * level (record), raster, present and the copy of the jobs' reports into a ring buffer, mapped without
+   * waiting. Otherwise the subdivision is paced (runPaced). Nothing here waits for the GPU in a steady
+   * frame, except when the host runs IN_FLIGHT frames ahead of it. */
   async render(scene: LoadedScene, camera: CameraDesc, orders: number[], out: () => GPUTexture): Promise<FrameStats> {
     const d = this.device;
     const r = scene.doc.render;
     const t0 = performance.now();
+    // reports of earlier frames that came back (the oldest waited for only IN_FLIGHT frames ahead)
+    while (this.inFlight.length >= Renderer.IN_FLIGHT) await this.inFlight[0].done().then(() => this.collectReports());
+    this.collectReports();
     this.lastOrders = [...orders];
     d.queue.writeBuffer(this.frameBuf, 0, packFrame(camera, r.subdivision_px, this.cullPx, this.flat, scene.doc.worldlines ?? [],
                                                    scene.doc.keyframes ?? [], orders));
     const objs = scene.objects.filter((o) => o.desc.primitives > 0 && o.desc.vertices > 0);
     const ogs = objs.map((o) => this.object(o, orders));
-    const stats: FrameStats = { primitivesIn: 0, primitivesOut: 0, culled: 0, einsteinFans: 0, levels: 0, budgetHits: 0, verticesProjected: 0,
-                                ms: { projection: 0, subdivision: 0, raster: 0, total: 0 } };
-    // 1. projection of the base vertices, every order
-    const enc = d.createCommandEncoder();
-    const cp = enc.beginComputePass();
+    const jobs = ogs.flatMap((og) => orders.flatMap((k) => og.jobs.get(k)!));
+    const subJobs = jobs.filter((j) => j.kind !== "point");
     const worldLines = worldLineMode(scene.doc);
+    // a recorded frame needs lists sized by an earlier frame, and room for level 0 (else: paced)
+    const paced = !subJobs.every((j) => j.sized) || !this.begin(subJobs);
+    const timer = this.timer;
+    timer.beginFrame();
+    // 1. projection of the base vertices, every order
+    let enc = d.createCommandEncoder();
+    const cp = enc.beginComputePass({ timestampWrites: timer.writes("projection") });
     const project = this.pass("project");
     cp.setPipeline(project.pipeline(d, worldLines));
-    const jobs: Job[] = [];
     for (const og of ogs) {
       if (og.obj.kind === "point") d.queue.writeBuffer(og.style!, this.pointStyleStruct.fields!.get("size")!, new Float32Array([og.obj.desc.size_px!, r.magnification ? 1 : 0]));
-      stats.primitivesIn += og.obj.desc.primitives * orders.length;
-      for (const k of orders) for (const j of og.jobs.get(k)!) {
-        j.reset();
-        jobs.push(j);
-        d.queue.writeBuffer(j.info, 0, packU32(PASS_INFO, { n: j.nBaseVerts, order: j.order }));
-        cp.setBindGroup(0, this.frameGroup);
-        cp.setBindGroup(1, this.group1(project, j.order));
-        cp.setBindGroup(2, this.group2(project, j));
-        const [gx, gy] = dispatchSize(j.nBaseVerts);
-        cp.dispatchWorkgroups(gx, gy);
-        stats.verticesProjected += j.nBaseVerts;
-      }
+    }
+    for (const j of jobs) {
+      d.queue.writeBuffer(j.infoProject, 0, packU32(PASS_INFO, { n: j.nBaseVerts, order: j.order }));
+      cp.setBindGroup(0, this.frameGroup);
+      cp.setBindGroup(1, this.group1(project, j.order));
+      cp.setBindGroup(2, this.group2(project, j));
+      cp.dispatchWorkgroups(...dispatchSize(j.nBaseVerts));
     }
     cp.end();
-    d.queue.submit([enc.finish()]);
-    const t1 = performance.now();
-    // 2. subdivision of lines and triangles
-    await this.subdivide(jobs.filter((j) => j.kind !== "point"), worldLines);
-    const t2 = performance.now();
-    // 3. raster, all orders into one frame, then the sRGB canvas
+    // 2. subdivision of lines and triangles: recorded here, or paced level by level
+    if (paced) {
+      d.queue.submit([enc.finish()]);
+      await this.runPaced(subJobs, worldLines);
+      enc = d.createCommandEncoder();
+    } else {
+      const sp = enc.beginComputePass({ timestampWrites: timer.writes("subdivision") });
+      this.record(sp, subJobs, worldLines);
+      sp.end();
+    }
+    // 3. raster, all orders into one frame (draw arguments from `finish`), then the sRGB canvas
     const lights = scene.doc.lights;
-    const draws: [Kind, GPUBindGroup, GPUBindGroup, number, number][] = [];
+    const draws: [Kind, GPUBindGroup, GPUBindGroup, Job][] = [];
     for (const og of ogs) {
       if (og.obj.kind === "tri") og.updateMaterial(d, lights, this.materialStruct, this.wireframe ? [0.1, 1.0, 0.25] : null);
-      for (const k of orders) for (const j of og.jobs.get(k)!) {
-        if (j.kind === "point") { draws.push(["point", og.group1, this.drawGroup(j), 6, j.nBaseVerts]); stats.primitivesOut += j.nBaseVerts; continue; }
-        const [nv, ni] = j.kind === "tri" ? [3 * j.nDone, 1] : [6, j.nDone];
-        draws.push([j.kind, og.group1, this.drawGroup(j), nv, ni]);
-        stats.primitivesOut += j.nDone; stats.culled += j.nCulled; stats.einsteinFans += j.nFans; stats.levels = Math.max(stats.levels, j.levels);
-        stats.budgetHits += j.budgetHit ? 1 : 0; stats.verticesProjected += j.nVerts - j.nBaseVerts;
-      }
+      for (const k of orders) for (const j of og.jobs.get(k)!) draws.push([j.kind, og.group1, this.drawGroup(j), j]);
     }
     const tg = this.targetsFor(camera.width, camera.height);
     d.queue.writeBuffer(this.exposureBuf, 0, new Float32Array([r.exposure, toneCurve(r.tonemap), 0, 0]));
-    const e2 = d.createCommandEncoder();
     const bg = r.background;
-    const rp = e2.beginRenderPass({
+    const rp = enc.beginRenderPass({
       colorAttachments: [{ view: tg.color.createView(), loadOp: "clear", storeOp: "store", clearValue: { r: bg[0], g: bg[1], b: bg[2], a: 1 } }],
       depthStencilAttachment: { view: tg.depth.createView(), depthLoadOp: "clear", depthStoreOp: "store", depthClearValue: 1 },
+      timestampWrites: timer.writes("raster"),
     });
     // raster.py Raster.draw: meshes, then the shadow mask over them, then lines and points
     const drawMask = () => { rp.setPipeline(this.maskPipeline); rp.setBindGroup(0, this.frameGroup); rp.draw(6, 1); };
     const rank = { tri: 0, line: 1, point: 2 };
     let masked = false;
-    for (const [kind, g1, g2, nv, ni] of draws.sort((a, b) => rank[a[0]] - rank[b[0]])) {
+    for (const [kind, g1, g2, j] of draws.sort((a, b) => rank[a[0]] - rank[b[0]])) {
       if (!masked && rank[kind] > 0) { drawMask(); masked = true; }
-      if (nv === 0 || ni === 0) continue;
+      if (kind === "point" && j.nBaseVerts === 0) continue;
       rp.setPipeline(this.rasterPipelines[kind]);
       rp.setBindGroup(0, this.frameGroup);
       rp.setBindGroup(1, g1);
       rp.setBindGroup(2, g2);
-      rp.draw(nv, ni);
+      if (kind === "point") rp.draw(6, j.nBaseVerts);
+      else rp.drawIndirect(j.indirect!, INDIRECT.fields!.get("draw")!); // tri: 3·done vertices; line: 6 × done
     }
     if (!masked) drawMask();
     rp.end();
-    const pp = e2.beginRenderPass({ colorAttachments: [{ view: out().createView(), loadOp: "clear", storeOp: "store", clearValue: { r: 0, g: 0, b: 0, a: 1 } }] });
+    const pp = enc.beginRenderPass({ colorAttachments: [{ view: out().createView(), loadOp: "clear", storeOp: "store", clearValue: { r: 0, g: 0, b: 0, a: 1 } }] });
     pp.setPipeline(this.presentPipeline);
     pp.setBindGroup(0, tg.present);
     pp.draw(3, 1);
     pp.end();
-    d.queue.submit([e2.finish()]);
-    await d.queue.onSubmittedWorkDone();
-    const t3 = performance.now();
-    stats.ms = { projection: t1 - t0, subdivision: t2 - t1, raster: t3 - t2, total: t3 - t0 };
+    const report = this.reports.encode(enc, subJobs, timer, paced);
+    d.queue.submit([enc.finish()]);
+    report.map(); // read by a later frame, once mapped
+    this.inFlight.push(report);
+    const t1 = performance.now();
     this.lastJobs = jobs;
-    stats.jobs = jobs.map((j) => [j.kind, j.order, j.nBasePrims, j.nDone, j.nCulled, j.levels, j.budgetHit ? 1 : 0]);
+    const stats = this.frameStats(ogs, orders, paced);
+    stats.ms = { host: t1 - t0, total: performance.now() - t0 };
     this.lastStats = stats;
     return stats;
   }
 
-  /** subdivision.py Subdivider.run: every job one level per submission, its counters read back to size
-   * the next level (worst case: worstCase()). */
-  private async subdivide(jobs: Job[], worldLines: WorldLineMode) {
+  /** Read the reports of earlier frames that have come back, oldest first (renderer.py
+   * _collect_reports; none is waited for here), and size the lists for the next frames by them. */
+  private collectReports() {
+    while (this.inFlight.length && this.inFlight[0].ready()) {
+      const rep = this.inFlight.shift()!;
+      const result = rep.read();
+      if (result) {
+        this.apply(result.rows, rep.paced);
+        this.gpuMs = result.gpuMs;
+      }
+      this.reports.giveBack(rep);
+    }
+  }
+
+  /** Frames whose reports have not been read yet. */
+  get reportsInFlight(): number { return this.inFlight.length; }
+
+  /** Between frames: read the reports that came back; true when one said that the last frame ran out of
+   * room (it was drawn coarser: draw it again, paced) — renderer.py draws such a frame again at once
+   * when it reads the image back. */
+  poll(): boolean {
+    this.collectReports();
+    return this.lastJobs.some((j) => j.kind !== "point" && !j.released && !j.sized);
+  }
+
+  /** Take a frame's report rows into the jobs (renderer.py _apply): the statistics, and more room where
+   * a recorded frame ran out of it. (A paced frame's rows tell nothing new: it was sized on the host.) */
+  private apply(rows: ReportRow[], paced: boolean) {
+    if (paced) return;
+    for (const [j, counters, report] of rows) if (!j.released) this.applyReport(j, report, counters);
+  }
+
+  /** What a recorded frame's Report asks of job j (subdivision.py Subdivider.apply_report): room for a
+   * level that stopped for lack of it (within the budget; a refusal is a budget hit, as in a paced frame)
+   * or for entries dropped past a capacity (beyond the budget, as a paced frame's last level takes it).
+   * Any growth makes the next frame paced. Also the job's frame statistics. */
+  private applyReport(j: Job, report: Record<string, number>, counters: Record<string, number>) {
+    j.levels = report.levels;
+    j.nVerts = Math.min(counters.verts, j.caps.verts);
+    j.nDone = Math.min(counters.done, j.caps.done);
+    j.nCulled = counters.culled; j.nFans = counters.fans;
+    j.budgetHit = false;
+    const want: Record<What, number> = { verts: report.want_verts, work: report.want_work, done: report.want_done };
+    if (report.limited || report.overflow) {
+      j.sized = false;
+      for (const what of ["verts", "work", "done"] as What[]) {
+        const keep = what === "verts" ? j.nBaseVerts : 0; // the base vertices stay
+        if (want[what] > j.caps[what] && !j.ensure(what, want[what], keep)) {
+          j.budgetHit = true;
+          if (report.overflow) j.ensure(what, want[what], keep, true);
+        }
+      }
+    }
+    j.reported = { verts: j.nVerts, done: j.nDone, culled: j.nCulled, fans: j.nFans, levels: j.levels, budgetHit: j.budgetHit };
+  }
+
+  /** The frame's statistics from its jobs (renderer.py _frame_stats; a recorded frame: as its latest
+   * report, read one or two frames later, left them). */
+  private frameStats(ogs: ObjectGPU[], orders: number[], paced: boolean): FrameStats {
+    const stats: FrameStats = { primitivesIn: 0, primitivesOut: 0, culled: 0, einsteinFans: 0, levels: 0, budgetHits: 0, verticesProjected: 0,
+                                paced, ms: { host: 0, total: 0 }, gpuMs: { ...this.gpuMs },
+                                gpuTiming: this.timer.supported ? "timestamp-query" : "unsupported", jobs: [] };
+    for (const og of ogs) {
+      stats.primitivesIn += og.obj.desc.primitives * orders.length;
+      for (const k of orders) for (const j of og.jobs.get(k)!) {
+        stats.verticesProjected += j.nBaseVerts;
+        const rep = j.reported;
+        stats.jobs!.push([j.kind, j.order, j.nBasePrims, rep.done, rep.culled, rep.levels, rep.budgetHit ? 1 : 0]);
+        if (j.kind === "point") { stats.primitivesOut += j.nBaseVerts; continue; }
+        stats.primitivesOut += rep.done; stats.culled += rep.culled; stats.einsteinFans += rep.fans;
+        stats.levels = Math.max(stats.levels, rep.levels); stats.budgetHits += rep.budgetHit ? 1 : 0;
+        stats.verticesProjected += rep.verts - j.nBaseVerts;
+      }
+    }
+    return stats;
+  }
+
+  // -- the level loop (subdivision.py Subdivider) -------------------------------------------------------
+
+  /** The job's list capacities (Caps) as the passes see them (subdivision.py _write_lists). */
+  private writeLists(j: Job) {
+    this.device.queue.writeBuffer(j.capsBuf!, 0, packU32(CAPS, { verts: j.caps.verts, work: j.caps.work, done: j.caps.done }));
+  }
+
+  /** Start of a frame's subdivision (subdivision.py Subdivider.begin): every job at its base counts,
+   * level 0 sized on the host (its input is the base list); Plan, Report, PassInfo, Counters and Caps
+   * written. Returns whether level 0 refines every job within the lists' present capacity (else a
+   * paced frame must size it). stopLevel: levels from this one on are the last one (paced frames decide
+   * it on the host). */
+  private begin(jobs: Job[], stopLevel?: number): boolean {
     const d = this.device;
+    let fits = true;
+    for (const j of jobs) {
+      j.reset();
+      const [nv0, nc0, nd0] = worstCase(j.kind, true);
+      fits &&= j.nVerts + nv0 * j.nIn <= j.caps.verts && nc0 * j.nIn <= j.caps.work && nd0 * j.nIn <= j.caps.done && this.levelCap > 0;
+      const [nv, nc, nd] = worstCase(j.kind, false);
+      d.queue.writeBuffer(j.plan!, 0, packU32(PLAN, { new_verts: nv, children: nc, drawn: nd, level_cap: this.levelCap,
+        kind: j.kind === "tri" ? KIND_TRI : KIND_LINE, stop_level: stopLevel ?? this.levelCap + 1 }));
+      d.queue.writeBuffer(j.report!, 0, packU32(REPORT, { levels: j.nIn > 0 ? 1 : 0 }));
+      d.queue.writeBuffer(j.info, 0, packU32(PASS_INFO, { n: j.nIn, order: j.order, final_level: LEVEL_CONTINUE, n_edges: j.nEdges }));
+      d.queue.writeBuffer(j.counters!, 0, packU32(COUNTERS, { verts: j.nVerts }));
+      this.writeLists(j);
+    }
+    return fits;
+  }
+
+  /** One direct dispatch of compute pass `kind` over n invocations for job j (lists src -> dst). */
+  private run(cp: GPUComputePassEncoder, kind: string, j: Job, n: number, worldLines: WorldLineMode, src?: string, dst?: string) {
+    const p = this.pass(kind);
+    cp.setPipeline(p.pipeline(this.device, worldLines));
+    cp.setBindGroup(0, this.frameGroup);
+    cp.setBindGroup(1, this.group1(p, j.order));
+    cp.setBindGroup(2, this.group2(p, j, src, dst));
+    cp.dispatchWorkgroups(...dispatchSize(n));
+  }
+
+  /** Level 0 of a job (subdivision.py _dispatch_level0): sized on the host, from the base list. */
+  private dispatchLevel0(cp: GPUComputePassEncoder, j: Job, worldLines: WorldLineMode) {
+    if (j.kind === "tri") { // level 0 of a mesh: edges, then triangles
+      this.run(cp, "edge", j, j.nEdges, worldLines);
+      this.run(cp, "tri0", j, j.nIn, worldLines, "base", "work_a");
+    } else this.run(cp, j.kind, j, j.nIn, worldLines, "base", "work_a");
+  }
+
+  /** The args pass' entry point `entry` (level / finish) for job j: one invocation. */
+  private dispatchArgs(cp: GPUComputePassEncoder, j: Job, entry: "level" | "finish") {
+    const a = this.pass("args");
+    cp.setPipeline(a.pipeline(this.device, true, entry));
+    cp.setBindGroup(0, this.frameGroup);
+    cp.setBindGroup(1, this.group1(a, j.order));
+    cp.setBindGroup(2, this.group2(a, j));
+    cp.dispatchWorkgroups(1);
+  }
+
+  /** Level ≥ 1 of a job (subdivision.py _dispatch_level): the args pass, then the level pass over the
+   * list the level before wrote (level L reads work_a if L is odd, else work_b), dispatched indirectly. */
+  private dispatchLevel(cp: GPUComputePassEncoder, j: Job, level: number, worldLines: WorldLineMode) {
+    this.dispatchArgs(cp, j, "level");
+    const [src, dst] = level % 2 === 1 ? ["work_a", "work_b"] : ["work_b", "work_a"];
+    const p = this.pass(j.kind);
+    cp.setPipeline(p.pipeline(this.device, worldLines));
+    cp.setBindGroup(0, this.frameGroup);
+    cp.setBindGroup(1, this.group1(p, j.order));
+    cp.setBindGroup(2, this.group2(p, j, src, dst));
+    cp.dispatchWorkgroupsIndirect(j.indirect!, INDIRECT.fields!.get("dispatch")!);
+  }
+
+  /** Every level of every job into the compute pass cp (subdivision.py record; after begin() returned
+   * true): nothing is read back; a level that finds no room ends its job, and the job's Report says so. */
+  private record(cp: GPUComputePassEncoder, jobs: Job[], worldLines: WorldLineMode) {
+    for (const j of jobs) this.dispatchLevel0(cp, j, worldLines);
+    for (let level = 1; level <= this.levelCap; level++) for (const j of jobs) this.dispatchLevel(cp, j, level, worldLines);
+    for (const j of jobs) this.dispatchArgs(cp, j, "finish");
+  }
+
+  /** subdivision.py Subdivider.run_paced: every job one level per submission, its counters read back to
+   * size the next level (worst case: worstCase()), the lists grown as it needs (within the memory
+   * budget; a level that does not fit is the last one, drawn coarser but connected, and counted as a
+   * budget hit). Ends with `finish` (the draw arguments); the jobs are then sized. */
+  private async runPaced(jobs: Job[], worldLines: WorldLineMode) {
+    const d = this.device;
+    this.begin(jobs, this.levelCap + 1);
     for (let level = 0; level <= this.levelCap; level++) {
       const active = jobs.filter((j) => j.nIn > 0);
       if (!active.length) break;
-      const finals: number[] = [];
-      for (const j of active) {
-        let final = level === this.levelCap ? LEVEL_FINAL_CAP : LEVEL_CONTINUE;
-        const [newVerts, children, drawn] = worstCase(j.kind, j.src === "base");
-        if (final === LEVEL_CONTINUE) {
-          const keepWork = j.src !== "base" ? j.nIn : 0;
-          const ok = j.ensure("verts", j.nVerts + newVerts * j.nIn, j.nVerts) && j.ensure("work", children * j.nIn, keepWork)
-            && j.ensure("done", j.nDone + drawn * j.nIn, j.nDone);
-          if (!ok) { final = LEVEL_FINAL_BUDGET; j.budgetHit = true; }
-        }
-        if (final !== LEVEL_CONTINUE) { // the last level must fit
-          j.ensure("verts", j.nVerts + newVerts * j.nIn, j.nVerts, true);
-          j.ensure("done", j.nDone + drawn * j.nIn, j.nDone, true);
-        }
-        finals.push(final);
-        d.queue.writeBuffer(j.info, 0, packU32(PASS_INFO, { n: j.nIn, order: j.order, final_level: final, n_edges: j.nEdges }));
-        d.queue.writeBuffer(j.capsBuf!, 0, packU32(CAPS, { verts: j.caps.verts, work: j.caps.work, done: j.caps.done }));
-        d.queue.writeBuffer(j.counters!, 0, packU32(COUNTERS, { verts: j.nVerts, work: 0, done: j.nDone, culled: j.nCulled, fans: j.nFans }));
-      }
-      const stride = COUNTERS.size, size = stride * active.length;
-      const at = (i: number, field: string) => (stride * i + COUNTERS.fields!.get(field)!) / 4;
-      if (!this.gather || this.gather.size < size) {
-        this.gather?.destroy();
-        this.gather = d.createBuffer({ size: Math.max(2 * size, 256), usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ });
-      }
-      const enc = d.createCommandEncoder();
-      const cp = enc.beginComputePass();
-      const run = (kind: string, j: Job, n: number, src?: string, dst?: string) => {
-        const p = this.pass(kind);
-        cp.setPipeline(p.pipeline(d, worldLines));
-        cp.setBindGroup(0, this.frameGroup);
-        cp.setBindGroup(1, this.group1(p, j.order));
-        cp.setBindGroup(2, this.group2(p, j, src, dst));
-        cp.dispatchWorkgroups(...dispatchSize(n));
-      };
-      for (const j of active) {
-        if (j.kind === "tri" && j.src === "base") { // level 0 of a mesh: edges, then triangles
-          run("edge", j, j.nEdges);
-          run("tri0", j, j.nIn, "base", "work_a");
-        } else run(j.kind, j, j.nIn, j.src, j.dst());
-      }
-      cp.end();
-      active.forEach((j, i) => enc.copyBufferToBuffer(j.counters!, 0, this.gather!, stride * i, stride));
-      d.queue.submit([enc.finish()]);
-      await this.gather.mapAsync(GPUMapMode.READ, 0, size);
-      const c = new Uint32Array(this.gather.getMappedRange(0, size).slice(0));
-      this.gather.unmap();
-      active.forEach((j, i) => {
-        j.levels = level + 1;
-        j.nVerts = Math.min(c[at(i, "verts")], j.caps.verts);
-        j.nDone = Math.min(c[at(i, "done")], j.caps.done);
-        j.nCulled = c[at(i, "culled")]; j.nFans = c[at(i, "fans")];
-        if (finals[i] !== LEVEL_CONTINUE) j.nIn = 0;
-        else { j.nIn = Math.min(c[at(i, "work")], j.caps.work); j.src = j.dst(); }
-      });
+      await this.pacedLevel(active, level, worldLines);
     }
+    const enc = d.createCommandEncoder();
+    const cp = enc.beginComputePass();
+    for (const j of jobs) {
+      this.dispatchArgs(cp, j, "finish");
+      j.sized = true;
+      j.reported = { verts: j.nVerts, done: j.nDone, culled: j.nCulled, fans: j.nFans, levels: j.levels, budgetHit: j.budgetHit };
+    }
+    cp.end();
+    d.queue.submit([enc.finish()]);
+  }
+
+  /** One level of the active jobs, sized on the host (subdivision.py _paced_level): list sizes, passes
+   * (level 0 direct; levels ≥ 1 the args pass and the indirect level pass, as recorded), counters read
+   * back. The host's decision to end a job for lack of memory reaches the args pass as Plan.stop_level. */
+  private async pacedLevel(active: Job[], level: number, worldLines: WorldLineMode) {
+    const d = this.device;
+    const finals: number[] = [];
+    for (const j of active) {
+      let final = level === this.levelCap ? LEVEL_FINAL_CAP : LEVEL_CONTINUE;
+      const [newVerts, children, drawn] = worstCase(j.kind, j.src === "base");
+      if (final === LEVEL_CONTINUE) {
+        const keepWork = j.src !== "base" ? j.nIn : 0;
+        const ok = j.ensure("verts", j.nVerts + newVerts * j.nIn, j.nVerts) && j.ensure("work", children * j.nIn, keepWork)
+          && j.ensure("done", j.nDone + drawn * j.nIn, j.nDone);
+        if (!ok) { final = LEVEL_FINAL_BUDGET; j.budgetHit = true; }
+      }
+      if (final !== LEVEL_CONTINUE) { // the last level must fit
+        j.ensure("verts", j.nVerts + newVerts * j.nIn, j.nVerts, true);
+        j.ensure("done", j.nDone + drawn * j.nIn, j.nDone, true);
+      }
+      finals.push(final);
+      this.writeLists(j);
+      if (level === 0) {
+        d.queue.writeBuffer(j.info, 0, packU32(PASS_INFO, { n: j.nIn, order: j.order, final_level: final, n_edges: j.nEdges }));
+        d.queue.writeBuffer(j.counters!, 0, packU32(COUNTERS, { verts: j.nVerts, work: 0, done: j.nDone, culled: j.nCulled, fans: j.nFans }));
+      } else if (final === LEVEL_FINAL_BUDGET) { // the args pass makes this level the last one
+        d.queue.writeBuffer(j.plan!, PLAN.fields!.get("stop_level")!, new Uint32Array([level]));
+      }
+    }
+    const stride = COUNTERS.size, size = stride * active.length;
+    if (!this.gather || this.gather.size < size) {
+      this.gather?.destroy();
+      this.gather = d.createBuffer({ size: Math.max(2 * size, 256), usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ });
+    }
+    const enc = d.createCommandEncoder();
+    const cp = enc.beginComputePass();
+    for (const j of active) {
+      if (level === 0) this.dispatchLevel0(cp, j, worldLines);
+      else this.dispatchLevel(cp, j, level, worldLines);
+    }
+    cp.end();
+    active.forEach((j, i) => enc.copyBufferToBuffer(j.counters!, 0, this.gather!, stride * i, stride));
+    d.queue.submit([enc.finish()]);
+    await this.gather.mapAsync(GPUMapMode.READ, 0, size);
+    const words = new Uint32Array(this.gather.getMappedRange(0, size).slice(0));
+    this.gather.unmap();
+    active.forEach((j, i) => {
+      const c = readU32(COUNTERS, words, stride * i);
+      j.levels = level + 1;
+      j.nVerts = Math.min(c.verts, j.caps.verts);
+      j.nDone = Math.min(c.done, j.caps.done);
+      j.nCulled = c.culled; j.nFans = c.fans;
+      if (finals[i] !== LEVEL_CONTINUE) j.nIn = 0;
+      else { j.nIn = Math.min(c.work, j.caps.work); j.src = j.dst(); }
+    });
   }
 
   /** Projected vertices (PVert, 16 float32 each) of job `index` of the last frame, for tests. */

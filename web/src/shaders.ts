@@ -1,6 +1,7 @@
 // WGSL assembly: the project's own shader files (imported raw from ../src/bhraster at build time, one
 // source for Python and browser), concatenated in the order of render/projection.py compute_source(),
-// render/subdivision.py and render/raster.py render_source().
+// render/subdivision.py (the subdivision passes and the args pass subdivide_args.wgsl) and
+// render/raster.py render_source().
 //
 // Binding of the small read-only parameter structs. The package binds `frame` (Frame), `table_map`
 // (TableMap), `info` (PassInfo) and `caps` (Caps) as `var<storage, read>` (lavapipe recompiles a shader
@@ -72,7 +73,20 @@ export const COMPUTE_PASSES: Record<string, string[]> = {
   line: ["subdivide_common.wgsl", "subdivide_lines.wgsl"],
   edge: ["subdivide_common.wgsl", "subdivide_edges.wgsl"],   // level 0 of meshes, per unique edge
   tri0: ["subdivide_common.wgsl", "subdivide_triangles0.wgsl"], // then per triangle
+  args: ["subdivide_args.wgsl"], // the level loop's GPU side (subdivision.py Subdivider._args): no subdivide_common.wgsl
 };
+
+/** Entry points of each compute pass (one bind-group layout holds what any of them uses): `main`,
+ * except the args pass, `level` (before each level ≥ 1) and `finish` (after the last level). */
+export const ENTRY_POINTS: Record<string, string[]> = { args: ["level", "finish"] };
+export const entryPoints = (kind: string): string[] => ENTRY_POINTS[kind] ?? ["main"];
+
+/** The identifiers used by any of the entry points (usedNames). */
+export function usedByAny(src: string, entries: string[]): Set<string> {
+  const out = new Set<string>();
+  for (const e of entries) for (const n of usedNames(src, e)) out.add(n);
+  return out;
+}
 
 /** A render pass: flat ray stubs + project.wgsl + (black-body constants + blackbody.wgsl) + the pass.
  * tMin/tMax: the colour table's temperature range (bhraster.colour LUT_T_MIN/MAX, from scene.json). */
@@ -147,9 +161,9 @@ export function declaredEntries(src: string, group: number, visibility: number, 
  * is 8): the largest count over the passes, every group, used bindings only. */
 export function storageBuffersNeeded(): number {
   let most = 0;
-  for (const files of Object.values(COMPUTE_PASSES)) {
+  for (const [kind, files] of Object.entries(COMPUTE_PASSES)) {
     const src = computeSource(files, false);
-    const used = usedNames(src);
+    const used = usedByAny(src, entryPoints(kind));
     let n = 0;
     for (const g of [0, 1, 2, 3]) n += declared(src, g, 0, used).filter((d) => d.entry.buffer && d.entry.buffer.type !== "uniform").length;
     most = Math.max(most, n);

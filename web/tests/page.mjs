@@ -1,8 +1,11 @@
 // Drive the page in headless Debian Chromium (playwright-core, no downloaded browser) and report what
 // it shows: node tests/page.mjs URL [--screenshot OUT.png] [--linear OUT.json] [--no-webgpu]
-// [--no-gpu-api] [--bench N] [--drag DX,DY] [--wait MS] [--min-frames N] [--timeout MS]. Prints one JSON
-// line: {state, error, message, frames, stats, elapsed_ms, console}. Chromium's flags select WebGPU on
-// SwiftShader (docs/web.md); with WebGPU disabled the page must say so.
+// [--no-gpu-api] [--bench N] [--bench-opts JSON] [--count-gpu] [--drag DX,DY] [--wait MS] [--min-frames N]
+// [--timeout MS]. Prints one JSON line: {state, error, message, frames, stats, elapsed_ms, console}.
+// Chromium's flags select WebGPU on SwiftShader (docs/web.md); with WebGPU disabled the page must say so.
+// --bench-opts: the options of the page's bench (main.ts BenchOptions, e.g. '{"still":true,"fresh":true}');
+// --count-gpu: before the page loads, wrap GPUQueue.submit / onSubmittedWorkDone and GPUBuffer.mapAsync
+// to count the page's calls (window.bhrasterGpuCalls; the bench reports them per frame).
 import { chromium } from "playwright-core";
 import { mkdtempSync, rmSync, writeFileSync } from "node:fs";
 import { tmpdir } from "node:os";
@@ -32,6 +35,23 @@ try {
   page.on("console", (m) => logs.push(`${m.type()}: ${m.text()}`));
   // --no-gpu-api: a browser without WebGPU at all (navigator.gpu undefined)
   if (args.includes("--no-gpu-api")) await page.addInitScript(() => { delete Navigator.prototype.gpu; });
+  // --count-gpu: submits, onSubmittedWorkDone calls, mapAsync calls and completed mappings (a mapping that
+  // completes while a frame runs is one the frame waited for: a steady frame runs without yielding)
+  if (args.includes("--count-gpu")) await page.addInitScript(() => {
+    if (typeof GPUQueue === "undefined" || typeof GPUBuffer === "undefined") return;
+    const calls = { submits: 0, maps: 0, settled: 0, workDone: 0 };
+    window.bhrasterGpuCalls = calls;
+    const q = GPUQueue.prototype, b = GPUBuffer.prototype;
+    const submit = q.submit, workDone = q.onSubmittedWorkDone, mapAsync = b.mapAsync;
+    q.submit = function (...a) { calls.submits++; return submit.apply(this, a); };
+    q.onSubmittedWorkDone = function (...a) { calls.workDone++; return workDone.apply(this, a); };
+    b.mapAsync = function (...a) {
+      calls.maps++;
+      const p = mapAsync.apply(this, a);
+      p.then(() => { calls.settled++; }, () => { calls.settled++; });
+      return p;
+    };
+  });
   page.on("pageerror", (e) => logs.push(`pageerror: ${e.message}`));
   const t0 = Date.now();  // elapsed_ms: wall-clock time since the page was asked for
   await page.goto(url, { timeout });
@@ -70,7 +90,8 @@ try {
     info = await collect();
   }
   const nb = Number(opt("--bench", "0"));
-  if (nb > 0 && info.state === "ready") info.bench = await page.evaluate((n) => window.bhraster.bench(n), nb);
+  const benchOpts = JSON.parse(opt("--bench-opts", "{}"));
+  if (nb > 0 && info.state === "ready") info.bench = await page.evaluate(([n, o]) => window.bhraster.bench(n, o), [nb, benchOpts]);
   const shot = opt("--screenshot");
   if (shot && info.state === "ready") await page.locator("#canvas").screenshot({ path: shot });
   const lin = opt("--linear");

@@ -4,8 +4,12 @@ import { readFileSync } from "node:fs";
 export interface GoldenScene {
   name: string; doc: any; cull_px: number; flat: boolean; frame: number[]; worldline_mode: boolean | "flow";
 }
+export interface GoldenLayout { size: number; offsets: Record<string, number> }
 export interface Golden {
   counters: { size: number; fields: string[] };
+  /** subdivision.py PLAN, REPORT, INDIRECT, COUNTERS (size, field offsets), REPORT_STRIDE, KIND_LINE / KIND_TRI */
+  args: { plan: GoldenLayout; report: GoldenLayout; indirect: GoldenLayout; counters: GoldenLayout; report_stride: number;
+          kind_line: number; kind_tri: number };
   frame_bytes: number;
   worst_case: { kind: "tri" | "line" | "point"; level0: boolean; counts: [number, number, number] }[];
   dispatch: { n: number; groups: [number, number, number] }[];
