@@ -21,16 +21,20 @@ import { frameBytes, packFrame, structLayout, type CameraDesc } from "./frame";
 import { Budget, CAPS, COUNTERS, dispatchSize, INDIRECT, Job, type Kind, KIND_LINE, KIND_TRI, LEVEL_CONTINUE, LEVEL_FINAL_BUDGET,
          LEVEL_FINAL_CAP, PASS_INFO, PLAN, PVERT_BYTES, readU32, REPORT, type What, worstCase } from "./jobs";
 import { FrameReport, FrameReports, GpuTimer, type ReportRow, type Stage } from "./reports";
-import { COMPUTE_PASSES, computeSource, declared, declaredEntries, entryPoints, projectWgsl, renderSource, shader, usedByAny } from "./shaders";
+import { COMPUTE_PASSES, computeSource, declared, declaredEntries, entryPoints, projectWgsl, renderSource, shader, SHADERS, usedByAny } from "./shaders";
 import type { LoadedScene, SceneObject } from "./scene";
 import type { Tables } from "./tables";
-import presentWgsl from "./present.wgsl?raw";
-import { packU32 } from "./wgsl_layout";
+import { packU32, wgslConst } from "./wgsl_layout";
 
 const COLOR_FORMAT: GPUTextureFormat = "rgba16float";
 const DEPTH_FORMAT: GPUTextureFormat = "depth32float";
-/** Tone curves of the present pass (present.wgsl, its uniform's y), by the scene's `tonemap`. */
-const TONE_CURVES: Record<string, number> = { clip: 0, aces: 1 };
+/** The present pass (present.wgsl, shared with the Python window: render/present.py). */
+const PRESENT_WGSL = SHADERS["present.wgsl"];
+/** Tone curves of the present pass (present.wgsl TONE_*, its params.tone.y), by the scene's `tonemap`. */
+const TONE_CURVES: Record<string, number> = { clip: Number(wgslConst("TONE_CLIP", PRESENT_WGSL)),
+                                               aces: Number(wgslConst("TONE_ACES", PRESENT_WGSL)) };
+/** struct PresentParams (present.wgsl): tone (exposure, curve, overlay on), size (frame and canvas px). */
+const PRESENT_PARAMS = structLayout("PresentParams", PRESENT_WGSL, "storage");
 
 /** present.wgsl's code of the scene's tone curve (scenes without the field: "clip"). */
 function toneCurve(name: string | undefined): number {
@@ -195,7 +199,8 @@ export class Renderer {
   private maskPipeline: GPURenderPipeline;
   private presentPipeline: GPURenderPipeline;
   private presentLayout: GPUBindGroupLayout;
-  private exposureBuf: GPUBuffer;
+  private exposureBuf: GPUBuffer;  // struct PresentParams
+  private noOverlay: GPUTexture;
   private lutView: GPUTextureView;
   private sampler: GPUSampler;
   private whiteView: GPUTextureView;
@@ -274,17 +279,19 @@ export class Renderer {
       depthStencil: { format: DEPTH_FORMAT, depthWriteEnabled: false, depthCompare: "less" },
       fragment: { module: smod, entryPoint: "fs_mask", targets: [{ format: COLOR_FORMAT }] },
     });
-    // the page's own last step: linear frame -> sRGB canvas
+    // the last step: linear frame -> sRGB canvas (no overlay on the page: its text is HTML)
     this.presentLayout = d.createBindGroupLayout({ label: "present", entries: [
       { binding: 0, visibility: GPUShaderStage.FRAGMENT, texture: { sampleType: "unfilterable-float" } },
-      { binding: 1, visibility: GPUShaderStage.FRAGMENT, buffer: { type: "uniform" } }] });
-    const pmod = d.createShaderModule({ label: "present", code: presentWgsl });
+      { binding: 1, visibility: GPUShaderStage.FRAGMENT, buffer: { type: "read-only-storage" } },
+      { binding: 2, visibility: GPUShaderStage.FRAGMENT, texture: { sampleType: "unfilterable-float" } }] });
+    const pmod = d.createShaderModule({ label: "present", code: PRESENT_WGSL });
     this.presentPipeline = d.createRenderPipeline({
       label: "present", layout: d.createPipelineLayout({ bindGroupLayouts: [this.presentLayout] }),
       vertex: { module: pmod, entryPoint: "vs_main" }, primitive: { topology: "triangle-list" },
       fragment: { module: pmod, entryPoint: "fs_main", targets: [{ format: canvasFormat }] },
     });
-    this.exposureBuf = d.createBuffer({ size: 16, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    this.exposureBuf = d.createBuffer({ size: PRESENT_PARAMS.size, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
+    this.noOverlay = d.createTexture({ size: [1, 1, 1], format: "rgba8unorm", usage: GPUTextureUsage.TEXTURE_BINDING });
     this.timer = new GpuTimer(d);
     this.reports = new FrameReports(d);
   }
@@ -382,7 +389,8 @@ export class Renderer {
       const color = this.device.createTexture({ size: [w, h, 1], format: COLOR_FORMAT, usage });
       const depth = this.device.createTexture({ size: [w, h, 1], format: DEPTH_FORMAT, usage: GPUTextureUsage.RENDER_ATTACHMENT });
       const present = this.device.createBindGroup({ layout: this.presentLayout, entries: [
-        { binding: 0, resource: color.createView() }, { binding: 1, resource: { buffer: this.exposureBuf } }] });
+        { binding: 0, resource: color.createView() }, { binding: 1, resource: { buffer: this.exposureBuf } },
+        { binding: 2, resource: this.noOverlay.createView() }] });
       this.targets = { w, h, color, depth, present };
     }
     return this.targets;
@@ -447,7 +455,8 @@ export class Renderer {
       for (const k of orders) for (const j of og.jobs.get(k)!) draws.push([j.kind, og.group1, this.drawGroup(j), j]);
     }
     const tg = this.targetsFor(camera.width, camera.height);
-    d.queue.writeBuffer(this.exposureBuf, 0, new Float32Array([r.exposure, toneCurve(r.tonemap), 0, 0]));
+    d.queue.writeBuffer(this.exposureBuf, 0, new Float32Array([r.exposure, toneCurve(r.tonemap), 0, 0,
+                                                               camera.width, camera.height, camera.width, camera.height]));
     const bg = r.background;
     const rp = enc.beginRenderPass({
       colorAttachments: [{ view: tg.color.createView(), loadOp: "clear", storeOp: "store", clearValue: { r: bg[0], g: bg[1], b: bg[2], a: 1 } }],
