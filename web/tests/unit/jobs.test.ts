@@ -3,8 +3,8 @@
 import assert from "node:assert/strict";
 import { test } from "node:test";
 import { Budget, dispatchSize, Job, uniqueEdges, worstCase } from "../../src/jobs";
-import type { Piece } from "../../src/scene";
 import { golden } from "./golden";
+import { piece } from "./pieces";
 
 interface FakeBuffer { size: number; usage: number; data?: Uint32Array; destroyed?: boolean; destroy(): void }
 
@@ -20,13 +20,6 @@ function fakeDevice(): GPUDevice {
     },
   };
   return dev as unknown as GPUDevice;
-}
-
-function piece(faces: number[][]): Piece {
-  const nVerts = Math.max(...faces.flat()) + 1;
-  const prims = new Uint32Array(4 * faces.length);
-  faces.forEach((f, t) => prims.set(f, 4 * t));
-  return { wverts: new Float32Array(20 * nVerts), nVerts, prims, nPrims: faces.length };
 }
 
 test("worstCase matches worst_case", () => {

@@ -6,9 +6,9 @@ import assert from "node:assert/strict";
 import { test } from "node:test";
 import { Budget, COUNTERS, INDIRECT, Job, KIND_LINE, KIND_TRI, PLAN, REPORT, REPORT_STRIDE } from "../../src/jobs";
 import { FrameReports, GpuTimer } from "../../src/reports";
-import type { Piece } from "../../src/scene";
 import type { Layout } from "../../src/wgsl_layout";
 import { golden, type GoldenLayout } from "./golden";
+import { piece } from "./pieces";
 
 interface FakeBuffer {
   size: number; usage: number; label?: string; mapState: GPUBufferMapState; bytes: ArrayBuffer; destroyed?: boolean;
@@ -41,13 +41,6 @@ function fakeDevice(copies: Copy[] = []): GPUDevice {
     },
   };
   return dev as unknown as GPUDevice;
-}
-
-function piece(faces: number[][]): Piece {
-  const nVerts = Math.max(...faces.flat()) + 1;
-  const prims = new Uint32Array(4 * faces.length);
-  faces.forEach((f, t) => prims.set(f, 4 * t));
-  return { wverts: new Float32Array(20 * nVerts), nVerts, prims, nPrims: faces.length };
 }
 
 const offsets = (l: Layout) => Object.fromEntries(l.fields!);
