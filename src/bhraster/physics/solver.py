@@ -248,48 +248,66 @@ def _flat_logs_gap(u, gap, outside):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def solve_one(p, phi, v, order, out, full):
-    """Fill out[0:6] = (ψ, γ, length, time, magnification, b) for one ray; NaN if none.
-
-    With full = False only ψ, γ and b are computed (the quadratures are skipped).
-    """
-    for i in range(N_OUT):
-        out[i] = math.nan
-    if phi > math.pi and phi < math.pi * (1 + 1e-6):
-        phi = math.pi  # float32 inputs round π upwards
-    if not (p >= R_MIN * (1 - 1e-7) and p <= R_MAX * (1 + 1e-7) and v >= R_MIN * (1 - 1e-7)
+def _in_domain(p, phi, v, order):
+    """Whether the problem is one the solver answers: radii p, v (Schwarzschild radii) in
+    [R_MIN, R_MAX] up to a relative 1e-7, the angle P–O–V φ in [0, π] (radians), order k in 0..3."""
+    return (p >= R_MIN * (1 - 1e-7) and p <= R_MAX * (1 + 1e-7) and v >= R_MIN * (1 - 1e-7)
             and v <= R_MAX * (1 + 1e-7) and phi >= 0.0 and phi <= math.pi and order >= 0
-            and order <= 3):
-        return
-    up = 1.0 / p
-    uv = 1.0 / v
-    target = _target_sweep(phi, order)
-    case, bt, junction, dbt = ray_case(up, uv)
+            and order <= 3)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _chord_length(p, phi, v):
+    """|P − V| for radii p, v and the angle φ between them (law of cosines, written with sin(φ/2) to
+    stay accurate for P ≈ V)."""
     sh = math.sin(0.5 * phi)
-    dist = math.sqrt((p - v) * (p - v) + 4.0 * p * v * sh * sh)  # |P − V|, accurate for P ≈ V
-    sgn_dir = 1.0 if p < v else -1.0  # direct rays: outward at V and at P iff p < v
+    return math.sqrt((p - v) * (p - v) + 4.0 * p * v * sh * sh)
 
-    if target == 0.0:  # radial ray along the axis
-        out[0] = 0.0 if p < v else math.pi
-        out[1] = 0.0 if p < v else math.pi
-        out[2] = abs(p - v)
-        out[3] = abs(p - v) + abs(math.log((p - 1.0) / (v - 1.0)))
-        out[4] = 1.0 - uv
-        out[5] = 0.0
-        return
 
-    circular = case != CASE_STRADDLE and up == uv and dbt <= 0.0
-    if circular:
-        # p = v = 3/2: the ray is the circular photon orbit (ψ = γ = 90°, length Φ r²/b_c).  Its
-        # magnification is the limit of the neighbouring configurations, which are regular:
-        # evaluate a hair outside the photon sphere (relative offset 4e-9).
-        p = v = 1.5 * (1.0 + 4e-9)
-        up = uv = 1.0 / p
-        case, bt, junction, dbt = ray_case(up, uv)
-        sh = math.sin(0.5 * phi)
-        dist = 2.0 * p * abs(sh)
+@nb.njit(cache=True, error_model="numpy")
+def _axis_ray(p, v, uv, out):
+    """out[0:6] of the radial ray along the axis O–V (target sweep 0), radii p, v, u_v = 1/v: ψ = γ = 0
+    outwards or π inwards, length |p − v|, time |p − v| + |ln((p − 1)/(v − 1))|, μ = 1 − u_v, b = 0."""
+    out[0] = 0.0 if p < v else math.pi
+    out[1] = 0.0 if p < v else math.pi
+    out[2] = abs(p - v)
+    out[3] = abs(p - v) + abs(math.log((p - 1.0) / (v - 1.0)))
+    out[4] = 1.0 - uv
+    out[5] = 0.0
 
-    # --- choose the leg and bracket the parameter x ---
+
+@nb.njit(cache=True, error_model="numpy")
+def _photon_orbit_neighbour(phi):
+    """(p, u, case, b_t, junction, b_t − b_c, |P − V|) of the problem a relative 4e-9 outside the photon
+    sphere, p = v = (3/2)(1 + 4e-9), at angle φ (radians): for p = v = 3/2 the ray is the circular
+    photon orbit, whose magnification is the (regular) limit of these neighbouring configurations."""
+    p = 1.5 * (1.0 + 4e-9)
+    u = 1.0 / p
+    case, bt, junction, dbt = ray_case(u, u)
+    sh = math.sin(0.5 * phi)
+    return p, u, case, bt, junction, dbt, 2.0 * p * abs(sh)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _photon_orbit_values(target, full, out):
+    """out entries of the circular photon orbit swept by the azimuth target (radians): ψ = γ = 90°,
+    b = b_c, and when full the length Φ r²/b_c (r = 3/2) and the time 3 × the length."""
+    out[0] = 0.5 * math.pi
+    out[1] = 0.5 * math.pi
+    if full:
+        out[2] = target * 2.25 / B_CRIT
+        out[3] = 3.0 * out[2]
+    out[5] = B_CRIT
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _bracket(target, case, bt, dbt, up, uv, junction):
+    """(leg, lo, f(lo), hi, f(hi)): the leg of the ray family whose azimuth reaches target (radians),
+    and a bracket of its parameter x with f = sweep − target of opposite signs at the ends.
+
+    case, b_t, junction, b_t − b_c from ray_case(u_p, u_v). Direct legs run from the turning-point ray
+    (azimuth Φ_t) to the radial one; longer sweeps take the periapsis (outside the photon sphere) or
+    apoapsis (inside) leg, where Φ grows about as 2x, so hi is pushed out until f(hi) ≥ 0."""
     if case == CASE_STRADDLE:
         leg = LEG_DIRECT
         lo, flo = 0.0, -target
@@ -314,7 +332,14 @@ def solve_one(p, phi, v, order, out, full):
                 lo, flo = hi, fhi
                 hi += 1.0 + 0.5 * (-fhi)
                 fhi = leg_sweep(hi, leg, case, bt, dbt, up, uv, junction) - target
-    # first guess on direct legs: the impact parameter of the straight line P–V (flat space)
+    return leg, lo, flo, hi, fhi
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _flat_guess(leg, case, bt, p, phi, v, dist):
+    """First root-finder iterate on direct legs: the parameter x of the impact parameter of the straight
+    line P–V in flat space, b = p v sin φ / |P − V| (radii p, v, angle φ in radians); −1 (none) on the
+    other legs or for P = V."""
     xfirst = -1.0
     if leg == LEG_DIRECT and dist > 0.0:
         bflat = p * v * math.sin(phi) / dist
@@ -322,10 +347,26 @@ def solve_one(p, phi, v, order, out, full):
             xfirst = math.atanh(min(bflat / B_CRIT, 0.999))
         else:
             xfirst = math.sqrt(max(1.0 - bflat / bt, 0.0))
+    return xfirst
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _impact_parameter(target, case, bt, dbt, up, uv, junction, p, phi, v, dist):
+    """(leg, b, δ = b − b_c, 1 − b/b_t) of the ray from P to V that sweeps the azimuth target (radians):
+    the root of sweep(b) = target on its leg (Anderson–Björck, started from the flat-space guess)."""
+    leg, lo, flo, hi, fhi = _bracket(target, case, bt, dbt, up, uv, junction)
+    xfirst = _flat_guess(leg, case, bt, p, phi, v, dist)
     x = find_root(target, lo, flo, hi, fhi, leg, case, bt, dbt, up, uv, junction, xfirst)
     b, delta, oneminus = leg_b(x, leg, case, bt, dbt)
+    return leg, b, delta, oneminus
 
-    # --- directions at V and at P:  sin = b u √(1−u), cos² = b² G(u) ---
+
+@nb.njit(cache=True, error_model="numpy")
+def _end_directions(b, delta, oneminus, leg, case, junction, p, v, up, uv, sgn_dir):
+    """(ψ, γ, cos at P, cos at V, 4/27 − c) of the ray of impact parameter b (δ = b − b_c, 1 − b/b_t).
+
+    ψ at V from the direction to the hole, γ at P from the outward radial (radians): sin = b u √(1 − u),
+    cos² = b² G(u), the cosines' signs from the leg (sgn_dir: +1 when direct rays run outwards)."""
     dc = delta * (b + B_CRIT) / (b * b * B_CRIT * B_CRIT)  # 4/27 − c, accurate
     if case == CASE_STRADDLE:
         # G(u) = (u − 2/3)²(u + 1/3) − (4/27 − c): a sum of positive terms here
@@ -358,18 +399,14 @@ def solve_one(p, phi, v, order, out, full):
         sp_sign = 1.0
     sin_v = b * uv * math.sqrt(1.0 - uv)
     sin_p = b * up * math.sqrt(1.0 - up)
-    out[0] = math.atan2(sin_v, sv_sign * cos_v)
-    out[1] = math.atan2(sin_p, sp_sign * cos_p)
-    out[5] = b
-    if circular:
-        out[0] = 0.5 * math.pi
-        out[1] = 0.5 * math.pi
-        out[5] = B_CRIT
-    if not full:
-        return
+    return (math.atan2(sin_v, sv_sign * cos_v), math.atan2(sin_p, sp_sign * cos_p), cos_p, cos_v, dc)
 
-    # --- length and time by quadrature, plus the analytic flat and logarithmic parts ---
-    acc = np.zeros(4)
+
+@nb.njit(cache=True, error_model="numpy")
+def _length_time(b, delta, oneminus, leg, case, junction, p, v, up, uv, acc):
+    """(affine length, coordinate time) of the ray of impact parameter b (δ = b − b_c, 1 − b/b_t) from P
+    to V: the smooth quadratures of ray_integrals (left in acc[0:4]) plus the analytic flat part |Δr|
+    and logarithmic part |Δ ln u| + |Δ ln(1 − u)| of each monotone piece (Schwarzschild radii)."""
     ray_integrals(b, delta, leg, case, up, uv, junction, oneminus * (2.0 - oneminus), acc)
     if leg == LEG_DIRECT:
         fl = abs(p - v)
@@ -384,12 +421,17 @@ def solve_one(p, phi, v, order, out, full):
         fl = fl1 + fl2
         lg = lg1 + lg2
     length = fl + acc[2]
-    out[2] = length
-    out[3] = length + lg + acc[3]
+    return length, length + lg + acc[3]
 
-    # --- magnification: μ = D² b² u_v² (1 − u_v) / (p² sin φ |M|), M = √G_p √G_v ∂Φ/∂c·(−2) ---
-    # M / a2 with A(u)/a2 = (u − 2/3)(u + 1/3) + (3/2)(4/27 − c)(1 − 3u) and
-    # (αΦ + βΨ)/a2 = −Ψ_e/2 − (9/4)(4/27 − c)Φ, every piece free of cancellation near b_c.
+
+@nb.njit(cache=True, error_model="numpy")
+def _magnification(phi, b, dc, cos_p, cos_v, leg, p, v, up, uv, dist, acc):
+    """|dΩ'/dΩ| = D² b² u_v² (1 − u_v) / (p² sin φ |M|) with M = √G_p √G_v ∂Φ/∂c·(−2), D = |P − V|
+    (implicit-function theorem on the azimuth); acc[0:2] = (Φ, Ψ_e) from ray_integrals,
+    dc = 4/27 − c.
+
+    M / a2 with A(u)/a2 = (u − 2/3)(u + 1/3) + (3/2)(4/27 − c)(1 − 3u) and (αΦ + βΨ)/a2 =
+    −Ψ_e/2 − (9/4)(4/27 − c)Φ, every piece free of cancellation near b_c; ∞ on the axis (sin φ = 0)."""
     sphi = math.sin(phi)
     c = 1.0 / (b * b)
     a2 = -4.0 / (27.0 * c * dc)
@@ -410,15 +452,48 @@ def solve_one(p, phi, v, order, out, full):
         bnd = ap * sgv + av * sgp
     mm = a2 * (bnd + sgp * sgv * (-0.5 * acc[1] - 2.25 * dc * acc[0]))
     if sphi == 0.0 or mm == 0.0:
-        out[4] = math.inf
-    else:
-        out[4] = dist * dist * b * b * uv * uv * (1.0 - uv) / (p * p * sphi * abs(mm))
+        return math.inf
+    return dist * dist * b * b * uv * uv * (1.0 - uv) / (p * p * sphi * abs(mm))
+
+
+@nb.njit(cache=True, error_model="numpy")
+def solve_one(p, phi, v, order, out, full):
+    """Fill out[0:6] = (ψ, γ, length, time, magnification, b) for one ray; NaN if none.
+
+    With full = False only ψ, γ and b are computed (the quadratures are skipped).
+    """
+    for i in range(N_OUT):
+        out[i] = math.nan
+    if phi > math.pi and phi < math.pi * (1 + 1e-6):
+        phi = math.pi  # float32 inputs round π upwards
+    if not _in_domain(p, phi, v, order):
+        return
+    up = 1.0 / p
+    uv = 1.0 / v
+    target = _target_sweep(phi, order)
+    case, bt, junction, dbt = ray_case(up, uv)
+    dist = _chord_length(p, phi, v)
+    sgn_dir = 1.0 if p < v else -1.0  # direct rays: outward at V and at P iff p < v
+    if target == 0.0:
+        _axis_ray(p, v, uv, out)
+        return
+    circular = case != CASE_STRADDLE and up == uv and dbt <= 0.0  # p = v = 3/2: the photon orbit
     if circular:
-        out[0] = 0.5 * math.pi
-        out[1] = 0.5 * math.pi
-        out[2] = target * 2.25 / B_CRIT
-        out[3] = 3.0 * out[2]
-        out[5] = B_CRIT
+        p, up, case, bt, junction, dbt, dist = _photon_orbit_neighbour(phi)
+        v = p
+        uv = up
+    leg, b, delta, oneminus = _impact_parameter(target, case, bt, dbt, up, uv, junction, p, phi, v, dist)
+    psi, gamma, cos_p, cos_v, dc = _end_directions(b, delta, oneminus, leg, case, junction, p, v, up, uv,
+                                                   sgn_dir)
+    out[0] = psi
+    out[1] = gamma
+    out[5] = b
+    if full:
+        acc = np.zeros(4)
+        out[2], out[3] = _length_time(b, delta, oneminus, leg, case, junction, p, v, up, uv, acc)
+        out[4] = _magnification(phi, b, dc, cos_p, cos_v, leg, p, v, up, uv, dist, acc)
+    if circular:
+        _photon_orbit_values(target, full, out)
 
 
 @nb.njit(cache=True, parallel=True, error_model="numpy")
