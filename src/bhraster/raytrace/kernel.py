@@ -49,6 +49,9 @@ N_POINT_SLOTS = 8
 LIN_MARGIN_PX = 3.0
 
 _jit = nb.njit(cache=True, fastmath=False, error_model="numpy")
+#: the phases of _trace_pixel, inlined into it by Numba (inline="always"): as ordinary calls, the copies of
+#: their array arguments at every step make the ray tracer up to 2.4× slower (teapot scene, measured)
+_phase = nb.njit(cache=True, fastmath=False, error_model="numpy", inline="always")
 
 
 @_jit
@@ -517,16 +520,11 @@ def _deriv(u, up, w, wp):
     return up, -u + 1.5 * u * u, wp, -w + 3.0 * u * w
 
 
-@_jit
-def _trace_pixel(d, cam, params, omask, tri_p, tri_n, tri_single, tb, seg_a, seg_b, seg_hw, seg_kind, magnify,
-                 sb, stack, out_f, out_i, pts_idx, pts_w, pts_s, pts_view):
-    """Trace one ray; writes out_f = (a, b, x, y, z, vx, vy, vz, phi) and out_i = (kind, prim, order, npts)."""
-    V = cam[0:3]
-    h = params[0]
-    eta = params[1]
-    sweep = params[2]
-    W = params[3]
-    tanh = params[4]
+@_phase
+def _orbit_plane(d, V):
+    """(v, X̂, Ŷ, n̂, cos ψ, sin ψ) of the ray leaving the viewer at V (world, Schwarzschild radii) along
+    the unit static-frame direction d: X̂ = V̂, Ŷ = the unit part of d ⟂ V̂, n̂ = X̂ × Ŷ the plane's
+    normal, ψ = angle(d, −V̂). A radial ray is nudged off the axis (sin ψ = 1e-9, any plane)."""
     v = math.sqrt(V[0] ** 2 + V[1] ** 2 + V[2] ** 2)
     X = V / v
     cpsi = -(d[0] * X[0] + d[1] * X[1] + d[2] * X[2])
@@ -541,62 +539,222 @@ def _trace_pixel(d, cam, params, omask, tri_p, tri_n, tri_single, tb, seg_a, seg
         cpsi = math.copysign(math.sqrt(1.0 - sp * sp), cpsi)
     else:
         Y = Y / sp
-    spsi = sp
     n = np.empty(3)
     n[0] = X[1] * Y[2] - X[2] * Y[1]
     n[1] = X[2] * Y[0] - X[0] * Y[2]
     n[2] = X[0] * Y[1] - X[1] * Y[0]
-    # pixel Jacobian on the sky, columns: e_psi = sin ψ X̂ + cos ψ Ŷ, and n̂
-    right = cam[3:6]
-    up_ = cam[6:9]
-    fwd = cam[9:12]
+    return v, X, Y, n, cpsi, sp
+
+
+@_phase
+def _viewer_direction(cpsi, spsi, X, Y, cam):
+    """(d'x, d'y, d'z, D, x, y, z): the ray's direction d = −cos ψ X̂ + sin ψ Ŷ (static frame) aberrated
+    to the moving viewer's frame (identity for a static viewer; D = ν_viewer/ν_static), and its
+    components (x, y, z) along the camera axes (right, up, forward)."""
     dd = cpsi * (-X) + spsi * Y  # d reconstructed (unit, static frame)
-    # the viewer's direction d' = aberrated d (identity for a static viewer), camera components
     dmx, dmy, dmz, Dv = _to_viewer(dd[0], dd[1], dd[2], cam)
-    x = dmx * right[0] + dmy * right[1] + dmz * right[2]
-    y = dmx * up_[0] + dmy * up_[1] + dmz * up_[2]
-    z = dmx * fwd[0] + dmy * fwd[1] + dmz * fwd[2]
-    gv = cam[15]
-    kv = gv * gv / (gv + 1.0)
-    fpx = W / (2.0 * tanh)
-    # the ray's own pixel coordinates (the camera's pixel formula; NaN behind the camera: no line or sprite there)
+    x = dmx * cam[3] + dmy * cam[4] + dmz * cam[5]
+    y = dmx * cam[6] + dmy * cam[7] + dmz * cam[8]
+    z = dmx * cam[9] + dmy * cam[10] + dmz * cam[11]
+    return dmx, dmy, dmz, Dv, x, y, z
+
+
+@_phase
+def _ray_pixel(x, y, z, params):
+    """Image pixel coordinates (the camera's pixel formula, params[3:6] = (W, tan(fov/2), H)) of the
+    camera-frame direction (x, y, z); NaN behind the camera (no line or sprite there)."""
     xpix = math.nan
     ypix = math.nan
     if z > 0.0:
-        xpix = (1.0 + x / (z * tanh)) * W / 2.0
-        ypix = (1.0 - y / (z * tanh) * W / params[5]) * params[5] / 2.0
-    sol = np.empty(6)
-    pieces = np.empty((2, 2))
-    hitq = np.empty(6)
-    memo = np.zeros(65, np.int64)  # [0]: count; then 4·index + order: lines tested negative, sprites tested
+        xpix = (1.0 + x / (z * params[4])) * params[3] / 2.0
+        ypix = (1.0 - y / (z * params[4]) * params[3] / params[5]) * params[5] / 2.0
+    return xpix, ypix
+
+
+@_phase
+def _pixel_jacobian(X, Y, n, cpsi, spsi, cam, params, dmx, dmy, dmz, Dv, x, y, z, J):
+    """J[0:4] = the 2 × 2 Jacobian (pixels per radian) of the pixel coordinates with respect to the sky
+    directions e_ψ = sin ψ X̂ + cos ψ Ŷ (column 0) and n̂ (column 1) at the ray's direction, through the
+    differential of the aberration, de' = (e + γ²/(γ+1) (β·e) β − γ (β·e) d')/D; (x, y, z) and
+    (d', D) from _viewer_direction. Returns its smallest singular value."""
+    gv = cam[15]
+    kv = gv * gv / (gv + 1.0)
+    fpx = params[3] / (2.0 * params[4])
     epsi = spsi * X + cpsi * Y
-    J = np.empty(4)
     for col in range(2):
         e0 = epsi if col == 0 else n
-        # tangent e at d -> de' = (e + kv (β·e) β − γ (β·e) d')/D at d' (differential of the aberration)
         be = cam[12] * e0[0] + cam[13] * e0[1] + cam[14] * e0[2]
-        e = np.empty(3)
-        e[0] = (e0[0] + kv * be * cam[12] - gv * be * dmx) / Dv
-        e[1] = (e0[1] + kv * be * cam[13] - gv * be * dmy) / Dv
-        e[2] = (e0[2] + kv * be * cam[14] - gv * be * dmz) / Dv
-        ex = e[0] * right[0] + e[1] * right[1] + e[2] * right[2]
-        ey = e[0] * up_[0] + e[1] * up_[1] + e[2] * up_[2]
-        ez = e[0] * fwd[0] + e[1] * fwd[1] + e[2] * fwd[2]
+        e_x = (e0[0] + kv * be * cam[12] - gv * be * dmx) / Dv
+        e_y = (e0[1] + kv * be * cam[13] - gv * be * dmy) / Dv
+        e_z = (e0[2] + kv * be * cam[14] - gv * be * dmz) / Dv
+        ex = e_x * cam[3] + e_y * cam[4] + e_z * cam[5]
+        ey = e_x * cam[6] + e_y * cam[7] + e_z * cam[8]
+        ez = e_x * cam[9] + e_y * cam[10] + e_z * cam[11]
         J[col] = fpx * (ex - x / z * ez) / z
         J[2 + col] = -fpx * (ey - y / z * ez) / z
-    # smallest singular value of J
     a_, b_, c_, d_ = J[0], J[1], J[2], J[3]
     s1 = a_ * a_ + b_ * b_ + c_ * c_ + d_ * d_
     det = abs(a_ * d_ - b_ * c_)
     disc = math.sqrt(max(s1 * s1 - 4.0 * det * det, 0.0))
-    jmin = math.sqrt(max(0.5 * (s1 - disc), 1e-30))
+    return math.sqrt(max(0.5 * (s1 - disc), 1e-30))
 
+
+@_phase
+def _orbit_start(v, cpsi, spsi):
+    """(u, u', w, w') at φ = 0 for the viewer at radius v and the angle ψ from −V̂: u = 1/v,
+    u' = u √(1 − u) cot ψ, and the Jacobi field w = ∂u/∂ψ = 0, w' = −u √(1 − u)/sin²ψ."""
     u0 = 1.0 / v
-    u = u0
     up = u0 * math.sqrt(1.0 - u0) * cpsi / spsi
-    w = 0.0
     wp = -u0 * math.sqrt(1.0 - u0) / (spsi * spsi)
-    phi = 0.0
+    return u0, up, 0.0, wp
+
+
+@_phase
+def _step_length(h, eta, u, up):
+    """Azimuth step Δφ = min(h, η·u/|u'|) (radians): shortened where u changes fast (nearly radial
+    stretches), at least 1e-9."""
+    hh = h
+    if up != 0.0:
+        hh = min(h, eta * u / abs(up))
+    return max(hh, 1e-9)
+
+
+@_phase
+def _rk4(u, up, w, wp, hh):
+    """One RK4 step of azimuth hh (radians) of u'' = −u + (3/2) u² and w'' = −w + 3 u w (u = 1/r)."""
+    k1 = _deriv(u, up, w, wp)
+    k2 = _deriv(u + 0.5 * hh * k1[0], up + 0.5 * hh * k1[1], w + 0.5 * hh * k1[2], wp + 0.5 * hh * k1[3])
+    k3 = _deriv(u + 0.5 * hh * k2[0], up + 0.5 * hh * k2[1], w + 0.5 * hh * k2[2], wp + 0.5 * hh * k2[3])
+    k4 = _deriv(u + hh * k3[0], up + hh * k3[1], w + hh * k3[2], wp + hh * k3[3])
+    u1 = u + hh / 6.0 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+    up1 = up + hh / 6.0 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+    w1 = w + hh / 6.0 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
+    wp1 = wp + hh / 6.0 * (k1[3] + 2 * k2[3] + 2 * k3[3] + k4[3])
+    return u1, up1, w1, wp1
+
+
+@_phase
+def _chord_end(u, u1, up1, phi, phi1, hh, sweep):
+    """(frac, stop): the share of the step from φ to φ1 = φ + hh that the chord keeps, and why the ray
+    stops there (CAPTURED at r = 1/U_CAP, BACKGROUND escaping outwards past R_ESC or beyond the
+    azimuth sweep of the highest image order; −1: it goes on)."""
+    frac = 1.0
+    stop = -1
+    if u1 >= U_CAP:
+        frac = (U_CAP - u) / (u1 - u)
+        stop = CAPTURED
+    elif u1 <= 1.0 / R_ESC and up1 < 0.0:
+        frac = (u - 1.0 / R_ESC) / (u - u1)
+        stop = BACKGROUND
+    if phi1 > sweep:
+        f2 = (sweep - phi) / hh
+        if f2 < frac:
+            frac = f2
+            stop = BACKGROUND
+    return min(max(frac, 0.0), 1.0), stop
+
+
+@_phase
+def _chord(P0, u, u1, phi, hh, frac, X, Y, P1, D):
+    """(u_e, φ_e, |D|) of the chord from P0 to the orbit point P1 = (cos φ_e X̂ + sin φ_e Ŷ)/u_e at the
+    share frac of the step (linear in u); writes P1 and D = P1 − P0 (world, Schwarzschild radii)."""
+    ue = u + frac * (u1 - u)
+    pe = phi + frac * hh
+    re = 1.0 / max(ue, 1e-300)
+    cpe = math.cos(pe)
+    spe = math.sin(pe)
+    for k in range(3):
+        P1[k] = re * (cpe * X[k] + spe * Y[k])
+        D[k] = P1[k] - P0[k]
+    return ue, pe, math.sqrt(D[0] ** 2 + D[1] ** 2 + D[2] ** 2)
+
+
+@_phase
+def _set_chord_frame(frame, n, u, ue, up, up1, w, w1, phi, pe, frac, D, dl):
+    """frame[0:14] of the chord (its end values of u, u', w, φ, the unit tangent t̂ = D/|D| and
+    ê = n̂ × t̂), read by _world_per_px and _view_at; frame[14:24] (n̂, X̂, Ŷ, sin ψ) stay."""
+    frame[0] = u
+    frame[1] = ue
+    frame[2] = up
+    frame[3] = up + frac * (up1 - up)
+    frame[4] = w
+    frame[5] = w + frac * (w1 - w)
+    frame[6] = phi
+    frame[7] = pe
+    for k in range(3):
+        frame[8 + k] = D[k] / dl
+    frame[11] = n[1] * frame[10] - n[2] * frame[9]
+    frame[12] = n[2] * frame[8] - n[0] * frame[10]
+    frame[13] = n[0] * frame[9] - n[1] * frame[8]
+
+
+@_phase
+def _sprites_in_front(n0, n_pts, best, pts_idx, pts_w, pts_s, pts_view):
+    """Keeps, of the sprites pts_*[n0:n_pts] this chord added, those in front of its surface hit at chord
+    parameter best (the depth test; sprites add up); the freed slots get index −1. Returns the count."""
+    m = n0
+    for q in range(n0, n_pts):
+        if pts_s[q] < best:
+            pts_idx[m] = pts_idx[q]
+            pts_w[m] = pts_w[q]
+            pts_s[m] = pts_s[q]
+            for c in range(3):
+                pts_view[m, c] = pts_view[q, c]
+            m += 1
+    for q in range(m, n_pts):
+        pts_idx[q] = -1
+    return m
+
+
+@_phase
+def _triangle_hit(P0, D, u, ue, params, tri_p, tri_n, tri_single, tb, stack):
+    """(s, prim, a, b) of the nearest triangle hit of the chord P0 + s·D (s < 1; prim −1: none), barycentric
+    (a, b); only tested when the chord comes within the triangles' largest radius params[9]."""
+    if 0.999 * min(1.0 / u, 1.0 / ue) <= params[9]:
+        return _tri_chord(P0, D, 1.0, params[10:12], tri_p, tri_n, tri_single, tb[0], tb[1], tb[2], tb[3], tb[4],
+                          tb[5], tb[6], stack)
+    return 1.0, -1, 0.0, 0.0
+
+
+@_phase
+def _write_hit(kind, prim, best, ta, tb_, n_pts, P0, D, phi, pe, frame, hitq, out_f, out_i):
+    """out_i = (kind, prim, order, npts) and out_f = (a, b, hit point, direction the light leaves it
+    towards the viewer, azimuth φ) of the surface hit at chord parameter best (chord from φ to pe):
+    for a line its own point and exact direction (hitq), for a triangle the chord's point (_view_at)."""
+    out_i[0] = kind
+    out_i[1] = prim
+    out_i[2] = int((phi + best * (pe - phi)) / math.pi)
+    out_f[0] = ta
+    out_f[1] = tb_
+    if kind == LINE:
+        for k in range(3):
+            out_f[2 + k] = hitq[k]
+            out_f[5 + k] = hitq[3 + k]
+    else:
+        for k in range(3):
+            out_f[2 + k] = P0[k] + best * D[k]
+        _view_at(P0, D, best, frame, out_f[5:8])
+    out_f[8] = phi + best * (pe - phi)
+    out_i[3] = n_pts
+
+
+@_jit
+def _trace_pixel(d, cam, params, omask, tri_p, tri_n, tri_single, tb, seg_a, seg_b, seg_hw, seg_kind, magnify,
+                 sb, stack, out_f, out_i, pts_idx, pts_w, pts_s, pts_view):
+    """Trace one ray; writes out_f = (a, b, x, y, z, vx, vy, vz, phi) and out_i = (kind, prim, order, npts)."""
+    V = cam[0:3]
+    h = params[0]
+    eta = params[1]
+    sweep = params[2]
+    v, X, Y, n, cpsi, spsi = _orbit_plane(d, V)
+    dmx, dmy, dmz, Dv, x, y, z = _viewer_direction(cpsi, spsi, X, Y, cam)
+    xpix, ypix = _ray_pixel(x, y, z, params)
+    J = np.empty(4)
+    jmin = _pixel_jacobian(X, Y, n, cpsi, spsi, cam, params, dmx, dmy, dmz, Dv, x, y, z, J)
+    sol = np.empty(6)
+    pieces = np.empty((2, 2))
+    hitq = np.empty(6)
+    memo = np.zeros(65, np.int64)  # [0]: count; then 4·index + order: lines tested negative, sprites tested
     P0 = V.copy()
     P1 = np.empty(3)
     D = np.empty(3)
@@ -605,71 +763,26 @@ def _trace_pixel(d, cam, params, omask, tri_p, tri_n, tri_single, tb, seg_a, seg
     frame[17:20] = X
     frame[20:23] = Y
     frame[23] = spsi
+    u, up, w, wp = _orbit_start(v, cpsi, spsi)
+    phi = 0.0
     out_i[0] = BACKGROUND
     out_i[1] = -1
     out_i[3] = 0
     n_pts = 0
     for _ in range(1000000):
-        hh = h
-        if up != 0.0:
-            hh = min(h, eta * u / abs(up))
-        hh = max(hh, 1e-9)
-        k1 = _deriv(u, up, w, wp)
-        k2 = _deriv(u + 0.5 * hh * k1[0], up + 0.5 * hh * k1[1], w + 0.5 * hh * k1[2], wp + 0.5 * hh * k1[3])
-        k3 = _deriv(u + 0.5 * hh * k2[0], up + 0.5 * hh * k2[1], w + 0.5 * hh * k2[2], wp + 0.5 * hh * k2[3])
-        k4 = _deriv(u + hh * k3[0], up + hh * k3[1], w + hh * k3[2], wp + hh * k3[3])
-        u1 = u + hh / 6.0 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
-        up1 = up + hh / 6.0 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
-        w1 = w + hh / 6.0 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
-        wp1 = wp + hh / 6.0 * (k1[3] + 2 * k2[3] + 2 * k3[3] + k4[3])
+        hh = _step_length(h, eta, u, up)
+        u1, up1, w1, wp1 = _rk4(u, up, w, wp, hh)
         phi1 = phi + hh
-        # where does this chord end?
-        frac = 1.0
-        stop = -1
-        if u1 >= U_CAP:
-            frac = (U_CAP - u) / (u1 - u)
-            stop = CAPTURED
-        elif u1 <= 1.0 / R_ESC and up1 < 0.0:
-            frac = (u - 1.0 / R_ESC) / (u - u1)
-            stop = BACKGROUND
-        if phi1 > sweep:
-            f2 = (sweep - phi) / hh
-            if f2 < frac:
-                frac = f2
-                stop = BACKGROUND
-        frac = min(max(frac, 0.0), 1.0)
-        ue = u + frac * (u1 - u)
-        pe = phi + frac * hh
-        re = 1.0 / max(ue, 1e-300)
-        cpe = math.cos(pe)
-        spe = math.sin(pe)
-        for k in range(3):
-            P1[k] = re * (cpe * X[k] + spe * Y[k])
-            D[k] = P1[k] - P0[k]
-        dl = math.sqrt(D[0] ** 2 + D[1] ** 2 + D[2] ** 2)
+        frac, stop = _chord_end(u, u1, up1, phi, phi1, hh, sweep)
+        ue, pe, dl = _chord(P0, u, u1, phi, hh, frac, X, Y, P1, D)
         if dl > 0.0:
-            frame[0] = u
-            frame[1] = ue
-            frame[2] = up
-            frame[3] = up + frac * (up1 - up)
-            frame[4] = w
-            frame[5] = w + frac * (w1 - w)
-            frame[6] = phi
-            frame[7] = pe
-            for k in range(3):
-                frame[8 + k] = D[k] / dl
-            # ê = n̂ × t̂
-            frame[11] = n[1] * frame[10] - n[2] * frame[9]
-            frame[12] = n[2] * frame[8] - n[0] * frame[10]
-            frame[13] = n[0] * frame[9] - n[1] * frame[8]
+            _set_chord_frame(frame, n, u, ue, up, up1, w, w1, phi, pe, frac, D, dl)
             kmid = int((0.5 * (phi + pe)) / math.pi)
             if kmid < 4 and omask[kmid]:
-                best, prim, ta, tb_ = 1.0, -1, 0.0, 0.0
-                if 0.999 * min(1.0 / u, 1.0 / ue) <= params[9]:
-                    best, prim, ta, tb_ = _tri_chord(P0, D, 1.0, params[10:12], tri_p, tri_n, tri_single, tb[0], tb[1], tb[2], tb[3],
-                                                  tb[4], tb[5], tb[6], stack)
+                best, prim, ta, tb_ = _triangle_hit(P0, D, u, ue, params, tri_p, tri_n, tri_single, tb, stack)
                 kind = TRIANGLE if prim >= 0 else BACKGROUND
                 n0 = n_pts
+                # lines nearer than the triangle (a = the segment parameter); sprites appended to pts_*
                 best2, prim2, tt, n_pts = _segs_chord(P0, D, best, frame, J, jmin, seg_a, seg_b, seg_hw, seg_kind,
                                                       magnify, V, params[6], params[7:9], params[10:12], kmid,
                                                       xpix, ypix, cam, params, sol, pieces, hitq, memo,
@@ -677,35 +790,9 @@ def _trace_pixel(d, cam, params, omask, tri_p, tri_n, tri_single, tb, seg_a, seg
                                                       pts_idx, pts_w, pts_s, pts_view, n_pts)
                 if prim2 >= 0:
                     best, prim, ta, tb_, kind = best2, prim2, tt, 0.0, LINE
-                # sprites: only those in front of this chord's surface hit (depth test, additive)
-                m = n0
-                for q in range(n0, n_pts):
-                    if pts_s[q] < best:
-                        pts_idx[m] = pts_idx[q]
-                        pts_w[m] = pts_w[q]
-                        pts_s[m] = pts_s[q]
-                        for c in range(3):
-                            pts_view[m, c] = pts_view[q, c]
-                        m += 1
-                for q in range(m, n_pts):
-                    pts_idx[q] = -1
-                n_pts = m
+                n_pts = _sprites_in_front(n0, n_pts, best, pts_idx, pts_w, pts_s, pts_view)
                 if prim >= 0:
-                    out_i[0] = kind
-                    out_i[1] = prim
-                    out_i[2] = int((phi + best * (pe - phi)) / math.pi)
-                    out_f[0] = ta
-                    out_f[1] = tb_
-                    if kind == LINE:  # the line's own point, and the exact direction its light leaves
-                        for k in range(3):
-                            out_f[2 + k] = hitq[k]
-                            out_f[5 + k] = hitq[3 + k]
-                    else:
-                        for k in range(3):
-                            out_f[2 + k] = P0[k] + best * D[k]
-                        _view_at(P0, D, best, frame, out_f[5:8])
-                    out_f[8] = phi + best * (pe - phi)
-                    out_i[3] = n_pts
+                    _write_hit(kind, prim, best, ta, tb_, n_pts, P0, D, phi, pe, frame, hitq, out_f, out_i)
                     return
         if stop >= 0:
             out_i[0] = stop
