@@ -137,3 +137,25 @@ def test_gpu_stage_times_where_the_adapter_has_timestamps(gpu_device, test_table
     ms = r.last_stats.gpu_ms
     assert set(ms) == {"projection", "subdivision", "raster"} and all(v > 0 for v in ms.values()), ms
     assert sum(ms.values()) < r.last_stats.times_ms["total"] * 1.5  # within the frame's wall time
+
+
+def test_recorded_frame_deeper_than_the_last_is_drawn_again_sized(gpu_device, test_tables):
+    """A recorded frame records the levels the job's last frame needed and one more. Lists large
+    enough (sized by a fine frame), then a coarse frame (Δ = 16 px: few levels), then the fine one
+    again: it needs more levels than were recorded, so it is drawn again paced, as before."""
+    from dataclasses import replace
+
+    from bhraster.render import Renderer
+
+    fine, cam = BUILTIN["teapot"](160, 90)
+    coarse = replace(fine, subdivision_px=16.0)
+    r = Renderer(tables=test_tables, device=gpu_device)
+    want = r.render(fine, cam)
+    levels_fine = r.last_stats.levels
+    r.render(coarse, cam)
+    r.render(coarse, cam)
+    assert not r.last_stats.paced and r.last_stats.levels + 2 <= levels_fine
+    got = r.render(fine, cam)
+    assert r.last_stats.paced and np.array_equal(got, want)
+    r.render(fine, cam)
+    assert not r.last_stats.paced  # and recorded again at its depth

@@ -114,6 +114,8 @@ export class Job {
   released = false;
   /** The latest subdivision results that came back (a paced frame's, or a recorded frame's report). */
   reported: Reported;
+  /** The levels after level 0 a recorded frame records (renderer.ts recordDepth). */
+  recordLevels = 0;
   readonly bufs = new Map<string, GPUBuffer>();
   readonly caps: Record<What, number> = { verts: 0, work: 0, done: 0 };
   base: GPUBuffer | null = null;

@@ -584,17 +584,19 @@ export class Renderer {
    * level 0 sized on the host (its input is the base list); Plan, Report, PassInfo, Counters and Caps
    * written. Returns whether level 0 refines every job within the lists' present capacity (else a
    * paced frame must size it). stopLevel: levels from this one on are the last one (paced frames decide
-   * it on the host). */
+   * it on the host); undefined: a recorded frame, whose jobs record recordDepth() levels, the last of
+   * them ending the job. */
   private begin(jobs: Job[], stopLevel?: number): boolean {
     const d = this.device;
     let fits = true;
     for (const j of jobs) {
       j.reset();
+      j.recordLevels = this.recordDepth(j);
       const [nv0, nc0, nd0] = worstCase(j.kind, true);
       fits &&= j.nVerts + nv0 * j.nIn <= j.caps.verts && nc0 * j.nIn <= j.caps.work && nd0 * j.nIn <= j.caps.done && this.levelCap > 0;
       const [nv, nc, nd] = worstCase(j.kind, false);
       d.queue.writeBuffer(j.plan!, 0, packU32(PLAN, { new_verts: nv, children: nc, drawn: nd, level_cap: this.levelCap,
-        kind: j.kind === "tri" ? KIND_TRI : KIND_LINE, stop_level: stopLevel ?? this.levelCap + 1 }));
+        kind: j.kind === "tri" ? KIND_TRI : KIND_LINE, stop_level: stopLevel ?? j.recordLevels }));
       d.queue.writeBuffer(j.report!, 0, packU32(REPORT, { levels: j.nIn > 0 ? 1 : 0 }));
       d.queue.writeBuffer(j.info, 0, packU32(PASS_INFO, { n: j.nIn, order: j.order, final_level: LEVEL_CONTINUE, n_edges: j.nEdges }));
       d.queue.writeBuffer(j.counters!, 0, packU32(COUNTERS, { verts: j.nVerts }));
@@ -602,6 +604,11 @@ export class Renderer {
     }
     return fits;
   }
+
+  /** The levels after level 0 a recorded frame records for job j (subdivision.py record_depth): as deep
+   * as its latest frame went and one level deeper, at most the level cap; the last one ends the job (a
+   * frame with input there is limited, and its report says so). */
+  private recordDepth(j: Job): number { return Math.min(this.levelCap, j.reported.levels + 1); }
 
   /** One direct dispatch of compute pass `kind` over n invocations for job j (lists src -> dst). */
   private run(cp: GPUComputePassEncoder, kind: string, j: Job, n: number, worldLines: WorldLineMode, src?: string, dst?: string) {
@@ -648,7 +655,10 @@ export class Renderer {
    * true): nothing is read back; a level that finds no room ends its job, and the job's Report says so. */
   private record(cp: GPUComputePassEncoder, jobs: Job[], worldLines: WorldLineMode) {
     for (const j of jobs) this.dispatchLevel0(cp, j, worldLines);
-    for (let level = 1; level <= this.levelCap; level++) for (const j of jobs) this.dispatchLevel(cp, j, level, worldLines);
+    const depth = Math.max(0, ...jobs.map((j) => j.recordLevels));
+    for (let level = 1; level <= depth; level++) {
+      for (const j of jobs) if (level <= j.recordLevels) this.dispatchLevel(cp, j, level, worldLines);
+    }
     for (const j of jobs) this.dispatchArgs(cp, j, "finish");
   }
 

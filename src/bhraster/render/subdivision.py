@@ -11,8 +11,9 @@ level's input count from the counters the level before left, decides whether the
 worst case — worst_case(): 3 new vertices, 4 children and 4 drawn triangles per triangle at level 0, 4,
 6 and 4 after it, where a triangle may become an Einstein-ring fan — fits every list) or is the last one,
 and writes the level's indirect dispatch; after the last level it writes the indirect draw arguments.
-A frame is recorded whole (Subdivider.record): every level in one compute pass, nothing read back,
-the lists at the capacity earlier frames left them. A level that finds no room is the last one —
+A frame is recorded whole (Subdivider.record): its levels in one compute pass — as deep as the job's
+frame before went and one level deeper — nothing read back, the lists at the capacity earlier frames
+left them. A level that finds no room is the last one —
 everything left is drawn as is, coarser but connected, since the split decision is per edge — and the
 job's Report says how much room it wanted; the report comes back with the image, or one or two frames
 later through mappable buffers (FrameReport), and the lists grow for the next frame. A frame is paced
@@ -138,6 +139,7 @@ class Job:
         #: the lists were sized by a host-paced frame and no report since asked for more room
         self.sized = False
         self.released = False
+        self.record_levels = 0  # the levels after level 0 a recorded frame records (Subdivider.record_depth)
         #: the latest subdivision results that came back: verts, done, culled, fans, levels, budget_hit
         self.reported = {"verts": self.n_base_verts, "done": 0, "culled": 0, "fans": 0, "levels": 0,
                          "budget_hit": False}
@@ -296,12 +298,12 @@ def read_counters(data: bytes) -> dict:
 class Subdivider:
     """Compute pipelines of the subdivision passes and of the level loop's GPU side, and the level loop.
 
-    A frame records level 0 of every job directly (its sizes are the base counts), then levels 1 ..
-    level_cap as an args pass (subdivide_args.wgsl `level`: sizes the level from the counters, or ends
+    A frame records level 0 of every job directly (its sizes are the base counts), then levels 1 .. K
+    (record_depth: as deep as the job's last frame went and one more, at most level_cap) as an args pass (subdivide_args.wgsl `level`: sizes the level from the counters, or ends
     the job) and the level pass dispatched indirectly, then `finish` (the draw arguments). Two pacings of
-    the same passes: `record` puts every level into the caller's compute pass — nothing is read back,
-    the lists keep their capacity for the frame, and a level that finds no room stops the job (drawn
-    coarser, reported for the next frame); `run_paced` submits level by level and reads the counters
+    the same passes: `record` puts the levels into the caller's compute pass — nothing is read back,
+    the lists keep their capacity for the frame, and a level that finds no room, or the last one
+    recorded while work is left, stops the job (drawn coarser, reported for the next frame); `run_paced` submits level by level and reads the counters
     back after each, growing the lists exactly as needed (the first frame of new jobs, and whenever a
     report asked for more room)."""
 
@@ -400,10 +402,12 @@ class Subdivider:
         """Start of a frame's subdivision: every job at its base counts, level 0 sized on the host (its
         input is the base list). Returns whether level 0 refines every job within the lists' present
         capacity (else a paced frame must size it). stop_level: levels from this one on are the last one
-        (paced frames decide it on the host)."""
+        (paced frames decide it on the host); None: a recorded frame, whose jobs record the levels their
+        latest frame needed and one more (record_depth), the last of them ending the job."""
         fits = True
         for j in jobs:
             j.reset()
+            j.record_levels = self.record_depth(j)
             new_verts, children, drawn = worst_case(j.kind, True)
             fits &= (j.n_verts + new_verts * j.n_in <= j.caps["verts"] and children * j.n_in <= j.caps["work"]
                      and drawn * j.n_in <= j.caps["done"]) and self.level_cap > 0
@@ -411,7 +415,7 @@ class Subdivider:
             self.device.queue.write_buffer(j.plan, 0, pack_struct(
                 PLAN, _ARGS_WGSL, new_verts=nv, children=nc, drawn=nd, level_cap=self.level_cap,
                 kind=KIND_TRI if j.kind == "tri" else KIND_LINE,
-                stop_level=self.level_cap + 1 if stop_level is None else stop_level))
+                stop_level=j.record_levels if stop_level is None else stop_level))
             self.device.queue.write_buffer(j.report, 0, pack_struct(REPORT, _ARGS_WGSL, levels=int(j.n_in > 0)))
             self.device.queue.write_buffer(j.info, 0, pass_info(j.n_in, j.order, LEVEL_CONTINUE, j.n_edges))
             self.device.queue.write_buffer(j.counters, 0, counters_bytes(j.n_verts, 0, 0, 0, 0))
@@ -456,14 +460,23 @@ class Subdivider:
         cp.set_bind_group(2, self._args_group(j))
         cp.dispatch_workgroups(1)
 
+    def record_depth(self, j: Job) -> int:
+        """The levels after level 0 a recorded frame records for job j: as deep as its latest frame went
+        and one level deeper (input at levels 0 .. L − 1: levels 1 .. L + 1), at most the level cap; the
+        last one recorded ends the job. A frame with input there (two levels deeper than the one before)
+        is limited, and its report says so."""
+        return min(self.level_cap, j.reported["levels"] + 1)
+
     def record(self, cp, frame_group, jobs: list[Job], world_lines=True) -> None:
-        """Every level of every job into the compute pass cp (after begin() returned True): nothing is read
-        back; a level that finds no room ends its job, and the job's Report says so."""
+        """The levels of every job into the compute pass cp (after begin() returned True; record_depth
+        of them): nothing is read back; a level that finds no room, or the last one recorded while work
+        is left, ends its job, and the job's Report says so."""
         for j in jobs:
             self._dispatch_level0(cp, frame_group, j, world_lines)
-        for level in range(1, self.level_cap + 1):
+        for level in range(1, max((j.record_levels for j in jobs), default=0) + 1):
             for j in jobs:
-                self._dispatch_level(cp, frame_group, j, level, world_lines)
+                if level <= j.record_levels:
+                    self._dispatch_level(cp, frame_group, j, level, world_lines)
         for j in jobs:
             self._dispatch_finish(cp, frame_group, j)
 

@@ -13,7 +13,8 @@
 
 // Per job, for the levels after level 0: the worst case per input primitive (new vertices, children,
 // drawn entries; subdivision.worst_case), the level cap, the draw kind (KIND_TRI or KIND_LINE), and the
-// level from which on a level is the last one for lack of memory (the host's decision in paced frames).
+// level from which on a level is the last one: the host's decision for lack of memory in paced frames,
+// the last level recorded in a recorded frame.
 struct Plan { new_verts: u32, children: u32, drawn: u32, level_cap: u32, kind: u32, stop_level: u32,
               pad0: u32, pad1: u32 };
 
@@ -68,7 +69,10 @@ fn level() {
   let lvl = report.level + 1u;
   report.level = lvl;
   var last = select(LEVEL_CONTINUE, LEVEL_FINAL_CAP, lvl >= plan.level_cap);
-  if (last == LEVEL_CONTINUE && lvl >= plan.stop_level) { last = LEVEL_FINAL_BUDGET; }
+  if (last == LEVEL_CONTINUE && lvl >= plan.stop_level) {  // (a recorded frame that needs more levels: limited)
+    last = LEVEL_FINAL_BUDGET;
+    if (n > 0u) { report.limited = 1u; }
+  }
   let want_v = c.x + plan.new_verts * n;
   let want_d = c.z + plan.drawn * n;
   if (n > 0u && last == LEVEL_CONTINUE
