@@ -74,7 +74,9 @@ def measure(names, width, height, frames, warmup=2, progress=True, raytrace=Fals
 def _stage_medians(stats) -> dict:
     """Median GPU milliseconds per stage (projection, subdivision, raster; timestamp queries) and host
     readback wait over frames' FrameStats."""
-    keys = sorted({k for s in stats for k in s.gpu_ms})
+    from ..render.timing import STAGES
+
+    keys = [k for k in STAGES if any(k in s.gpu_ms for s in stats)]
     out = {k: statistics.median(s.gpu_ms.get(k, 0.0) for s in stats) for k in keys}
     return out | ({"readback": statistics.median(s.times_ms["readback"] for s in stats)} if stats else {})
 
