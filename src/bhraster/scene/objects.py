@@ -159,6 +159,21 @@ def _geometry(geometry, kind: str, index_width: int | None) -> Geometry:
     return geometry
 
 
+def _check_black_body_vertices(obj, kind: str, index_width: int | None) -> None:
+    """Checks a Points or Lines `obj` of `kind` in place: its geometry (indices of index_width columns;
+    None: none), its temperatures positive (each vertex is a black body), its motion bound."""
+    obj.geometry = _geometry(obj.geometry, kind, index_width)
+    if obj.geometry.temperatures is not None and not np.all(obj.geometry.temperatures > 0):
+        raise InputError(f"{kind} temperatures must be positive")
+    obj.motion = _motion(obj.motion, obj.geometry, kind)
+
+
+def _vertex_temperatures(obj) -> np.ndarray:
+    """(N,) kelvin of a Points or Lines: its geometry's temperatures, else its material's at every vertex."""
+    g = obj.geometry
+    return g.temperatures if g.temperatures is not None else np.full(g.n_vertices, obj.material.temperature)
+
+
 @dataclass
 class Points:
     """Point sprites at the vertices of `geometry` (no indices), drawn with `material` (PointsMaterial);
@@ -169,16 +184,9 @@ class Points:
     motion: object | None = None
 
     def __post_init__(self):
-        self.geometry = _geometry(self.geometry, "points", None)
-        if self.geometry.temperatures is not None and not np.all(self.geometry.temperatures > 0):
-            raise InputError("points temperatures must be positive")
-        self.motion = _motion(self.motion, self.geometry, "points")
+        _check_black_body_vertices(self, "points", None)
 
-    @property
-    def temperatures(self) -> np.ndarray:
-        """(N,) kelvin: the geometry's temperatures, else the material's for every point."""
-        g = self.geometry
-        return g.temperatures if g.temperatures is not None else np.full(g.n_vertices, self.material.temperature)
+    temperatures = property(_vertex_temperatures)
 
     @property
     def brightness(self) -> np.ndarray:
@@ -201,16 +209,9 @@ class Lines:
     motion: object | None = None
 
     def __post_init__(self):
-        self.geometry = _geometry(self.geometry, "lines", 2)
-        if self.geometry.temperatures is not None and not np.all(self.geometry.temperatures > 0):
-            raise InputError("lines temperatures must be positive")
-        self.motion = _motion(self.motion, self.geometry, "lines")
+        _check_black_body_vertices(self, "lines", 2)
 
-    @property
-    def temperatures(self) -> np.ndarray:
-        """(N,) kelvin: the geometry's temperatures, else the material's at every vertex."""
-        g = self.geometry
-        return g.temperatures if g.temperatures is not None else np.full(g.n_vertices, self.material.temperature)
+    temperatures = property(_vertex_temperatures)
 
     @property
     def n_primitives(self) -> int:
