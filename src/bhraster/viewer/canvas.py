@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..render.present import Presenter, presentable
+
 #: The input events a live view listens to.
 EVENT_TYPES = ("key_down", "key_up", "pointer_down", "pointer_move", "pointer_up", "wheel")
 
@@ -40,8 +42,6 @@ class CanvasBinding:
         self.on_message, self.quit_closes = on_message, quit_closes
         self.error: Exception | None = None
         self.last_bitmap = None  # bitmap path: the last frame shown, (h, w, 4) uint8 with the overlay
-        from ..render.present import presentable
-
         #: frames drawn on the GPU into the canvas texture (else: read back, as bitmaps)
         self.gpu_present = gpu_present and presentable(view.controller.base_scene)
         self.context = canvas.get_context("wgpu") if self.gpu_present else canvas.get_bitmap_context()
@@ -53,8 +53,6 @@ class CanvasBinding:
     def _gpu_presenter(self):
         """The Presenter of the view's device, the wgpu context configured for it (again after the view
         recreated its device)."""
-        from ..render.present import Presenter
-
         device = self.view._device()
         if self._presenter is None or self._presenter[0] is not device:
             fmt = self.context.get_preferred_format(device.adapter)

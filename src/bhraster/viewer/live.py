@@ -80,17 +80,19 @@ class LiveView:
         return r
 
     # -- frames -----------------------------------------------------------------------------------
-    def render(self, width: int, height: int) -> np.ndarray:
-        """Render the current state at (width, height) / scale; returns and keeps the linear image."""
+    def render(self, width: int, height: int, read_back: bool = True, present=None) -> np.ndarray | None:
+        """Render the current state at (width, height) / scale; returns and keeps the linear image (None
+        without read_back). present: passes encoded after the frame's raster (Renderer.render)."""
         w, h = max(1, int(width) // self.scale), max(1, int(height) // self.scale)
         c = self.controller
         t0 = time.perf_counter()
         try:
-            image = self.renderer().render(c.scene(), c.camera(w, h))
+            image = self.renderer().render(c.scene(), c.camera(w, h), read_back=read_back, present=present)
         except GPUFault as exc:
             image = self._recover(exc, w, h)
         self.frame_ms = 1e3 * (time.perf_counter() - t0)
-        self.last_image = image
+        if image is not None:
+            self.last_image = image
         self.frames += 1
         return image
 
@@ -118,24 +120,14 @@ class LiveView:
         into `target_view` (a canvas texture of width × height) through `presenter` (a
         bhraster.render.present.Presenter), in the frame's one command buffer. read_back: also keep the
         linear frame (last_image), for a screenshot."""
-        w, h = max(1, int(width) // self.scale), max(1, int(height) // self.scale)
-        c = self.controller
-        scene = c.base_scene
+        scene = self.controller.base_scene
         presenter.set_overlay(overlay_image(int(width), int(height), self.overlay_lines()) if overlay else None)
 
         def encode(enc, frame_view, size):
             presenter.encode(enc, frame_view, size, target_view, (int(width), int(height)), scene.exposure,
                              scene.tonemap)
 
-        t0 = time.perf_counter()
-        try:
-            image = self.renderer().render(c.scene(), c.camera(w, h), read_back=read_back, present=encode)
-        except GPUFault as exc:
-            image = self._recover(exc, w, h)
-        self.frame_ms = 1e3 * (time.perf_counter() - t0)
-        if image is not None:
-            self.last_image = image
-        self.frames += 1
+        self.render(width, height, read_back=read_back, present=encode)
 
     def frame(self, width: int, height: int, overlay: bool = True) -> np.ndarray:
         """Render and compose one bitmap: (h, w, 4) uint8 sRGB with the overlay drawn in (the linear
