@@ -5,7 +5,7 @@
 // buffers of the level loop's GPU side (subdivide_args.wgsl: Plan, Report, the indirect arguments).
 import { structLayout } from "./frame";
 import { PROJECT_WGSL, SHADERS } from "./shaders";
-import { type Layout, typeLayout, wgslConst } from "./wgsl_layout";
+import { type Layout, packU32, typeLayout, wgslConst } from "./wgsl_layout";
 import type { Piece } from "./scene";
 
 export const WORKGROUP = 64;
@@ -130,6 +130,7 @@ export class Job {
     this.nBasePrims = p.nPrims;
     this.info = device.createBuffer({ size: PASS_INFO.size, usage: PARAMS });
     this.infoProject = device.createBuffer({ size: PASS_INFO.size, usage: PARAMS });
+    device.queue.writeBuffer(this.infoProject, 0, packU32(PASS_INFO, { n: p.nVerts, order })); // fixed for the job
     this.reported = { verts: p.nVerts, done: 0, culled: 0, fans: 0, levels: 0, budgetHit: false };
     if (kind !== "point") { // per-level counters (struct Counters) and list capacities, and the args pass' buffers
       this.capsBuf = device.createBuffer({ size: CAPS.size, usage: PARAMS });

@@ -418,7 +418,8 @@ export class Renderer {
     const subJobs = jobs.filter((j) => j.kind !== "point");
     const worldLines = worldLineMode(scene.doc);
     // a recorded frame needs lists sized by an earlier frame, and room for level 0 (else: paced)
-    const paced = !subJobs.every((j) => j.sized) || !this.begin(subJobs);
+    const paced = !subJobs.every((j) => j.sized) || !this.level0Fits(subJobs);
+    if (!paced) this.begin(subJobs);
     const timer = this.timer;
     timer.beginFrame();
     // 1. projection of the base vertices, every order
@@ -430,7 +431,6 @@ export class Renderer {
       if (og.obj.kind === "point") d.queue.writeBuffer(og.style!, this.pointStyleStruct.fields!.get("size")!, new Float32Array([og.obj.desc.size_px!, r.magnification ? 1 : 0]));
     }
     for (const j of jobs) {
-      d.queue.writeBuffer(j.infoProject, 0, packU32(PASS_INFO, { n: j.nBaseVerts, order: j.order }));
       cp.setBindGroup(0, this.frameGroup);
       cp.setBindGroup(1, this.group1(project, j.order));
       cp.setBindGroup(2, this.group2(project, j));
@@ -513,9 +513,9 @@ export class Renderer {
   /** Frames whose reports have not been read yet. */
   get reportsInFlight(): number { return this.inFlight.length; }
 
-  /** Between frames: read the reports that came back; true when one said that the last frame ran out of
-   * room (it was drawn coarser: draw it again, paced) — renderer.py draws such a frame again at once
-   * when it reads the image back. */
+  /** Between frames: read the reports that came back; true when one says that a frame ran out of room
+   * (it is on the canvas drawn coarser: draw it again, paced) — renderer.py draws such a frame again
+   * at once when it reads the image back. */
   poll(): boolean {
     this.collectReports();
     return this.lastJobs.some((j) => j.kind !== "point" && !j.released && !j.sized);
@@ -582,18 +582,13 @@ export class Renderer {
 
   /** Start of a frame's subdivision (subdivision.py Subdivider.begin): every job at its base counts,
    * level 0 sized on the host (its input is the base list); Plan, Report, PassInfo, Counters and Caps
-   * written. Returns whether level 0 refines every job within the lists' present capacity (else a
-   * paced frame must size it). stopLevel: levels from this one on are the last one (paced frames decide
-   * it on the host); undefined: a recorded frame, whose jobs record recordDepth() levels, the last of
+   * written. stopLevel: levels from this one on are the last one (paced frames decide it on the host); undefined: a recorded frame, whose jobs record recordDepth() levels, the last of
    * them ending the job. */
-  private begin(jobs: Job[], stopLevel?: number): boolean {
+  private begin(jobs: Job[], stopLevel?: number) {
     const d = this.device;
-    let fits = true;
     for (const j of jobs) {
       j.reset();
       j.recordLevels = this.recordDepth(j);
-      const [nv0, nc0, nd0] = worstCase(j.kind, true);
-      fits &&= j.nVerts + nv0 * j.nIn <= j.caps.verts && nc0 * j.nIn <= j.caps.work && nd0 * j.nIn <= j.caps.done && this.levelCap > 0;
       const [nv, nc, nd] = worstCase(j.kind, false);
       d.queue.writeBuffer(j.plan!, 0, packU32(PLAN, { new_verts: nv, children: nc, drawn: nd, level_cap: this.levelCap,
         kind: j.kind === "tri" ? KIND_TRI : KIND_LINE, stop_level: stopLevel ?? j.recordLevels }));
@@ -602,7 +597,15 @@ export class Renderer {
       d.queue.writeBuffer(j.counters!, 0, packU32(COUNTERS, { verts: j.nVerts }));
       this.writeLists(j);
     }
-    return fits;
+  }
+
+  /** Whether level 0 (its input: the base list) refines every job within the lists' present capacity, as
+   * a recorded frame needs (subdivision.py level0_fits; else a paced frame must size it). */
+  private level0Fits(jobs: Job[]): boolean {
+    return this.levelCap > 0 && jobs.every((j) => {
+      const [nv, nc, nd] = worstCase(j.kind, true), n = j.nBasePrims;
+      return j.nBaseVerts + nv * n <= j.caps.verts && nc * n <= j.caps.work && nd * n <= j.caps.done;
+    });
   }
 
   /** The levels after level 0 a recorded frame records for job j (subdivision.py record_depth): as deep

@@ -26,7 +26,7 @@ from ..scene.objects import DirectionalLight
 from ..wgsl_layout import bind_entries, layout_entries, pack_struct
 from .gpu import GPUFault, get_device, gpu_fault, max_binding_size
 from .projection import (FRAME_BYTES, PROJECT_WGSL, PVERT, ProjectionPass, TableBindings, dispatch_size, frame_uniform,
-                         pass_info, world_line_mode, world_lines)
+                         world_line_mode, world_lines)
 from .packing import DrawKind, chunks, object_kind, pack_wverts
 from .raster import MATERIAL, MESH_WGSL, POINT_STYLE, Draw, DrawPipeline, Raster
 from .subdivision import INDIRECT_OFFSETS, Budget, FrameReports, Job, Subdivider
@@ -291,15 +291,12 @@ class Renderer:
         """Take a frame's reports (FrameReport.read) into the jobs: their statistics, and more room where
         a recorded frame ran out of it. Returns False when some list had to grow."""
         rows, self._gpu_ms = result
-        ok = True
+        if paced:  # sized on the host: the report gives the counts it already knows
+            return True
         for j, counters, report in rows:
-            if j.released:
-                continue
-            if paced:  # sized on the host; the report gives the draw counts it already knows
-                continue
-            self.subdivider.apply_report(j, report, counters)
-            ok &= j.sized
-        return ok
+            if not j.released:
+                self.subdivider.apply_report(j, report, counters)
+        return all(j.sized for j, _, _ in rows if not j.released)
 
     def _frame_stats(self, ogs, orders, paced: bool) -> FrameStats:
         """The frame's statistics from its jobs (for a recorded frame without readback: as its latest
@@ -360,7 +357,9 @@ class Renderer:
         jobs = [j for og in ogs for k in orders for j in og.jobs[k]]
         sub_jobs = [j for j in jobs if j.kind != DrawKind.POINT]
         # a recorded frame needs lists sized by an earlier frame, and room for level 0 (else: paced)
-        paced = paced or not all(j.sized for j in sub_jobs) or not self.subdivider.begin(sub_jobs)
+        paced = paced or not all(j.sized for j in sub_jobs) or not self.subdivider.level0_fits(sub_jobs)
+        if not paced:
+            self.subdivider.begin(sub_jobs)
         timer = self._timer
         timer.begin_frame()
         # 1. projection of the base vertices, every order
@@ -372,7 +371,6 @@ class Renderer:
                 d.queue.write_buffer(og.style, POINT_STYLE.offset("size"), struct.pack("f", og.obj.material.size_px) +
                                      struct.pack("f", 1.0 if scene.magnification else 0.0))
         for j in jobs:
-            d.queue.write_buffer(j.info_project, 0, pass_info(j.n_base_verts, j.order))
             cp.set_bind_group(0, self.frame_group)
             cp.set_bind_group(1, self.tables.group(j.order))
             cp.set_bind_group(2, self._project_group(j))
@@ -443,7 +441,6 @@ class Renderer:
         d.queue.write_buffer(self.frame_buf, 0, frame_uniform(camera, 1.0, self.cull_px, self.flat, lines, (order,)))
         job = Job(d, Budget(1 << 30, max_binding_size(), 16), DrawKind.POINT, order,
                   pack_wverts(pts, line_id=len(lines)), None)
-        d.queue.write_buffer(job.info_project, 0, pass_info(len(pts), order))
         enc = d.create_command_encoder()
         cp = enc.begin_compute_pass()
         cp.set_pipeline(self.projection.pipeline_for(world_line_mode(lines)))

@@ -127,7 +127,9 @@ class Job:
         self.n_base_verts = len(wverts)
         self.n_base_prims = 0 if prims is None else len(prims)
         self.info = device.create_buffer(size=len(pass_info(0, 0)), usage=_PARAMS)
-        self.info_project = device.create_buffer(size=len(pass_info(0, 0)), usage=_PARAMS)  # the projection's
+        # the projection's PassInfo: fixed for the job (level 0's is written in the same submit)
+        self.info_project = device.create_buffer(size=len(pass_info(0, 0)), usage=_PARAMS)
+        device.queue.write_buffer(self.info_project, 0, pass_info(self.n_base_verts, order))
         self.caps_buf = device.create_buffer(size=CAPS.size, usage=_PARAMS)
         self.counters = device.create_buffer(size=COUNTERS.size, usage=_USAGE)
         self.plan = self.report = self.indirect = None
@@ -140,9 +142,6 @@ class Job:
         self.sized = False
         self.released = False
         self.record_levels = 0  # the levels after level 0 a recorded frame records (Subdivider.record_depth)
-        #: the latest subdivision results that came back: verts, done, culled, fans, levels, budget_hit
-        self.reported = {"verts": self.n_base_verts, "done": 0, "culled": 0, "fans": 0, "levels": 0,
-                         "budget_hit": False}
         self.bufs: dict[str, object] = {}
         self.caps = {"verts": 0, "work": 0, "done": 0}
         self.project_group = None  # (buffer key, bind group) of the projection pass (Renderer._project_group)
@@ -177,6 +176,8 @@ class Job:
             self._initial("done", self.n_base_prims * 2, self.n_base_prims * (2 if kind == "line" else 1))
         self.groups = None
         self.reset()
+        #: the latest subdivision results that came back: verts, done, culled, fans, levels, budget_hit
+        self.keep_results()
 
     # -- buffers -----------------------------------------------------------------------------------
     def _initial(self, what: str, wanted: int, needed: int) -> None:
@@ -267,6 +268,11 @@ class Job:
         self.levels = 0
         self.budget_hit = False
         self.src = "base"  # current input list: 'base', 'work_a' or 'work_b'
+
+    def keep_results(self) -> None:
+        """Keep this frame's subdivision results (`reported`: what the frame statistics show)."""
+        self.reported = {"verts": self.n_verts, "done": self.n_done, "culled": self.n_culled, "fans": self.n_fans,
+                         "levels": self.levels, "budget_hit": self.budget_hit}
 
     def dst(self) -> str:
         return "work_b" if self.src == "work_a" else "work_a"
@@ -398,19 +404,25 @@ class Subdivider:
         self.device.queue.write_buffer(j.caps_buf, 0, pack_struct(CAPS, _PROJECT_WGSL, verts=j.caps["verts"],
                                                                   work=j.caps["work"], done=j.caps["done"]))
 
-    def begin(self, jobs: list[Job], stop_level: int | None = None) -> bool:
+    def level0_fits(self, jobs: list[Job]) -> bool:
+        """Whether level 0 (its input: the base list) refines every job within the lists' present capacity,
+        as a recorded frame needs (else a paced frame must size it)."""
+        def fits(j: Job) -> bool:
+            new_verts, children, drawn = worst_case(j.kind, True)
+            n = j.n_base_prims
+            return (j.n_base_verts + new_verts * n <= j.caps["verts"] and children * n <= j.caps["work"]
+                    and drawn * n <= j.caps["done"])
+
+        return self.level_cap > 0 and all(fits(j) for j in jobs)
+
+    def begin(self, jobs: list[Job], stop_level: int | None = None) -> None:
         """Start of a frame's subdivision: every job at its base counts, level 0 sized on the host (its
-        input is the base list). Returns whether level 0 refines every job within the lists' present
-        capacity (else a paced frame must size it). stop_level: levels from this one on are the last one
-        (paced frames decide it on the host); None: a recorded frame, whose jobs record the levels their
-        latest frame needed and one more (record_depth), the last of them ending the job."""
-        fits = True
+        input is the base list). stop_level: levels from this one on are the last one (paced frames
+        decide it on the host); None: a recorded frame, whose jobs record the levels their latest frame
+        needed and one more (record_depth), the last of them ending the job."""
         for j in jobs:
             j.reset()
             j.record_levels = self.record_depth(j)
-            new_verts, children, drawn = worst_case(j.kind, True)
-            fits &= (j.n_verts + new_verts * j.n_in <= j.caps["verts"] and children * j.n_in <= j.caps["work"]
-                     and drawn * j.n_in <= j.caps["done"]) and self.level_cap > 0
             nv, nc, nd = worst_case(j.kind, False)
             self.device.queue.write_buffer(j.plan, 0, pack_struct(
                 PLAN, _ARGS_WGSL, new_verts=nv, children=nc, drawn=nd, level_cap=self.level_cap,
@@ -420,7 +432,6 @@ class Subdivider:
             self.device.queue.write_buffer(j.info, 0, pass_info(j.n_in, j.order, LEVEL_CONTINUE, j.n_edges))
             self.device.queue.write_buffer(j.counters, 0, counters_bytes(j.n_verts, 0, 0, 0, 0))
             self._write_lists(j)
-        return fits
 
     def _dispatch_level0(self, cp, frame_group, j: Job, world_lines) -> None:
         cp.set_bind_group(0, frame_group)
@@ -468,7 +479,7 @@ class Subdivider:
         return min(self.level_cap, j.reported["levels"] + 1)
 
     def record(self, cp, frame_group, jobs: list[Job], world_lines=True) -> None:
-        """The levels of every job into the compute pass cp (after begin() returned True; record_depth
+        """The levels of every job into the compute pass cp (after level0_fits() and begin(); record_depth
         of them): nothing is read back; a level that finds no room, or the last one recorded while work
         is left, ends its job, and the job's Report says so."""
         for j in jobs:
@@ -497,8 +508,7 @@ class Subdivider:
         for j in jobs:
             self._dispatch_finish(cp, frame_group, j)
             j.sized = True
-            j.reported = {"verts": j.n_verts, "done": j.n_done, "culled": j.n_culled, "fans": j.n_fans,
-                          "levels": j.levels, "budget_hit": j.budget_hit}
+            j.keep_results()
         cp.end()
         self.device.queue.submit([enc.finish()])
 
@@ -596,8 +606,7 @@ class Subdivider:
                     j.budget_hit = True
                     if report["overflow"]:
                         j.ensure(what, want[what], keep, force=True)
-        j.reported = {"verts": j.n_verts, "done": j.n_done, "culled": j.n_culled, "fans": j.n_fans,
-                      "levels": j.levels, "budget_hit": j.budget_hit}
+        j.keep_results()
 
 
 def read_report(data: bytes) -> dict:
