@@ -409,7 +409,8 @@ def world_to_sky(d, theta_obs, phi_obs=0.0) -> tuple[np.ndarray, np.ndarray]:
 class KerrRay:
     """A null geodesic followed by ray_ode, at the integrator's steps.
 
-    status: "horizon" (reached r < r₊(1 + 1e-6)), "escape" (reached r > r_max) or "undecided"
+    status: "horizon" (reached r < r₊(1 + 1e-6)), "escape" (reached r > r_max), "crossing" (reached r_cross;
+    see ray_ode) or "undecided"
     (length_max reached, e.g. a ray on the photon shell, or the integrator failed: see message).
     E, L, Q: energy −p_t, angular momentum p_φ and Carter constant of the physical photon, for the
     momentum normalised so that the ZAMO at the start measures energy 1 (λ = L/E, η = Q/E²).
@@ -448,7 +449,8 @@ class KerrRay:
         return self.positions[-1]
 
 
-def ray_ode(chi, x0, d0, backward=True, r_max=None, rtol=1e-12, atol=1e-12, length_max=None) -> KerrRay:
+def ray_ode(chi, x0, d0, backward=True, r_max=None, rtol=1e-12, atol=1e-12, length_max=None,
+            r_cross=None, crossing=1) -> KerrRay:
     """Follow a null geodesic of the Kerr metric from a world point in a ZAMO-frame direction (reference).
 
     χ: spin.  x0: world position (3,), Boyer–Lindquist r = |x0| > r₊(1 + 1e-6).  d0: world direction
@@ -457,7 +459,8 @@ def ray_ode(chi, x0, d0, backward=True, r_max=None, rtol=1e-12, atol=1e-12, leng
     (p^(a) = (1, −d0)); backward=False: the photon leaves x0 in direction d0 (p^(a) = (1, d0)).
     r_max: escape radius (default max(1000, 2|x0|)); rtol, atol: DOP853 tolerances; length_max: the
     longest path followed, in the time τ below (≈ affine length; default 10 r_max + 1000, some
-    hundred turns on the photon shell), after which the ray is "undecided".
+    hundred turns on the photon shell), after which the ray is "undecided".  r_cross: stop instead at
+    the crossing number `crossing` (1, 2, …) of the sphere r = r_cross, status "crossing".
 
     Physics: Carter's separated Hamiltonian H = ½ g^{μν} p_μ p_ν = [Δp_r² − P²/Δ + p_θ² + (L/sin θ −
     a_K E sin θ)²]/(2Σ), P = (r² + a_K²)E − a_K L, whose flow in Mino time σ (dλ = Σ dσ, Mino 2003)
@@ -545,24 +548,29 @@ def ray_ode(chi, x0, d0, backward=True, r_max=None, rtol=1e-12, atol=1e-12, leng
     def hit_rmax(_tau, y):
         return y[0] - r_max
 
+    def hit_cross(_tau, y):
+        return y[0] - (r_cross if r_cross is not None else -1.0)
+
     hit_horizon.terminal, hit_horizon.direction = True, -1.0
     hit_rmax.terminal, hit_rmax.direction = True, 1.0
+    hit_cross.terminal, hit_cross.direction = int(crossing), 0.0
     y0 = np.concatenate([[r0, w0], m0, v0, [0.0, 0.0, 0.0, 0.0]])
     tau_max = 10.0 * r_max + 1000.0 if length_max is None else float(length_max)
     opts = dict(method="DOP853", rtol=rtol, atol=atol)
-    sol = solve_ivp(rhs, (0.0, tau_max), y0, events=(hit_horizon, hit_rmax), **opts)
+    sol = solve_ivp(rhs, (0.0, tau_max), y0, events=(hit_horizon, hit_rmax, hit_cross), **opts)
     ys, taus = sol.y.T, sol.t
     status = "undecided"
-    for which, name, r_target in ((0, "horizon", r_stop), (1, "escape", r_max)):
-        if sol.status == 1 and len(sol.t_events[which]):
+    ends = ((0, "horizon", r_stop), (1, "escape", r_max), (2, "crossing", r_cross))
+    for which, name, r_target in ends:
+        if sol.status == 1 and len(sol.t_events[which]) >= (int(crossing) if which == 2 else 1):
             status = name
             # the solver's last point is the dense-output interpolant at the event: replace it by a
             # proper integration from the last step, then Newton on r(τ) = r_target
             ys, taus = ys[:-1], taus[:-1]
-            if taus[-1] == sol.t_events[which][0]:
+            if taus[-1] == sol.t_events[which][-1]:
                 break
             tau_e, y_e = taus[-1], ys[-1]
-            target = sol.t_events[which][0]
+            target = sol.t_events[which][-1]
             for _ in range(3):
                 if target != tau_e:
                     y_e = solve_ivp(rhs, (tau_e, target), y_e, **opts).y[:, -1]
