@@ -1,8 +1,12 @@
-"""`bhraster solve [--method exact|table]`: light rays for CSV rows on standard input
+"""`bhraster solve [--method exact|table] [--spin CHI]`: light rays for CSV rows on standard input
 (the documented contract, docs/conventions.md).
 
 Input header `p,phi_deg,v,order`; output header adds psi_deg, gamma_deg, length, time, redshift,
-magnification.  A ray that does not exist (radii outside 1.01…500) gives empty fields.  Malformed
+magnification.  A ray that does not exist (radii outside 1.01…500) gives empty fields.  With
+`--spin CHI` the hole spins (Kerr): the input header is `p,theta_p_deg,phi_deg,v,theta_v_deg,order`
+and the output adds alpha_deg, beta_deg (where the viewer sees the ray), psi_deg, gamma_deg,
+emit_alpha_deg, emit_beta_deg (the emission direction at P), length, time, redshift, magnification
+(bhraster.physics.kerr_rays; docs/physics.md).  Malformed
 input: exit status 2, one line on standard error naming the row and the problem, nothing on
 standard output (all input is validated before anything is written).
 """
@@ -18,6 +22,9 @@ from ..errors import InputError
 
 IN_HEADER = ["p", "phi_deg", "v", "order"]
 OUT_HEADER = IN_HEADER + ["psi_deg", "gamma_deg", "length", "time", "redshift", "magnification"]
+KERR_IN_HEADER = ["p", "theta_p_deg", "phi_deg", "v", "theta_v_deg", "order"]
+KERR_OUT_HEADER = KERR_IN_HEADER + ["alpha_deg", "beta_deg", "psi_deg", "gamma_deg", "emit_alpha_deg",
+                                    "emit_beta_deg", "length", "time", "redshift", "magnification"]
 
 
 def add_parser(sub):
@@ -26,6 +33,9 @@ def add_parser(sub):
     p.add_argument("--method", choices=("exact", "table"), default="exact",
                    help="exact: the closed-form solver (default); table: the renderer's tables and "
                         "float32 interpolation, exactly as the GPU computes them")
+    p.add_argument("--spin", type=float, default=None, metavar="CHI",
+                   help="a spinning hole of spin CHI = J/M^2 (0 to 0.998): Kerr rays, with the input "
+                        "header p,theta_p_deg,phi_deg,v,theta_v_deg,order (exact method only)")
     p.add_argument("--table-size", default="default", help=argparse_hidden())
     p.set_defaults(func=run)
     return p
@@ -137,14 +147,94 @@ def read_stdin() -> str:
         raise InputError(f"row {row}: not UTF-8 text (byte {e.start})") from None
 
 
+def parse_kerr_rows(text):
+    """(raw rows, array (N, 6) of p, θ_P, φ, v, θ_V in radians and order) from Kerr CSV text."""
+    reader = csv.reader(io.StringIO(text))
+    try:
+        header = next(reader, None)
+        want = ",".join(KERR_IN_HEADER)
+        if header is None:
+            raise InputError(f"row 1: empty input, expected the header {want}")
+        if [h.strip() for h in header] != KERR_IN_HEADER:
+            raise InputError(f"row 1: with --spin the header must be {want}, got {','.join(header)!r}")
+        raw, vals = [], []
+        for lineno, row in enumerate(reader, start=2):
+            if not row or all(not c.strip() for c in row):
+                continue
+            if len(row) != 6:
+                raise InputError(f"row {lineno}: expected 6 fields ({want}), got {len(row)}")
+            cells = [c.strip() for c in row]
+            try:
+                nums = [float(c) for c in cells[:5]]
+            except ValueError:
+                raise InputError(f"row {lineno}: p, theta_p_deg, phi_deg, v and theta_v_deg must be numbers, "
+                                 f"got {','.join(cells[:5])!r}") from None
+            for name, x in zip(KERR_IN_HEADER, nums):
+                if not math.isfinite(x):
+                    raise InputError(f"row {lineno}: {name} is not a finite number ({x})")
+            if not 0.0 <= nums[1] <= 180.0:
+                raise InputError(f"row {lineno}: theta_p_deg must lie in [0, 180], got {nums[1]}")
+            if not 0.0 < nums[4] < 180.0:
+                raise InputError(f"row {lineno}: theta_v_deg must lie strictly between 0 and 180 (the "
+                                 f"viewer's ZAMO frame is singular on the spin axis), got {nums[4]}")
+            try:
+                order = int(cells[5])
+            except ValueError:
+                raise InputError(f"row {lineno}: order must be an integer 0-3, got {cells[5]!r}") from None
+            if order not in (0, 1, 2, 3):
+                raise InputError(f"row {lineno}: order must be 0, 1, 2 or 3, got {order}")
+            raw.append(cells)
+            vals.append((nums[0], math.radians(nums[1]), math.radians(nums[2]), nums[3], math.radians(nums[4]),
+                         order))
+    except csv.Error as e:
+        raise InputError(f"row {reader.line_num}: malformed CSV ({e})") from None
+    return raw, np.array(vals, dtype=np.float64).reshape(-1, 6)
+
+
+def compute_kerr(chi, rows):
+    """(N, 10) float64 columns of KERR_OUT_HEADER after the input; NaN where no ray is found or a
+    radius lies outside (r₊(1 + 1e-6), 500]."""
+    from .. import R_MAX
+    from ..physics import kerr
+    from ..physics.kerr_rays import solve_kerr
+
+    out = np.full((len(rows), 10), np.nan)
+    r_min = kerr.horizon_radius(chi) * (1.0 + kerr.HORIZON_MARGIN)
+    for i, (p, th_p, phi, v, th_v, order) in enumerate(rows):
+        if not (r_min < p <= R_MAX and r_min < v <= R_MAX):
+            continue
+        x_p = p * np.array([math.sin(th_p) * math.cos(phi), math.sin(th_p) * math.sin(phi), math.cos(th_p)])
+        x_v = v * np.array([math.sin(th_v), 0.0, math.cos(th_v)])
+        sol = solve_kerr(chi, x_p, x_v, int(order))
+        if sol is None:
+            continue
+        ea, eb = kerr.world_to_sky(sol.emit, th_p, phi)
+        out[i] = [math.degrees(sol.alpha), math.degrees(sol.beta), math.degrees(sol.psi),
+                  math.degrees(sol.gamma), math.degrees(float(ea)), math.degrees(float(eb)), sol.length,
+                  sol.time, sol.redshift, sol.magnification]
+    return out
+
+
 def run(args):
     text = read_stdin()
-    raw, p, phi, v, order = parse_rows(text)
-    out = compute(p, phi, v, order, args.method, args.table_size)
+    if args.spin is not None:
+        from ..physics.kerr import check_spin
+
+        chi = check_spin(args.spin)
+        if args.method != "exact":
+            raise InputError("--spin needs --method exact: the renderer's tables are for a hole without spin")
+        raw, rows = parse_kerr_rows(text)
+        out = compute_kerr(chi, rows)
+        header = KERR_OUT_HEADER
+    else:
+        raw, p, phi, v, order = parse_rows(text)
+        out = compute(p, phi, v, order, args.method, args.table_size)
+        header = OUT_HEADER
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(OUT_HEADER)
+    w.writerow(header)
     for cells, row in zip(raw, out):
         w.writerow(cells + [_fmt(x) for x in row])
     sys.stdout.write(buf.getvalue())
     return 0
+
