@@ -1,6 +1,6 @@
 """The exact solver ``bhraster.physics.solve_rays`` against an independent ODE-shooting reference.
 
-Default run: 48 seeded random points + every eighth stress point (about 20 s of reference
+Default run: 24 seeded random points + every twelfth stress point (about 10 s of reference
 integration on one core), an independent sample that keeps the suite short.  Full benchmark (>= 2000 random + all stress points):
 ``BHRASTER_FULL=1 python -m pytest -m slow tests/test_physics_vs_ode.py`` or
 ``python -m tests.reference.ode --compare 2000 --json``.
@@ -27,8 +27,8 @@ if str(_ROOT) not in sys.path:
 from tests.reference import ode as ref  # noqa: E402
 
 LIMITS = ref.LIMITS
-N_DEFAULT = 48
-STRESS_STRIDE = 8
+N_DEFAULT = 24
+STRESS_STRIDE = 12
 N_FULL = 2000
 SEED = 20261212
 
