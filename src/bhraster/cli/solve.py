@@ -205,7 +205,8 @@ def compute_kerr(chi, rows):
             continue
         x_p = p * np.array([math.sin(th_p) * math.cos(phi), math.sin(th_p) * math.sin(phi), math.cos(th_p)])
         x_v = v * np.array([math.sin(th_v), 0.0, math.cos(th_v)])
-        sol = solve_kerr(chi, x_p, x_v, int(order))
+        with np.errstate(divide="ignore", invalid="ignore"):  # degenerate rows come out as NaN
+            sol = solve_kerr(chi, x_p, x_v, int(order))
         if sol is None:
             continue
         ea, eb = kerr.world_to_sky(sol.emit, th_p, phi)

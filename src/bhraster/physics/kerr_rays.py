@@ -53,6 +53,7 @@ QUAD_TOL = 1e-13  # relative tolerance of the radial quadratures
 MISS_TOL = 1e-13  # converged when the ray passes within this (radians on the sphere r = |P|) of P
 FD_STEP = 1e-7  # step in α, β (radians) of the finite-difference Jacobian
 SPIN_STEP = 0.1  # continuation step, as a share of the path from the Schwarzschild problem
+AXIS_NUDGE = 1e-12  # a point P on the spin axis is solved this far (radians) off it, towards V
 SEED_RADIUS = 1.1  # P and V are moved out to at least this radius for the Schwarzschild seed
 
 
@@ -178,15 +179,23 @@ class _Angular:
     s_half: float
     c_fixed: float = 0.0
 
+    def _passes(self, target, offset):
+        """How many times the phase crosses F = offset + 2jK between V and F = target: passes over
+        the axis of a ray with λ = 0."""
+        k2 = 2.0 * self.k_full
+        return abs(math.floor((target - offset) / k2) - math.floor((self.f0 - offset) / k2))
+
     def _pi_n(self):
         if self.kind == "ordinary":
             return self.u_plus
+        if self.one_minus_u_plus == 0.0:  # λ = 0: Π is not used (see at)
+            return 0.0
         return -(self.u_plus - self.u_minus) / self.one_minus_u_plus
 
     def _one_minus_n_sin2(self, s, c):
         if self.kind == "ordinary":
             return c * c + self.one_minus_u_plus * s * s
-        return 1.0 + (self.u_plus - self.u_minus) / self.one_minus_u_plus * s * s
+        return 1.0 - self._pi_n() * s * s
 
     def integrals(self, j, s, c):
         """(F, Π, D) at ϑ = jπ + ϑ′ (sin ϑ′ = s, cos ϑ′ = c), continued over whole periods."""
@@ -198,11 +207,12 @@ class _Angular:
                 2 * j * d_full + _leg_d(s, c, self.m))
 
     def at(self, s_mino):
-        """(cos θ, sign of the forward photon's dθ at that point, λ∫ds/sin²θ, ∫cos²θ ds) after backward
-        Mino time s from V."""
+        """(cos θ, sin θ, sign of the forward photon's dθ at that point, λ∫ds/sin²θ, ∫cos²θ ds) after
+        backward Mino time s from V.  sin θ is formed from the phase, without cancellation next to the
+        axis: sin²θ = (1 − u₊) sin²ϑ + cos²ϑ (ordinary), (1 − u₊) + (u₊ − u₋) sin²ϑ (vortical)."""
         if self.kind == "fixed":
-            return self.c_fixed, 0.0, (self.lam * s_mino / (1.0 - self.c_fixed ** 2) if self.lam else 0.0), \
-                self.c_fixed ** 2 * s_mino
+            return self.c_fixed, math.sqrt(1.0 - self.c_fixed ** 2), 0.0, \
+                (self.lam * s_mino / (1.0 - self.c_fixed ** 2) if self.lam else 0.0), self.c_fixed ** 2 * s_mino
         sign = 1.0 if self.rate >= 0.0 else -1.0
         target = self.f0 + self.rate * s_mino
         j, s, c = _invert_f(target, self.m, self.k_full)
@@ -212,19 +222,23 @@ class _Angular:
         sin_phase = s * (-1.0 if j % 2 else 1.0)
         if self.kind == "ordinary":
             cos_theta = math.sqrt(self.u_plus) * sin_phase
+            sin_theta = math.sqrt(self.one_minus_u_plus * s * s + c * c)
             th_sign = sign * (1.0 if cos_phase >= 0.0 else -1.0)
             if self.lam == 0.0:  # a polar ray: φ turns by π at each pass over the axis (ϑ = π/2 + jπ)
-                passes = abs(math.floor(target / (2 * self.k_full)) - math.floor(self.f0 / (2 * self.k_full)))
-                phi_ang = math.pi * passes
+                phi_ang = math.pi * self._passes(target, self.k_full)
             else:
                 phi_ang = self.lam * sign * (p1 - self.pi0) / scale
             g_c2 = sign * self.u_plus * (d1 - self.d0) / scale
         else:
             cos_theta = self.hemi * math.sqrt(max(self.u_plus - (self.u_plus - self.u_minus) * s * s, 0.0))
-            phi_ang = self.lam * sign * (p1 - self.pi0) / (scale * self.one_minus_u_plus)
+            sin_theta = math.sqrt(self.one_minus_u_plus + (self.u_plus - self.u_minus) * s * s)
+            if self.lam == 0.0:  # over the axis at ϑ = jπ
+                phi_ang = math.pi * self._passes(target, 0.0)
+            else:
+                phi_ang = self.lam * sign * (p1 - self.pi0) / (scale * self.one_minus_u_plus)
             g_c2 = sign * (self.u_plus * (f1 - self.f0) - (self.u_plus - self.u_minus) * (d1 - self.d0)) / scale
             th_sign = -sign * self.hemi * (1.0 if sin_phase * cos_phase >= 0.0 else -1.0)
-        return cos_theta, th_sign, phi_ang, g_c2
+        return cos_theta, sin_theta, th_sign, phi_ang, g_c2
 
 
 def _make(kind, lam, m, rate, sin0, cos0, u_plus, u_minus, one_minus, hemi, s_half_of):
@@ -269,8 +283,9 @@ def _angular(ak, lam, eta, p_th, theta_o, n_th):
     cos0 = math.sqrt(max(c2 - u_minus, 0.0))
     norm = math.hypot(sin0, cos0)
     hemi = 1.0 if c_o >= 0.0 else -1.0
+    # 1 − u₊ without cancellation: a²(1 − u₊)(1 − u₋) = λ² (the quadratic in c² at c² = 1)
     return _make("vortical", lam, k, -hemi * nu * rate, sin0 / norm, cos0 / norm, u_plus, u_minus,
-                 1.0 - u_plus, hemi, lambda kf: kf / rate)
+                 lam * lam / (aa * (1.0 - u_minus)), hemi, lambda kf: kf / rate)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -371,7 +386,7 @@ class Crossing:
 
     leg: 1 before the radial turning point, 2 after it.  s: Mino time from V; psi: angular phase
     π s/s_½ (module docstring), whose floor over π is the image order; cos_theta, phi (radians,
-    unwrapped from φ_V = 0), t: coordinate time of P minus that of V (negative); affine: affine length
+    unwrapped from φ_V = 0), sin_theta (accurate next to the axis), t: coordinate time of P minus that of V (negative); affine: affine length
     (E = 1); sign_r, sign_theta: signs of dr and dθ of the forward photon at P.
     """
 
@@ -379,6 +394,7 @@ class Crossing:
     s: float
     psi: float
     cos_theta: float
+    sin_theta: float
     phi: float
     t: float
     affine: float
@@ -387,7 +403,7 @@ class Crossing:
 
     def unit(self) -> np.ndarray:
         """World unit vector of the crossing's position."""
-        st = math.sqrt(max(1.0 - self.cos_theta ** 2, 0.0))
+        st = self.sin_theta
         return np.array([st * math.cos(self.phi), st * math.sin(self.phi), self.cos_theta])
 
 
@@ -425,13 +441,13 @@ def follow(chi, r_o, theta_o, alpha, beta, r_s):
     crossings = []
     for index, radial, fwd_r in out:
         s = float(radial[0])
-        cos_theta, th_sign, phi_ang, g_c2 = ang.at(s)
+        cos_theta, sin_theta, th_sign, phi_ang, g_c2 = ang.at(s)
         aa = ak * ak
         phi = -(float(radial[1]) + phi_ang)
         t = -(float(radial[2]) + (ak * lam - aa) * s + aa * g_c2)
         affine = float(radial[3]) + aa * g_c2
         psi = math.pi * s / ang.s_half if math.isfinite(ang.s_half) else 0.0
-        crossings.append(Crossing(index, s, psi, cos_theta, phi, t, affine, fwd_r, th_sign))
+        crossings.append(Crossing(index, s, psi, cos_theta, sin_theta, phi, t, affine, fwd_r, th_sign))
     return crossings
 
 
@@ -569,7 +585,8 @@ def solve_kerr(chi, x_p, x_v, order) -> KerrSolution | None:
     """The ray of image order k from the world point x_p to a ZAMO viewer at x_v (module docstring).
 
     χ: spin (0 … 0.998); x_p, x_v: world positions (Boyer–Lindquist mapped like spherical coordinates,
-    outside the horizon; V off the spin axis and, with its azimuth rotated to 0, at θ_V); order: 0–3.
+    outside the horizon; V off the spin axis; P on the axis is taken 1e-12 rad off it, towards V, where
+    its ZAMO frame is defined); order: 0–3.
     Returns None when no ray of that order is found (none exists, or P sits on a caustic).
     """
     chi = check_spin(chi)
@@ -588,6 +605,8 @@ def solve_kerr(chi, x_p, x_v, order) -> KerrSolution | None:
     rot = np.array([[math.cos(-ph_o), -math.sin(-ph_o), 0.0], [math.sin(-ph_o), math.cos(-ph_o), 0.0],
                     [0.0, 0.0, 1.0]])
     x_p, x_v = rot @ x_p, rot @ x_v
+    if math.hypot(x_p[0], x_p[1]) < AXIS_NUDGE * r_s:  # on the axis P's ZAMO frame is singular
+        x_p = r_s * np.array([math.sin(AXIS_NUDGE), 0.0, math.copysign(math.cos(AXIS_NUDGE), x_p[2])])
     target = x_p / r_s
     basis = _perp_basis(target)
     # the Schwarzschild problem first, with P and V moved out to r >= SEED_RADIUS when they lie
@@ -771,7 +790,7 @@ def _solution(chi, r_o, th_o, ab, r_s, target, leg, basis, cr, miss, x_p, x_v, r
     """Assemble the KerrSolution of a converged ray (directions rotated back to the world frame)."""
     ak = chi * M
     lam, eta, _, _, _ = constants_at_viewer(chi, r_o, th_o, ab[0], ab[1])
-    th_s = math.acos(max(-1.0, min(1.0, cr.cos_theta)))
+    th_s = math.atan2(cr.sin_theta, cr.cos_theta)
     ph_s = math.atan2(target[1], target[0])
     from .kerr import zamo_direction
 
@@ -828,4 +847,4 @@ def _magnification(chi, r_o, th_o, ab, r_s, leg, frame_p, n_p, x_p, x_v, phase):
         cols.append(xi)
     area = float(np.linalg.norm(np.cross(cols[0], cols[1]))) / math.cos(ab[1])
     dist2 = float(np.sum((x_p - x_v) ** 2))
-    return dist2 / area
+    return dist2 / area if area > 0.0 else math.nan  # area 0: P on top of V
