@@ -293,6 +293,7 @@ def _angular(ak, lam, eta, p_th, theta_o, n_th):
 
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
+MAX_INTERVALS = 4096  # an adaptive quadrature that needs more intervals than this gives NaN
 
 
 def _adaptive(g, a, b, tol=QUAD_TOL):
@@ -301,7 +302,8 @@ def _adaptive(g, a, b, tol=QUAD_TOL):
     Each interval's 16-point value is compared with the sum over its two halves; an interval is
     accepted, with the halves' sum, when the difference is below tol times the running total (per
     component, max-norm) scaled by the interval's share of [a, b]; otherwise both halves are refined.
-    All pending intervals are evaluated in one call of g.
+    All pending intervals are evaluated in one call of g.  A non-finite value of g, or more than
+    MAX_INTERVALS pending intervals, gives NaN (the ray is then treated as not reaching r).
     """
     width = b - a
     pending = [(a, b)]
@@ -310,6 +312,8 @@ def _adaptive(g, a, b, tol=QUAD_TOL):
     for _ in range(60):
         if not pending:
             break
+        if len(pending) > MAX_INTERVALS:  # not converging (a singular integrand): no answer
+            return np.full(4, np.nan)
         ends = np.array([(lo, hi) for lo, hi in pending])
         mids = 0.5 * (ends[:, 0] + ends[:, 1])
         pieces = np.concatenate([ends[:, :1], mids[:, None], mids[:, None], ends[:, 1:]], axis=1).reshape(-1, 2)
@@ -317,6 +321,8 @@ def _adaptive(g, a, b, tol=QUAD_TOL):
         centre = 0.5 * (pieces[:, 1] + pieces[:, 0])
         x = (centre[:, None] + half[:, None] * _GL_X[None, :]).ravel()
         vals = g(x).reshape(4, len(pieces), len(_GL_X))
+        if not np.all(np.isfinite(vals)):
+            return np.full(4, np.nan)
         halves = np.einsum("kpn,n->kp", vals, _GL_W) * half[None, :]
         left, right = halves[:, 0::2], halves[:, 1::2]
         finer = left + right
@@ -440,6 +446,8 @@ def follow(chi, r_o, theta_o, alpha, beta, r_s):
             out.append((2, to_turn + _from_turning_point(ak, lam, eta, roots, turn, r_s), -fwd))
     crossings = []
     for index, radial, fwd_r in out:
+        if not np.all(np.isfinite(radial)):
+            continue
         s = float(radial[0])
         cos_theta, sin_theta, th_sign, phi_ang, g_c2 = ang.at(s)
         aa = ak * ak
