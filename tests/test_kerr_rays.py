@@ -159,3 +159,27 @@ def test_solve_cli_with_spin(monkeypatch, capsys):
         assert len(err.strip().split("\n")) == 1
     rc, out, err = run_cli(["solve", "--spin", "0.9", "--method", "table"], rows, monkeypatch, capsys)
     assert rc == 2 and out == "" and "--method exact" in err
+
+
+def test_higher_orders_converge_on_the_independent_shadow_edge():
+    """The images of orders 1, 2, 3 of a point behind the hole lie outside the shadow's edge of
+    kerr.critical_curve (photon-shell constants through the viewer's ZAMO tetrad, computed without
+    the solver), each closer than the last, the order-3 image within 2e-4 rad of it."""
+    chi, th_v = 0.9, math.radians(60.0)
+    x_v = spherical(30.0, 60.0, 0.0)
+    cc = kerr.critical_curve(chi, 30.0, th_v, 4096)
+    edge = np.stack([cc.alpha, cc.beta], axis=1)
+    centre = edge.mean(axis=0)
+
+    def outside_distance(sol):
+        ab = np.array([sol.alpha, sol.beta])
+        d = np.min(np.linalg.norm(edge - ab, axis=1))
+        # outside when farther from the centre than the edge point in the same direction
+        ang = np.arctan2(*(edge - centre).T[::-1])
+        a = math.atan2(ab[1] - centre[1], ab[0] - centre[0])
+        i = int(np.argmin(np.abs(np.angle(np.exp(1j * (ang - a))))))
+        return d if np.linalg.norm(ab - centre) > np.linalg.norm(edge[i] - centre) else -d
+
+    x_p = spherical(50.0, 100.0, 160.0)
+    d = [outside_distance(kr.solve_kerr(chi, x_p, x_v, k)) for k in (1, 2, 3)]
+    assert 0.0 < d[2] < d[1] < d[0] and d[1] < 2e-3 and d[2] < 2e-4, d

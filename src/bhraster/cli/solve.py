@@ -47,49 +47,74 @@ def argparse_hidden():
     return argparse.SUPPRESS
 
 
-def parse_rows(text):
-    """(raw rows, p, phi_rad, v, order) from CSV text; InputError naming row and problem."""
+def read_rows(text, header, context=""):
+    """(line number, raw cells, numbers, image order) per data row of CSV text whose header is
+    `header`: every column a number but the last, the image order 0-3.  Blank rows are skipped;
+    InputError naming the row and the problem (context: words before "header" in that message)."""
     reader = csv.reader(io.StringIO(text))
+    want = ",".join(header)
+    names = header[:-1]
     try:
-        return _parse_rows(reader)
+        first = next(reader, None)
+        if first is None:
+            raise InputError(f"row 1: empty input, expected the header {want}")
+        if [h.strip() for h in first] != header:
+            raise InputError(f"row 1: {context}header must be {want}, got {','.join(first)!r}")
+        rows = []
+        for lineno, row in enumerate(reader, start=2):
+            if not row or all(not c.strip() for c in row):
+                continue
+            if len(row) != len(header):
+                raise InputError(f"row {lineno}: expected {len(header)} fields ({want}), got {len(row)}")
+            cells = [c.strip() for c in row]
+            try:
+                nums = [float(c) for c in cells[:-1]]
+            except ValueError:
+                raise InputError(f"row {lineno}: {', '.join(names[:-1])} and {names[-1]} must be numbers, "
+                                 f"got {','.join(cells[:-1])!r}") from None
+            for name, x in zip(names, nums):
+                if not math.isfinite(x):
+                    raise InputError(f"row {lineno}: {name} is not a finite number ({x})")
+            try:
+                order = int(cells[-1])
+            except ValueError:
+                raise InputError(f"row {lineno}: order must be an integer 0-3, got {cells[-1]!r}") from None
+            if order not in (0, 1, 2, 3):
+                raise InputError(f"row {lineno}: order must be 0, 1, 2 or 3, got {order}")
+            rows.append((lineno, cells, nums, order))
     except csv.Error as e:
         raise InputError(f"row {reader.line_num}: malformed CSV ({e})") from None
+    return rows
 
 
-def _parse_rows(reader):
-    try:
-        header = next(reader)
-    except StopIteration:
-        raise InputError("row 1: empty input, expected the header p,phi_deg,v,order") from None
-    if [h.strip() for h in header] != IN_HEADER:
-        raise InputError(f"row 1: header must be p,phi_deg,v,order, got {','.join(header)!r}")
+def _in_range(lineno, name, x, lo, hi, open_ends=False, why=""):
+    inside = lo < x < hi if open_ends else lo <= x <= hi
+    if not inside:
+        span = f"strictly between {lo:g} and {hi:g}" if open_ends else f"in [{lo:g}, {hi:g}]"
+        raise InputError(f"row {lineno}: {name} must lie {span}{why}, got {x}")
+
+
+def parse_rows(text):
+    """(raw rows, p, phi_rad, v, order) from CSV text; InputError naming row and problem."""
     raw, vals = [], []
-    for lineno, row in enumerate(reader, start=2):
-        if not row or all(not c.strip() for c in row):
-            continue
-        if len(row) != 4:
-            raise InputError(f"row {lineno}: expected 4 fields (p,phi_deg,v,order), got {len(row)}")
-        cells = [c.strip() for c in row]
-        try:
-            p, phi, v = (float(c) for c in cells[:3])
-        except ValueError:
-            raise InputError(f"row {lineno}: p, phi_deg and v must be numbers, got "
-                             f"{','.join(cells[:3])!r}") from None
-        for name, x in (("p", p), ("phi_deg", phi), ("v", v)):
-            if not math.isfinite(x):
-                raise InputError(f"row {lineno}: {name} is not a finite number ({x})")
-        if not 0.0 <= phi <= 180.0:
-            raise InputError(f"row {lineno}: phi_deg must lie in [0, 180], got {phi}")
-        try:
-            order = int(cells[3])
-        except ValueError:
-            raise InputError(f"row {lineno}: order must be an integer 0-3, got {cells[3]!r}") from None
-        if order not in (0, 1, 2, 3):
-            raise InputError(f"row {lineno}: order must be 0, 1, 2 or 3, got {order}")
+    for lineno, cells, (p, phi, v), order in read_rows(text, IN_HEADER):
+        _in_range(lineno, "phi_deg", phi, 0.0, 180.0)
         raw.append(cells)
         vals.append((p, math.radians(phi), v, order))
     arr = np.array(vals, dtype=np.float64).reshape(-1, 4)
     return raw, arr[:, 0], arr[:, 1], arr[:, 2], arr[:, 3].astype(np.int64)
+
+
+def parse_kerr_rows(text):
+    """(raw rows, array (N, 6) of p, θ_P, φ, v, θ_V in radians and order) from Kerr CSV text."""
+    raw, vals = [], []
+    for lineno, cells, (p, th_p, phi, v, th_v), order in read_rows(text, KERR_IN_HEADER, "with --spin the "):
+        _in_range(lineno, "theta_p_deg", th_p, 0.0, 180.0)
+        _in_range(lineno, "theta_v_deg", th_v, 0.0, 180.0, open_ends=True,
+                  why=" (the viewer's ZAMO frame is singular on the spin axis)")
+        raw.append(cells)
+        vals.append((p, math.radians(th_p), math.radians(phi), v, math.radians(th_v), order))
+    return raw, np.array(vals, dtype=np.float64).reshape(-1, 6)
 
 
 def _fmt(x):
@@ -145,50 +170,6 @@ def read_stdin() -> str:
     except UnicodeDecodeError as e:
         row = data[:e.start].count(b"\n") + 1
         raise InputError(f"row {row}: not UTF-8 text (byte {e.start})") from None
-
-
-def parse_kerr_rows(text):
-    """(raw rows, array (N, 6) of p, θ_P, φ, v, θ_V in radians and order) from Kerr CSV text."""
-    reader = csv.reader(io.StringIO(text))
-    try:
-        header = next(reader, None)
-        want = ",".join(KERR_IN_HEADER)
-        if header is None:
-            raise InputError(f"row 1: empty input, expected the header {want}")
-        if [h.strip() for h in header] != KERR_IN_HEADER:
-            raise InputError(f"row 1: with --spin the header must be {want}, got {','.join(header)!r}")
-        raw, vals = [], []
-        for lineno, row in enumerate(reader, start=2):
-            if not row or all(not c.strip() for c in row):
-                continue
-            if len(row) != 6:
-                raise InputError(f"row {lineno}: expected 6 fields ({want}), got {len(row)}")
-            cells = [c.strip() for c in row]
-            try:
-                nums = [float(c) for c in cells[:5]]
-            except ValueError:
-                raise InputError(f"row {lineno}: p, theta_p_deg, phi_deg, v and theta_v_deg must be numbers, "
-                                 f"got {','.join(cells[:5])!r}") from None
-            for name, x in zip(KERR_IN_HEADER, nums):
-                if not math.isfinite(x):
-                    raise InputError(f"row {lineno}: {name} is not a finite number ({x})")
-            if not 0.0 <= nums[1] <= 180.0:
-                raise InputError(f"row {lineno}: theta_p_deg must lie in [0, 180], got {nums[1]}")
-            if not 0.0 < nums[4] < 180.0:
-                raise InputError(f"row {lineno}: theta_v_deg must lie strictly between 0 and 180 (the "
-                                 f"viewer's ZAMO frame is singular on the spin axis), got {nums[4]}")
-            try:
-                order = int(cells[5])
-            except ValueError:
-                raise InputError(f"row {lineno}: order must be an integer 0-3, got {cells[5]!r}") from None
-            if order not in (0, 1, 2, 3):
-                raise InputError(f"row {lineno}: order must be 0, 1, 2 or 3, got {order}")
-            raw.append(cells)
-            vals.append((nums[0], math.radians(nums[1]), math.radians(nums[2]), nums[3], math.radians(nums[4]),
-                         order))
-    except csv.Error as e:
-        raise InputError(f"row {reader.line_num}: malformed CSV ({e})") from None
-    return raw, np.array(vals, dtype=np.float64).reshape(-1, 6)
 
 
 def compute_kerr(chi, rows):
