@@ -197,6 +197,23 @@ def soak(d: dict) -> list[str]:
          "GPU buffers MiB", "growth MiB", "frame ms after warm-up / end", "ratio"), rows)
 
 
+def kerr(d: dict) -> list[str]:
+    """`bhraster bench kerr --json`: the Kerr two-point solver against the ODE integrator, per spin
+    and kind of point."""
+    def e(x):
+        return "–" if x is None or x != x else f"{float(x):.1e}"
+
+    rows = [(_fix(r["chi"], 3), r["kind"], _int(r["cases"]), _int(r["found"]), _int(r["errors"]),
+             _int(r["checked"]),
+             e(r["arrival_max_rad"]), e(r["emission_max_rad"]), e(r["redshift_max_rel"]),
+             e(r["length_max_rel"]), e(r["time_max_rel"]), _fix(r["seconds_median"], 3))
+            for r in d["results"]]
+    return [f"{_int(d['points_per_spin'])} points per spin, {d['workers']} worker(s), "
+            f"{_fix(d['wall_seconds'], 0)} s in all; largest errors of the rays found:", ""] + _table(
+        ("χ", "points", "cases", "found", "solver errors", "checked by the ODE", "arrival (rad)",
+         "emission (rad)", "redshift (rel.)", "length (rel.)", "time (rel.)", "s per ray (median)"), rows)
+
+
 #: Section name -> (JSON file in docs/benchmarks/, the function that writes its table).
 SECTIONS: dict[str, tuple[str, Callable[[dict], list[str]]]] = {
     "table3": ("table3-cpu-lavapipe.json", table3),
@@ -210,6 +227,7 @@ SECTIONS: dict[str, tuple[str, Callable[[dict], list[str]]]] = {
     "fuzz": ("fuzz-cpu.json", fuzz),
     "compare": ("compare-640x360.json", compare),
     "soak": ("soak-cpu-lavapipe.json", soak),
+    "kerr": ("kerr-rays-cpu.json", kerr),
 }
 
 _BLOCK = re.compile(r"(<!-- begin bench ([\w-]+) -->\n)(.*?)(<!-- end bench ([\w-]+) -->)", re.S)

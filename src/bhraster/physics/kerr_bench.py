@@ -117,7 +117,11 @@ def check(chi, x_p, x_v, sol):
 def _one(case):
     chi, kind, x_p, x_v, order = case
     t0 = time.perf_counter()
-    sol = kr.solve_kerr(chi, x_p, x_v, order)
+    try:
+        sol = kr.solve_kerr(chi, x_p, x_v, order)
+    except Exception as e:  # counted and reported: the solver must not raise on valid input
+        return {"chi": chi, "kind": kind, "order": order, "found": False, "seconds": time.perf_counter() - t0,
+                "error": f"{type(e).__name__}: {e}"}
     seconds = time.perf_counter() - t0
     if sol is None:
         return {"chi": chi, "kind": kind, "order": order, "found": False, "seconds": seconds}
@@ -150,18 +154,21 @@ def run(args):
             summary.append({"chi": chi, "kind": kind, "cases": len(sel),
                             "found": sum(r["found"] for r in sel), "checked": len(ok),
                             "ode_other": sum(1 for r in sel if r["found"] and r.get("ode") != "crossing"),
+                            "errors": sum(1 for r in sel if "error" in r),
                             "arrival_max_rad": worst("arrival"), "emission_max_rad": worst("emission"),
                             "redshift_max_rel": worst("redshift"), "length_max_rel": worst("length"),
                             "time_max_rel": worst("time"),
                             "seconds_median": statistics.median(r["seconds"] for r in sel) if sel else math.nan})
+    errors = sorted({r["error"] for r in rows if "error" in r})
     res = {"points_per_spin": n, "workers": workers, "wall_seconds": time.perf_counter() - t0,
+           "error_examples": errors[:5],
            "targets": {"arrival_rad": 1e-8, "emission_rad": 1e-8, "redshift_rel": 1e-6}, "results": summary}
     if not args.json:
         print(f"Kerr solver vs ray_ode: {n} points per spin, {workers} workers, {res['wall_seconds']:.0f} s")
-        print(f"{'chi':>6} {'kind':>10} {'cases':>6} {'found':>6} {'checked':>7} {'arrival':>9} "
+        print(f"{'chi':>6} {'kind':>10} {'cases':>6} {'found':>6} {'errors':>6} {'checked':>7} {'arrival':>9} "
               f"{'emission':>9} {'redshift':>9} {'length':>9} {'time':>9} {'s/ray':>6}")
         for s in summary:
-            print(f"{s['chi']:6.3f} {s['kind']:>10} {s['cases']:6d} {s['found']:6d} {s['checked']:7d} "
+            print(f"{s['chi']:6.3f} {s['kind']:>10} {s['cases']:6d} {s['found']:6d} {s['errors']:6d} {s['checked']:7d} "
                   f"{s['arrival_max_rad']:9.1e} {s['emission_max_rad']:9.1e} {s['redshift_max_rel']:9.1e} "
                   f"{s['length_max_rel']:9.1e} {s['time_max_rel']:9.1e} {s['seconds_median']:6.3f}")
     print(json.dumps(res))

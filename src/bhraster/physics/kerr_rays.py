@@ -19,17 +19,22 @@ so everything along the ray is a sum of a radial integral and an angular one at 
   R_D).  θ is never divided by: c follows from sin ϑ, the turning points are where cos ϑ changes sign.
 - Radial motion, by quadrature: the roots of the quartic R (numpy, then Newton-polished) give the
   allowed interval of r and the turning point; the radial parts of s, φ, t and λ_affine are integrated
-  together in r = r_t + t² from a turning
-  point r_t, which removes its inverse-square-root singularity, or directly in r on a leg without one;
-  adaptive Gauss–Legendre to 1e-13 relative.
+  together, by adaptive Gauss–Legendre to 1e-13 relative, in r = r_t ± t² from a turning point r_t
+  (which removes its inverse-square-root singularity) or directly in r on a leg without one.  Their
+  elliptic closed forms (Gralla & Lupsasca's I_r, I_φ, I_t) would be faster, not more exact: the
+  quadrature is measured against the ODE to the same 1e-11.
 - Image order: the angular phase ψ = π s / s_½ (s_½ the Mino time between two turning points of θ)
-  is the angle the ray sweeps in its orbital plane when χ = 0 (ψ = √(η + λ²) s there), and the image
-  of order k is the ray with kπ ≤ ψ < (k + 1)π, which is the Schwarzschild definition (order 0
-  direct, 1 around the far side, …).  Near the Kerr caustics an order can hold no ray or three; the
-  solver returns the one continued from the Schwarzschild image.
+  is the angle the ray sweeps in its orbital plane when χ = 0 (ψ = √(η + λ²) s there), where the ray
+  of order k has kπ ≤ ψ < (k + 1)π (order 0 direct, 1 around the far side, …).  For χ > 0 the ray of
+  order k is the one the Schwarzschild ray of order k becomes as the spin is turned up from 0 (and,
+  for P or V inside r = 1.1, their radii brought in afterwards); ψ stays close to its Schwarzschild
+  range except next to the horizon, where frame dragging winds the rays.  An image that meets a
+  caustic on that path (merges with another and vanishes) is not found.
 - The two-point problem: Newton's method in (α, β) on the miss of the ray's position at r = |P| (its
   two components across P's radial direction), with a finite-difference Jacobian and backtracking,
-  seeded by the exact Schwarzschild solution and continued in spin from χ = 0 to the requested χ.
+  seeded by the exact Schwarzschild solution and continued in spin from χ = 0 to the requested χ;
+  rays that have turned half an orbit or more are solved in coordinates along the shadow's edge
+  (_EdgeFrame).
 
 This is the CPU reference for Kerr rays (about 0.1 s a ray); tests/test_kerr_rays.py checks it
 against the independent ODE integrator kerr.ray_ode and against the Schwarzschild solver at χ = 0.
@@ -391,9 +396,10 @@ class Crossing:
     """A backward ray from V where it reaches r = |P|: Boyer–Lindquist state and the integrals behind it.
 
     leg: 1 before the radial turning point, 2 after it.  s: Mino time from V; psi: angular phase
-    π s/s_½ (module docstring), whose floor over π is the image order; cos_theta, phi (radians,
-    unwrapped from φ_V = 0), sin_theta (accurate next to the axis), t: coordinate time of P minus that of V (negative); affine: affine length
-    (E = 1); sign_r, sign_theta: signs of dr and dθ of the forward photon at P.
+    π s/s_½ (module docstring; ⌊ψ/π⌋ is the image order when χ = 0); cos_theta, sin_theta (the latter
+    accurate next to the axis), phi (radians, unwrapped from φ_V = 0); t: coordinate time of P minus
+    that of V (negative); affine: affine length (E = 1); sign_r, sign_theta: signs of dr and dθ of the
+    forward photon at P.
     """
 
     leg: int
@@ -474,7 +480,7 @@ class KerrSolution:
     lam, eta: constants of motion (E = 1); length: affine length (E = 1); time: coordinate time from P
     to V; redshift: ν_V/ν_P for ZAMO emitter and viewer, (1 − ωλ)e^{−ν} at V over the same at P;
     magnification: |dΩ_V/dΩ_P| = D²/D_A², D the Euclidean distance P–V, D_A² = dA⊥/dΩ_V with dA⊥ the
-    bundle's cross-section at P measured by P's ZAMO; phase: the angular phase ψ_K (order = ⌊ψ_K/π⌋);
+    bundle's cross-section at P measured by P's ZAMO; phase: the angular phase ψ_K (module docstring);
     leg: 1 if P lies before the ray's radial turning point (seen from V), 2 after it; miss: the
     remaining miss of P, radians on the sphere r = |P|.
     """
@@ -762,7 +768,7 @@ class _EdgeFrame:
 
     def to_ab(self, y):
         foot, nrm = self._at(y[0])
-        return foot + self.side * math.exp(y[1]) * nrm
+        return foot + self.side * math.exp(min(y[1], 0.0)) * nrm  # at most 1 rad across
 
     def from_ab(self, ab):
         rel = ab[None, :] - self.pts[:-1]
