@@ -183,3 +183,36 @@ def test_higher_orders_converge_on_the_independent_shadow_edge():
     x_p = spherical(50.0, 100.0, 160.0)
     d = [outside_distance(kr.solve_kerr(chi, x_p, x_v, k)) for k in (1, 2, 3)]
     assert 0.0 < d[2] < d[1] < d[0] and d[1] < 2e-3 and d[2] < 2e-4, d
+
+
+@pytest.mark.parametrize("k", [0, 1])
+def test_magnification_from_neighbouring_ode_rays(k):
+    """|dΩ_V/dΩ_P| = D²/D_A² with D_A² = dA⊥/dΩ_V, the cross-section measured by P's ZAMO of the
+    bundle between four ODE rays launched 1e-6 rad around the solver's direction (central
+    differences), equals the solver's magnification (the formula itself is checked against the
+    Schwarzschild solver at χ = 0, above)."""
+    chi, th_v = 0.9, math.radians(60.0)
+    x_v, x_p = spherical(30.0, 60.0, 0.0), spherical(10.0, 80.0, 140.0)
+    sol = kr.solve_kerr(chi, x_p, x_v, k)
+    r_p = np.linalg.norm(x_p)
+    crossing = 2 if sol.leg == 2 else 1
+    h = 1e-6
+    d = []
+    for da, db in ((h, 0.0), (-h, 0.0), (0.0, h), (0.0, -h)):
+        look = kerr.sky_to_world(sol.alpha + da, sol.beta + db, th_v)
+        ray = kerr.ray_ode(chi, x_v, look, r_cross=r_p, crossing=crossing)
+        d.append(np.append(ray.x_end / r_p, ray.coords[-1, 0]))
+    d_alpha, d_beta = (d[0] - d[1]) / (2 * h), (d[2] - d[3]) / (2 * h)
+    th, ph = math.acos(x_p[2] / r_p), math.atan2(x_p[1], x_p[0])
+    sig, _, a_, e_nu, e_psi, _, e_mu2, omega = (float(v) for v in kerr._kerr_scalars(chi / 2, r_p, th))
+    _, th_hat, ph_hat = kerr.spherical_basis(th, ph)
+    r_hat = x_p / r_p
+    n = np.array([sol.emit @ r_hat, sol.emit @ th_hat, sol.emit @ ph_hat])  # (r, θ, φ) ZAMO components
+    cols = []
+    for dd in (d_alpha, d_beta):
+        du, dt = dd[:3], dd[3]
+        xi = np.array([0.0, e_mu2 * du @ th_hat, math.sqrt(a_ / sig) * du @ ph_hat - e_psi * omega * dt])
+        xi = xi - e_nu * dt * n
+        cols.append(xi - (xi @ n) * n)
+    area = np.linalg.norm(np.cross(cols[0], cols[1])) / math.cos(sol.beta)
+    assert np.sum((x_p - x_v) ** 2) / area == pytest.approx(sol.magnification, rel=1e-4)
