@@ -59,6 +59,7 @@ MISS_TOL = 1e-13  # converged when the ray passes within this (radians on the sp
 FD_STEP = 1e-7  # step in α, β (radians) of the finite-difference Jacobian
 SPIN_STEP = 0.1  # continuation step, as a share of the path from the Schwarzschild problem
 AXIS_NUDGE = 1e-12  # a point P on the spin axis is solved this far (radians) off it, towards V
+RAYS_PER_SOLVE = 2000  # a solve that follows more rays than this gives up
 SEED_RADIUS = 1.1  # P and V are moved out to at least this radius for the Schwarzschild seed
 
 
@@ -526,9 +527,18 @@ def _perp_basis(p):
     return e1, np.cross(p, e1)
 
 
-def _newton(chi, r_o, th_o, ab, r_s, target, leg, basis, iterations=20, frame=None):
+class _Budget:
+    """The rays a solve may still follow: one that runs out gives up (it has met a caustic, or a
+    continuation step it cannot take)."""
+
+    def __init__(self, rays=RAYS_PER_SOLVE):
+        self.left = rays
+
+
+def _newton(chi, r_o, th_o, ab, r_s, target, leg, basis, iterations=20, frame=None, budget=None):
     """Damped Newton on the miss, in (α, β) or, with an _EdgeFrame, in its edge coordinates;
-    returns (ab, residual norm, Crossing) or None when it fails."""
+    returns (ab, residual norm, Crossing) or None when it fails or the _Budget runs out."""
+    budget = budget or _Budget()
     to_ab = (lambda y: y) if frame is None else frame.to_ab
     y = ab if frame is None else frame.from_ab(ab)[0]
     f, cr = _miss(chi, r_o, th_o, to_ab(y), r_s, target, leg, basis)
@@ -538,6 +548,9 @@ def _newton(chi, r_o, th_o, ab, r_s, target, leg, basis, iterations=20, frame=No
     for _ in range(iterations):
         if norm < MISS_TOL:
             return to_ab(y), norm, cr
+        budget.left -= 5  # the Jacobian's four rays and the first trial
+        if budget.left <= 0:
+            return None
         jac = np.empty((2, 2))
         for i in range(2):
             step = np.zeros(2)
@@ -556,6 +569,7 @@ def _newton(chi, r_o, th_o, ab, r_s, target, leg, basis, iterations=20, frame=No
             ft, ct = _miss(chi, r_o, th_o, to_ab(trial), r_s, target, leg, basis)
             if ft is not None and float(np.linalg.norm(ft)) < norm:
                 break
+            budget.left -= 1
             delta *= 0.5
         else:
             return (to_ab(y), norm, cr) if norm < 1e3 * MISS_TOL else None
@@ -632,14 +646,15 @@ def solve_kerr(chi, x_p, x_v, order) -> KerrSolution | None:
     leg = _best_leg(0.0, r_o0, th_o, ab, r_s0, target, basis)
     if leg is None:
         return None
-    found = _newton(0.0, r_o0, th_o, ab, r_s0, target, leg, basis)
+    budget = _Budget()
+    found = _newton(0.0, r_o0, th_o, ab, r_s0, target, leg, basis, budget=budget)
     if found is None:
         return None
     start = (0.0, r_s0, r_o0)
     path = [start, (chi, r_s0, r_o0), (chi, r_s, r_o)]
     got = None
     for step in (1.0, SPIN_STEP):  # straight to the end, else in steps
-        got = _continue(path, th_o, target, basis, found, leg, step)
+        got = _continue(path, th_o, target, basis, found, leg, step, budget)
         if got is not None:
             break
     if got is None:
@@ -648,7 +663,7 @@ def solve_kerr(chi, x_p, x_v, order) -> KerrSolution | None:
     return _solution(chi, r_o, th_o, ab, r_s, target, leg, basis, cr, miss, x_p, x_v, rot)
 
 
-def _continue(path, th_o, target, basis, found, leg, step):
+def _continue(path, th_o, target, basis, found, leg, step, budget):
     """Newton solves along a path of (χ, r_P, r_V) waypoints, in steps of at most `step` of each
     segment (halved on failure, down to 1/16), each seeded by a linear prediction from the last two
     solutions; (ab, miss, Crossing, leg) of the ray at the path's end, or None.  Along a segment χ
@@ -695,7 +710,9 @@ def _continue(path, th_o, target, basis, found, leg, step):
             reach = max(0.02, 2.0 * float(np.linalg.norm(history[-1][1] - history[-2][1]))) if len(history) >= 2 \
                 else 0.5
             for try_leg, start in ((leg, guess), (3 - leg, guess), (leg, history[-1][1])):
-                got = _newton(chi, r_o, th_o, start, r_s, target, try_leg, basis, frame=frame)
+                if budget.left <= 0:
+                    return None
+                got = _newton(chi, r_o, th_o, start, r_s, target, try_leg, basis, frame=frame, budget=budget)
                 if got is not None and (float(np.linalg.norm(got[0] - guess)) > reach
                                         or abs(got[2].psi - phase) > 0.5 * math.pi):
                     got = None
