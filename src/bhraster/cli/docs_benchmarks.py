@@ -16,6 +16,7 @@ status 1 if a page differs from what the JSON gives (0 if every page is up to da
 from __future__ import annotations
 
 import json
+import math
 import re
 import sys
 from pathlib import Path
@@ -208,10 +209,16 @@ def kerr(d: dict) -> list[str]:
              e(r["arrival_max_rad"]), e(r["emission_max_rad"]), e(r["redshift_max_rel"]),
              e(r["length_max_rel"]), e(r["time_max_rel"]), _fix(r["seconds_median"], 3))
             for r in d["results"]]
-    return [f"{_int(d['points_per_spin'])} points per spin, {d['workers']} worker(s), "
-            f"{_fix(d['wall_seconds'], 0)} s in all; largest errors of the rays found:", ""] + _table(
-        ("χ", "points", "cases", "found", "solver errors", "checked by the ODE", "arrival (rad)",
+    lines = [f"{_int(d['points_per_spin'])} points per spin, {d['workers']} worker(s), "
+             f"{_fix(d['wall_seconds'], 0)} s in all; largest errors of the rays found:", ""] + _table(
+        ("χ", "kind of point", "cases", "found", "solver errors", "checked by the ODE", "arrival (rad)",
          "emission (rad)", "redshift (rel.)", "length (rel.)", "time (rel.)", "s per ray (median)"), rows)
+    sweep = d.get("worst_emission_vs_ode_tolerance")
+    if sweep:
+        errs = ", ".join(f"{e['rtol']:.0e}: {float(e['emission']):.1e}" for e in sweep["errors"])
+        lines += ["", f"The largest emission error (χ = {sweep['chi']:g}, {sweep['kind']}, order {sweep['order']}, "
+                  f"ψ_K = {sweep['phase'] / math.pi:.2f}π) against the ODE's tolerance: {errs} rad."]
+    return lines
 
 
 #: Section name -> (JSON file in docs/benchmarks/, the function that writes its table).

@@ -79,11 +79,13 @@ def zamo_direction_of(chi, coords, momentum):
     return n[0] * r_hat + n[1] * th_hat + n[2] * ph_hat, energy
 
 
-def check(chi, x_p, x_v, sol):
-    """Errors of a KerrSolution against kerr.ray_ode launched from V at its (α, β) (module docstring)."""
+def check(chi, x_p, x_v, sol, rtol=1e-12):
+    """Errors of a KerrSolution against kerr.ray_ode (rtol = atol) launched from V at its (α, β)
+    (module docstring)."""
     r_p, r_v = float(np.linalg.norm(x_p)), float(np.linalg.norm(x_v))
     crossing = 2 if sol.leg == 2 and r_p < r_v else 1
-    ray = kerr.ray_ode(chi, x_v, sol.look, r_cross=r_p, crossing=crossing, r_max=max(1000.0, 2.0 * max(r_p, r_v)))
+    ray = kerr.ray_ode(chi, x_v, sol.look, r_cross=r_p, crossing=crossing, r_max=max(1000.0, 2.0 * max(r_p, r_v)),
+                       rtol=rtol, atol=rtol)
     if ray.status != "crossing":
         return {"ode": ray.status}
     # in the frame where V is at azimuth 0 (the solver's own)
@@ -123,10 +125,25 @@ def _one(case):
         return {"chi": chi, "kind": kind, "order": order, "found": False, "seconds": time.perf_counter() - t0,
                 "error": f"{type(e).__name__}: {e}"}
     seconds = time.perf_counter() - t0
+    case = {"chi": chi, "kind": kind, "order": order, "x_p": list(map(float, x_p)), "x_v": list(map(float, x_v))}
     if sol is None:
-        return {"chi": chi, "kind": kind, "order": order, "found": False, "seconds": seconds}
-    return {"chi": chi, "kind": kind, "order": order, "found": True, "seconds": seconds,
-            **check(chi, x_p, x_v, sol)}
+        return {**case, "found": False, "seconds": seconds}
+    return {**case, "found": True, "seconds": seconds, "phase": sol.phase, **check(chi, x_p, x_v, sol)}
+
+
+def tolerance_sweep(row, tolerances=(1e-10, 1e-11, 1e-12, 1e-13)):
+    """The errors of one case against the ODE at several tolerances: an error that falls with the
+    tolerance is the reference's, not the solver's (rays that wind close to the photon shell amplify
+    the integrator's error by e^(their Lyapunov exponent × turns))."""
+    x_p, x_v = np.array(row["x_p"]), np.array(row["x_v"])
+    sol = kr.solve_kerr(row["chi"], x_p, x_v, row["order"])
+    out = []
+    for tol in tolerances:
+        c = check(row["chi"], x_p, x_v, sol, rtol=tol)
+        out.append({"rtol": tol, "emission": c.get("emission"), "arrival": c.get("arrival"),
+                    "length": c.get("length")})
+    return {"chi": row["chi"], "kind": row["kind"], "order": row["order"], "phase": row["phase"],
+            "x_p": row["x_p"], "x_v": row["x_v"], "errors": out}
 
 
 def run(args):
@@ -160,8 +177,11 @@ def run(args):
                             "time_max_rel": worst("time"),
                             "seconds_median": statistics.median(r["seconds"] for r in sel) if sel else math.nan})
     errors = sorted({r["error"] for r in rows if "error" in r})
+    checked = [r for r in rows if r.get("ode") == "crossing"]
+    worst = max(checked, key=lambda r: r["emission"]) if checked else None
     res = {"points_per_spin": n, "workers": workers, "wall_seconds": time.perf_counter() - t0,
            "error_examples": errors[:5],
+           "worst_emission_vs_ode_tolerance": tolerance_sweep(worst) if worst else None,
            "targets": {"arrival_rad": 1e-8, "emission_rad": 1e-8, "redshift_rel": 1e-6}, "results": summary}
     if not args.json:
         print(f"Kerr solver vs ray_ode: {n} points per spin, {workers} workers, {res['wall_seconds']:.0f} s")
