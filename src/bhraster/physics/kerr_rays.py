@@ -49,7 +49,9 @@ import numpy as np
 from scipy.special import elliprd, elliprf, elliprj
 
 from ..errors import InputError
-from .kerr import M, _kerr_scalars, check_spin, horizon_radius, sky_to_world, spherical_basis, world_to_sky
+from .api import solve_rays
+from .kerr import (M, _kerr_scalars, check_spin, critical_curve, horizon_radius, photon_orbit_radii, sky_to_world,
+                   spherical_basis, world_to_sky, zamo_direction)
 
 __all__ = ["KerrSolution", "Crossing", "constants_at_viewer", "follow", "solve_kerr", "ORDERS"]
 
@@ -579,8 +581,6 @@ def _newton(chi, r_o, th_o, ab, r_s, target, leg, basis, iterations=20, frame=No
 
 def _schwarzschild_seed(x_p, x_v, order):
     """(α, β) at V of the χ = 0 ray of that order (bhraster.physics.solve_rays), or None."""
-    from .api import solve_rays
-
     r_p, r_v = float(np.linalg.norm(x_p)), float(np.linalg.norm(x_v))
     up, uv = x_p / r_p, x_v / r_v
     angle = math.atan2(float(np.linalg.norm(np.cross(up, uv))), float(up @ uv))
@@ -752,8 +752,6 @@ class _EdgeFrame:
     """
 
     def __init__(self, chi, r_o, th_o, side):
-        from .kerr import critical_curve
-
         cc = critical_curve(chi, r_o, th_o, EDGE_POINTS)
         pts = np.stack([cc.alpha, cc.beta], axis=1)
         keep = np.concatenate([[True], np.linalg.norm(np.diff(pts, axis=0), axis=1) > 0.0])
@@ -805,8 +803,6 @@ class _EdgeFrame:
     def near(chi, r_o, th_o, ab):
         """An _EdgeFrame for (χ, r_V) if ab lies within EDGE_NEAR of the edge (and V outside the
         photon shell), else None."""
-        from .kerr import photon_orbit_radii
-
         if r_o <= photon_orbit_radii(chi)[1] * 1.01 or not 1e-6 < th_o < math.pi - 1e-6:
             return None
         frame = _EdgeFrame(chi, r_o, th_o, 1.0)
@@ -823,8 +819,6 @@ def _solution(chi, r_o, th_o, ab, r_s, target, leg, basis, cr, miss, x_p, x_v, r
     lam, eta, _, _, _ = constants_at_viewer(chi, r_o, th_o, ab[0], ab[1])
     th_s = math.atan2(cr.sin_theta, cr.cos_theta)
     ph_s = math.atan2(target[1], target[0])
-    from .kerr import zamo_direction
-
     n_r, n_th, n_ph = (float(v) for v in zamo_direction(chi, r_s, th_s, lam, eta, cr.sign_r, cr.sign_theta))
     r_hat, th_hat, ph_hat = spherical_basis(th_s, ph_s)
     emit = n_r * r_hat + n_th * th_hat + n_ph * ph_hat
