@@ -143,9 +143,15 @@ def test_tables_build_sigint_while_solving(tmp_path):
 def test_tables_build_sigterm_mid_write_keeps_old_file(tmp_path, test_tables):
     """SIGTERM halfway through writing the table file (--force over a valid one): the old file stays,
     byte for byte, and no temporary file is left."""
-    cache = Path(os.environ["BHRASTER_CACHE_DIR"])
+    from bhraster.tables import table_path
+
+    # A private cache holding a copy of the valid table: other test workers write to the shared one.
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    shared = table_path(test_tables.spec)
+    (cache / shared.name).write_bytes(shared.read_bytes())
     before = {f: (cache / f).read_bytes() for f in _files(cache)}
-    p = _run_harness(signal.SIGTERM, ["tables", "build", "--size", "test", "--force"])
+    p = _run_harness(signal.SIGTERM, ["tables", "build", "--size", "test", "--force"], cache=cache)
     _check_interrupted(p.returncode, p.stderr, signal.SIGTERM)
     assert {f: (cache / f).read_bytes() for f in _files(cache)} == before
 
