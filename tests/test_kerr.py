@@ -493,3 +493,60 @@ def test_forward_rays_and_stopping():
         kerr.ray_ode(chi, [0.0, 0.0, 0.5], [1.0, 0.0, 0.0])  # inside the horizon
     with pytest.raises(InputError):
         kerr.ray_ode(chi, x0, [0.0, 0.0, 0.0])
+
+
+# ---------------------------------------------------------------- matter: velocities and the thin disc
+@pytest.mark.parametrize("chi", [0.5, 0.9, 0.998])
+def test_keplerian_flow_speed_is_bardeen_press_teukolsky(chi):
+    """zamo_beta of the Kerr Keplerian flow against the closed form of the ZAMO-measured speed of a
+    prograde circular orbit, v = √M (r² − 2a√(Mr) + a²) / (√Δ (r^{3/2} + a√M)) (BPT 1972, eq. 3.11)."""
+    from bhraster.scene.motion import keplerian_flow
+
+    M, a = kerr.M, chi * kerr.M
+    r = np.linspace(kerr.isco_radius(chi), 20.0, 9)
+    P = np.stack([r * np.cos(1.0), r * np.sin(1.0), np.zeros_like(r)], axis=1)
+    v = keplerian_flow(1, spin=chi).bind(P).beta_at(P)
+    dl = r * r - 2 * M * r + a * a
+    speed = math.sqrt(M) * (r * r - 2 * a * np.sqrt(M * r) + a * a) / (np.sqrt(dl) * (r ** 1.5 + a * math.sqrt(M)))
+    assert np.allclose(np.linalg.norm(v, axis=1), speed, rtol=1e-12)
+    assert np.allclose(np.sum(v * P, axis=1), 0.0, atol=1e-12)  # tangential
+    assert np.all(np.cross(P, v)[:, 2] > 0)  # prograde
+    # negative control: the Schwarzschild flow (Ω = √(M/r³), static observer) misses the closed form
+    schw = keplerian_flow(1).bind(P[-3:]).beta_at(P[-3:])
+    assert np.all(np.abs(np.linalg.norm(schw, axis=1) / speed[-3:] - 1.0) > 1e-3)
+
+
+def test_zamo_beta_is_the_static_observers_at_zero_spin():
+    from bhraster.scene.motion import static_beta
+
+    rng = np.random.default_rng(5)
+    P = rng.normal(size=(20, 3)) * 5.0
+    P = P[np.linalg.norm(P, axis=1) > 1.5]
+    u = rng.normal(size=P.shape) * 0.05
+    assert np.allclose(kerr.zamo_beta(0.0, P, u), static_beta(P, u), rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize("chi", [0.5, 0.9])
+def test_kerr_page_thorne_flux_matches_its_integral(chi):
+    """The closed form of assets.disc.page_thorne_flux against Page & Thorne's integral
+    F = −Ω′ / (4π √(−g) (E − ΩL)²) ∫ (E − ΩL) L′ dr from the ISCO, with E, L, Ω of prograde circular
+    orbits (BPT 1972 eqs. 2.12–2.13) and √(−g) = r on the equator (M = 1/2)."""
+    from scipy.integrate import quad
+
+    from bhraster.assets.disc import page_thorne_flux
+
+    M, a = kerr.M, chi * kerr.M
+    om = lambda r: math.sqrt(M) / (r ** 1.5 + a * math.sqrt(M))  # noqa: E731
+    den = lambda r: r ** 0.75 * math.sqrt(r ** 1.5 - 3 * M * math.sqrt(r) + 2 * a * math.sqrt(M))  # noqa: E731
+    en = lambda r: (r ** 1.5 - 2 * M * math.sqrt(r) + a * math.sqrt(M)) / den(r)  # noqa: E731
+    ll = lambda r: math.sqrt(M) * (r * r - 2 * a * math.sqrt(M * r) + a * a) / den(r)  # noqa: E731
+    dd = lambda f, r, h=1e-6: (f(r + h) - f(r - h)) / (2 * h)  # noqa: E731
+    r_in = kerr.isco_radius(chi)
+    for r in (1.05 * r_in, 2.0 * r_in, 5.0, 12.0):
+        integ = quad(lambda s: (en(s) - om(s) * ll(s)) * dd(ll, s), r_in, r)[0]
+        f = -dd(om, r) / (en(r) - om(r) * ll(r)) ** 2 * integ / (4 * math.pi * r)
+        assert page_thorne_flux(r, spin=chi) == pytest.approx(f, rel=1e-6)
+    assert page_thorne_flux(0.99 * r_in, spin=chi) == 0.0
+    # the χ → 0 limit is the Schwarzschild closed form (a separate formula)
+    rr = np.linspace(3.01, 40.0, 50)
+    assert np.allclose(page_thorne_flux(rr, spin=1e-9), page_thorne_flux(rr), rtol=1e-7)

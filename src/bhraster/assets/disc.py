@@ -39,43 +39,72 @@ R_ISCO = 3.0
 _M = 0.5  # mass in units of the Schwarzschild radius (r_s = 2M = 1)
 
 
-def page_thorne_flux(r, mdot: float = 1.0) -> np.ndarray:
-    """Page-Thorne flux F(r) emitted from each face of a thin disc around a Schwarzschild hole,
-    in units G = c = 1 with r_s = 2M = 1 (so M = 1/2, r_isco = 3); zero for r <= 3.
+def page_thorne_flux(r, mdot: float = 1.0, spin: float = 0.0) -> np.ndarray:
+    """Page-Thorne flux F(r) emitted from each face of a thin disc around a hole of spin χ = ``spin``
+    (prograde disc), in units G = c = 1 with r_s = 2M = 1 (so M = 1/2); zero inside the ISCO (3 for
+    χ = 0, bhraster.physics.kerr.isco_radius).
 
-    With x = sqrt(r/M) and x0 = sqrt(6) (the ISCO):
+    χ = 0, with x = sqrt(r/M) and x0 = sqrt(6) (the ISCO):
 
         F = 3 mdot / (8 pi M^2) * 1 / (x^4 (x^3 - 3x))
             * [ x - x0 - (sqrt3/2) ln((x - sqrt3)/(x0 - sqrt3)) + (sqrt3/2) ln((x + sqrt3)/(x0 + sqrt3)) ]
 
-    (Page & Thorne 1974 eq. 15n with a = 0; the roots of x^3 - 3x are 0, +-sqrt3). Far out it tends
-    to the Newtonian 3 G M mdot / (8 pi r^3) (1 - sqrt(r_in / r))."""
+    (Page & Thorne 1974 eq. 15n with a = 0; the roots of x^3 - 3x are 0, +-sqrt3). χ > 0: the same
+    equation with a* = χ, x0 = sqrt(r_isco/M) and x1, x2, x3 the roots of x^3 - 3x + 2a* = 0
+    (x_i = 2 cos(arccos(a*)/3 - pi/3), 2 cos(arccos(a*)/3 + pi/3), -2 cos(arccos(a*)/3)):
+
+        F = 3 mdot / (8 pi M^2) * 1 / (x^4 (x^3 - 3x + 2a*)) * [ x - x0 - (3/2) a* ln(x/x0)
+            - sum_i 3 (x_i - a*)^2 / (x_i (x_i - x_j)(x_i - x_k)) ln((x - x_i)/(x0 - x_i)) ].
+
+    Far out it tends to the Newtonian 3 G M mdot / (8 pi r^3) (1 - sqrt(r_in / r))."""
     r = np.asarray(r, dtype=np.float64)
-    x = np.sqrt(np.maximum(r, R_ISCO) / _M)
-    x0 = np.sqrt(R_ISCO / _M)
-    s3 = np.sqrt(3.0)
-    br = (x - x0 - 0.5 * s3 * np.log((x - s3) / (x0 - s3))
-          + 0.5 * s3 * np.log((x + s3) / (x0 + s3)))
-    f = 3.0 * mdot / (8.0 * np.pi * _M ** 2) * br / (x ** 4 * (x ** 3 - 3.0 * x))
-    return np.where(r > R_ISCO, np.maximum(f, 0.0), 0.0)
+    if spin == 0.0:
+        x = np.sqrt(np.maximum(r, R_ISCO) / _M)
+        x0 = np.sqrt(R_ISCO / _M)
+        s3 = np.sqrt(3.0)
+        br = (x - x0 - 0.5 * s3 * np.log((x - s3) / (x0 - s3))
+              + 0.5 * s3 * np.log((x + s3) / (x0 + s3)))
+        f = 3.0 * mdot / (8.0 * np.pi * _M ** 2) * br / (x ** 4 * (x ** 3 - 3.0 * x))
+        return np.where(r > R_ISCO, np.maximum(f, 0.0), 0.0)
+    from ..physics.kerr import check_spin, isco_radius
+
+    a = check_spin(spin)
+    r_in = isco_radius(a)
+    x = np.sqrt(np.maximum(r, r_in) / _M)
+    x0 = np.sqrt(r_in / _M)
+    third = np.arccos(a) / 3.0
+    roots = (2.0 * np.cos(third - np.pi / 3.0), 2.0 * np.cos(third + np.pi / 3.0), -2.0 * np.cos(third))
+    br = x - x0 - 1.5 * a * np.log(x / x0)
+    for i, xi in enumerate(roots):
+        xj, xk = (roots[j] for j in range(3) if j != i)
+        br = br - 3.0 * (xi - a) ** 2 / (xi * (xi - xj) * (xi - xk)) * np.log((x - xi) / (x0 - xi))
+    f = 3.0 * mdot / (8.0 * np.pi * _M ** 2) * br / (x ** 4 * (x ** 3 - 3.0 * x + 2.0 * a))
+    return np.where(r > r_in, np.maximum(f, 0.0), 0.0)
 
 
-def _peak_radius() -> float:
+def peak_radius(spin: float = 0.0) -> float:
+    """Radius of the maximum of page_thorne_flux(r, spin=spin), in Schwarzschild radii."""
     from scipy.optimize import minimize_scalar
 
-    res = minimize_scalar(lambda r: -page_thorne_flux(r), bounds=(3.0, 20.0), method="bounded",
+    from ..physics.kerr import isco_radius
+
+    r_in = R_ISCO if spin == 0.0 else isco_radius(spin)
+    res = minimize_scalar(lambda r: -page_thorne_flux(r, spin=spin), bounds=(r_in, 20.0), method="bounded",
                           options={"xatol": 1e-10})
     return float(res.x)
 
 
-#: Radius of the flux (and temperature) maximum, in Schwarzschild radii (~4.775; 9.55 M).
-R_PEAK = _peak_radius()
+#: Radius of the flux (and temperature) maximum around a Schwarzschild hole, in Schwarzschild radii
+#: (~4.775; 9.55 M).
+R_PEAK = peak_radius()
 F_MAX = float(page_thorne_flux(R_PEAK))
 
 
-def disc_temperature(r, t_peak: float = 10000.0) -> np.ndarray:
-    """Local effective temperature T = t_peak (F(r)/F_max)^(1/4) in kelvin (0 for r <= 3)."""
-    return t_peak * (page_thorne_flux(r) / F_MAX) ** 0.25
+def disc_temperature(r, t_peak: float = 10000.0, spin: float = 0.0) -> np.ndarray:
+    """Local effective temperature T = t_peak (F(r)/F_max)^(1/4) in kelvin (0 inside the ISCO), F the
+    Page-Thorne flux around a hole of spin χ = ``spin`` and F_max its maximum."""
+    f_max = F_MAX if spin == 0.0 else float(page_thorne_flux(peak_radius(spin), spin=spin))
+    return t_peak * (page_thorne_flux(r, spin=spin) / f_max) ** 0.25
 
 
 def keplerian_beta(r) -> np.ndarray:
@@ -86,15 +115,24 @@ def keplerian_beta(r) -> np.ndarray:
         return np.where(r > 1.0, 1.0 / np.sqrt(2.0 * (r - 1.0)), np.inf)
 
 
-def accretion_disc(r_in: float = R_ISCO, r_out: float = 15.0, n_r: int = 58, n_phi: int = 200,
+def accretion_disc(r_in: float | None = None, r_out: float = 15.0, n_r: int = 58, n_phi: int = 200,
                    t_peak: float = 10000.0, direction: int = 1, z: float = 0.0,
-                   spacing: str = "geometric") -> Mesh:
+                   spacing: str = "geometric", spin: float = 0.0) -> Mesh:
     """The emissive disc mesh: ``2 n_r n_phi`` triangles (default 23,200) with per-vertex
     ``temperatures`` (kelvin, gas rest frame) and the Keplerian flow as its motion. ``uvs`` = (normalised
     radius (r - r_in)/(r_out - r_in), phi / 2 pi) - discontinuous across phi = 0 (no seam duplicates);
-    use them only for smooth effects. ``spacing``: "geometric" (default) or "linear" in r."""
-    if r_in < 1.5:
-        raise ValueError("no circular orbits inside the photon sphere r = 1.5")
+    use them only for smooth effects. ``spacing``: "geometric" (default) or "linear" in r.
+    ``spin``: the hole's χ (Kerr: prograde Keplerian gas, Page-Thorne flux of that spin, r_in defaults
+    to its ISCO; the default r_in is 3 for χ = 0)."""
+    from ..physics.kerr import isco_radius, photon_orbit_radii
+
+    if spin != 0.0 and direction < 0:
+        raise ValueError("a retrograde disc around a spinning hole is not built in (its flux law differs)")
+    if r_in is None:
+        r_in = R_ISCO if spin == 0.0 else isco_radius(spin)
+    r_photon = 1.5 if spin == 0.0 else photon_orbit_radii(spin)[0 if direction >= 0 else 1]
+    if r_in <= r_photon:
+        raise ValueError(f"no circular orbits inside the photon orbit r = {r_photon:.6g}")
     if spacing == "geometric":
         rr = np.geomspace(r_in, r_out, n_r + 1)
     else:
@@ -111,8 +149,8 @@ def accretion_disc(r_in: float = R_ISCO, r_out: float = 15.0, n_r: int = 58, n_p
     idx = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
     from ..scene.motion import keplerian_flow
 
-    flow = keplerian_flow(1 if direction >= 0 else -1).bind(pos, "accretion disc")
-    temp = disc_temperature(R.ravel(), t_peak)
+    flow = keplerian_flow(1 if direction >= 0 else -1, spin=spin).bind(pos, "accretion disc")
+    temp = disc_temperature(R.ravel(), t_peak, spin=spin)
     uv = np.stack([((R - r_in) / (r_out - r_in)).ravel(), (PH / (2 * np.pi)).ravel()], 1)
     nrm = np.tile([0.0, 0.0, 1.0], (len(pos), 1))
     return Mesh(Geometry(pos, idx, normals=nrm, uvs=uv, temperatures=temp), Material(temperature=None, emissive=True),

@@ -62,8 +62,8 @@ HORIZON_MARGIN = 1e-6  # ray_ode stops at r < r₊ (1 + HORIZON_MARGIN)
 __all__ = [
     "M", "CHI_MAX", "check_spin", "horizon_radius", "ergosphere_radius", "isco_radius",
     "photon_orbit_radii", "photon_shell_constants", "photon_shell_range", "zamo_tetrad",
-    "zamo_direction", "CriticalCurve", "critical_curve", "sky_to_world", "world_to_sky",
-    "spherical_basis", "KerrRay", "ray_ode",
+    "zamo_direction", "zamo_beta", "keplerian_omega", "CriticalCurve", "critical_curve", "sky_to_world",
+    "world_to_sky", "spherical_basis", "KerrRay", "ray_ode",
 ]
 
 
@@ -291,6 +291,46 @@ def zamo_direction(chi, r, theta, lam, eta, sign_r=1.0, sign_theta=1.0):
     n_th = sign_theta * np.sqrt(np.maximum(big_th, 0.0)) / np.sqrt(sig) / e_loc
     n_ph = lam / e_psi / e_loc
     return n_r, n_th, n_ph
+
+
+def zamo_beta(chi, P, u) -> np.ndarray:
+    """3-velocity (units of c) measured by the ZAMO at world points P (N, 3) of matter moving there at
+    coordinate velocity u = dP/dt (N, 3, world axes; Boyer–Lindquist t).
+
+    χ: spin.  With u split on (r̂, θ̂, φ̂) as dr/dt, r dθ/dt, r sin θ dφ/dt (the world mapping of
+    Boyer–Lindquist coordinates), the ZAMO measures v^(r) = e^{μ₁−ν} dr/dt, v^(θ) = e^{μ₂−ν} dθ/dt and
+    v^(φ) = e^{ψ−ν} (dφ/dt − ω): proper length over its proper time, the frame dragging ω taken out.
+    For χ = 0 this is the static observer's (scene.motion.static_beta).  On the axis v^(φ) is 0.
+    """
+    ak = check_spin(chi) * M
+    P = np.asarray(P, dtype=np.float64)
+    u = np.asarray(u, dtype=np.float64)
+    r = np.linalg.norm(P, axis=-1)
+    rho = np.hypot(P[..., 0], P[..., 1])
+    theta = np.arctan2(rho, P[..., 2])
+    phi = np.arctan2(P[..., 1], P[..., 0])
+    r_hat, th_hat, ph_hat = spherical_basis(theta, phi)
+    _, _, a_, e_nu, _, e_mu1, e_mu2, omega = _kerr_scalars(ak, r, theta)
+    ur = np.sum(u * r_hat, axis=-1)
+    ut = np.sum(u * th_hat, axis=-1)
+    up = np.sum(u * ph_hat, axis=-1)
+    sig = r * r + ak * ak * np.cos(theta) ** 2
+    # e^{ψ} dφ/dt = √(A/Σ) sin θ dφ/dt = √(A/Σ) u_φ / r, and e^{ψ} ω with the same sin θ written as ρ/r
+    v_ph = np.sqrt(a_ / sig) * (up - omega * rho) / r / e_nu
+    v = (e_mu1 / e_nu * ur)[..., None] * r_hat + (e_mu2 / e_nu * ut / r)[..., None] * th_hat + v_ph[..., None] * ph_hat
+    return v
+
+
+def keplerian_omega(chi, r, direction=1) -> np.ndarray:
+    """Coordinate angular velocity dφ/dt of the circular equatorial geodesic at Boyer–Lindquist radius r.
+
+    χ: spin; r: radius (units a = 1, array); direction: +1 prograde (with the hole), −1 retrograde.
+    Ω = ±√M / (r^{3/2} ± a_K √M) (Bardeen, Press & Teukolsky 1972 eq. 2.16); √(M/r³) for χ = 0.
+    """
+    ak = check_spin(chi) * M
+    s = 1.0 if direction >= 0 else -1.0
+    r = np.asarray(r, dtype=np.float64)
+    return s * math.sqrt(M) / (r ** 1.5 + s * ak * math.sqrt(M))
 
 
 # ----------------------------------------------------------------------------------------------

@@ -67,13 +67,19 @@ def static_beta(P: np.ndarray, u: np.ndarray, flat: bool = False) -> np.ndarray:
     return ur / lapse2 * n + (u - ur * n) / np.sqrt(lapse2)
 
 
-def _check_speed(P: np.ndarray, u: np.ndarray, what: str, when: str) -> None:
-    """InputError when some vertex of P (N, 3) with R_MIN <= p <= R_MAX moves at |β| >= 1."""
+def _check_speed(P: np.ndarray, u: np.ndarray, what: str, when: str, spin: float = 0.0) -> None:
+    """InputError when some vertex of P (N, 3) with R_MIN <= p <= R_MAX moves at |β| >= 1 (measured by
+    the static observer, or by the ZAMO around a hole of spin χ = spin > 0)."""
     p = np.linalg.norm(P, axis=-1)
     ok = (p >= R_MIN) & (p <= R_MAX)
     if not np.any(ok):
         return
-    b = np.linalg.norm(static_beta(P[ok], u[ok]), axis=-1)
+    if spin:
+        from ..physics.kerr import zamo_beta
+
+        b = np.linalg.norm(zamo_beta(spin, P[ok], u[ok]), axis=-1)
+    else:
+        b = np.linalg.norm(static_beta(P[ok], u[ok]), axis=-1)
     j = int(np.argmax(b))
     if not b[j] < 1.0:
         raise InputError(f"{what}: a vertex at r = {p[ok][j]:.4g} would move at {b[j]:.4g} c {when}; "
@@ -295,12 +301,17 @@ class Rotation(WorldLine):
     """Stationary differential rotation about +z (rotating matter, e.g. the accretion disc): matter at
     cylindrical radius ρ moves at coordinate angular velocity Ω(ρ) = direction · omega1 · ρ^(−power)
     (radians per unit t; default Keplerian: omega1 = sqrt(1/2), power = 3/2, so that in the plane z = 0
-    the static observer measures β = 1/sqrt(2 (ρ − 1)), the circular geodesic's). The vertices are fixed
-    points of the pattern the matter streams through; `beta_at` gives the matter's 3-velocity there."""
+    the static observer measures β = 1/sqrt(2 (ρ − 1)), the circular geodesic's). With offset ≠ 0,
+    Ω(ρ) = direction · omega1 / (ρ^power + direction · offset): Kerr's Keplerian law for power = 3/2 and
+    offset = a_K √M (keplerian_flow). spin: the hole's χ, which fixes the observer `beta_at` measures
+    velocities with (the ZAMO; the static observer for χ = 0). The vertices are fixed points of the
+    pattern the matter streams through; `beta_at` gives the matter's 3-velocity there."""
 
     omega1: float = math.sqrt(0.5)
     power: float = 1.5
     direction: int = 1
+    offset: float = 0.0
+    spin: float = 0.0
     kind = shader_const("project.wgsl", "WORLD_LINE_ROTATION")
     stationary = True  # the picture does not change with t: static renderers may draw it
 
@@ -308,6 +319,10 @@ class Rotation(WorldLine):
         self = copy.copy(self)  # one world line object may move several meshes
         self.omega1 = _number(self.omega1, f"{what} omega1")
         self.power = _number(self.power, f"{what} power")
+        self.offset = _number(self.offset, f"{what} offset")
+        from ..physics.kerr import check_spin
+
+        self.spin = check_spin(self.spin)
         if self.direction not in (1, -1):
             raise InputError(f"{what}: direction must be 1 (counter-clockwise seen from +z) or -1")
         P = np.asarray(positions, float)
@@ -315,13 +330,17 @@ class Rotation(WorldLine):
             raise InputError(f"{what}: a vertex lies on the rotation axis, where Ω = omega1·ρ^(−power) is "
                              f"infinite")
         # stationary flow: checking t = 0 checks the whole world line
-        _check_speed(P, self.velocity(P), what, "in this rotating flow (lower omega1 or move the matter out)")
+        _check_speed(P, self.velocity(P), what, "in this rotating flow (lower omega1 or move the matter out)",
+                     self.spin)
         return self
 
     def omega(self, P) -> np.ndarray:
         """Ω (radians per unit coordinate time) at the points P (N, 3)."""
         P = np.asarray(P, float)
-        return self.direction * self.omega1 * np.hypot(P[..., 0], P[..., 1]) ** (-self.power)
+        rho = np.hypot(P[..., 0], P[..., 1])
+        if self.offset == 0.0:
+            return self.direction * self.omega1 * rho ** (-self.power)
+        return self.direction * self.omega1 / (rho ** self.power + self.direction * self.offset)
 
     def velocity(self, P) -> np.ndarray:
         """Coordinate velocity u = dP/dt = Ω(ρ) ẑ × P (N, 3) of the matter at P."""
@@ -330,20 +349,30 @@ class Rotation(WorldLine):
         return w * np.stack([-P[..., 1], P[..., 0], np.zeros_like(P[..., 0])], -1)
 
     def beta_at(self, P, flat: bool = False) -> np.ndarray:
-        """3-velocity (units of c) of the matter at P (N, 3) measured by the static observer there (the
-        one definition both renderers use: the GPU's project.wgsl `wl_flow` and the ray tracer)."""
+        """3-velocity (units of c) of the matter at P (N, 3) measured by the static observer there, or by
+        the ZAMO around a spinning hole (the one definition both renderers use: the GPU's project.wgsl
+        `wl_flow` and the ray tracer)."""
+        if self.spin and not flat:
+            from ..physics.kerr import zamo_beta
+
+            return zamo_beta(self.spin, P, self.velocity(P))
         return static_beta(P, self.velocity(P), flat)
 
     def position(self, P0, t):
         return np.asarray(P0, float)  # the pattern is stationary
 
     def pack(self, first_key: int = 0) -> np.ndarray:
-        return np.array([self.kind, self.omega1 * self.direction, self.power, 0, 0, 0, 0, 0], np.float32)
+        return np.array([self.kind, self.omega1 * self.direction, self.power, self.offset * self.direction,
+                         0, 0, 0, 0], np.float32)
 
 
-def keplerian_flow(direction: int = 1) -> Rotation:
-    """The accretion disc's flow: circular geodesics about +z (counter-clockwise for direction = 1)."""
-    return Rotation(direction=direction)
+def keplerian_flow(direction: int = 1, spin: float = 0.0) -> Rotation:
+    """The accretion disc's flow: circular equatorial geodesics about +z (counter-clockwise for
+    direction = 1) around a hole of spin χ, Ω = ±√M / (ρ^{3/2} ± a_K √M) (physics.kerr.keplerian_omega)."""
+    from ..physics.kerr import M, check_spin
+
+    chi = check_spin(spin)
+    return Rotation(direction=direction, offset=chi * M * math.sqrt(M), spin=chi)
 
 
 KINDS = {"orbit": Orbit, "fall": Fall, "linear": Linear, "keyframes": Keyframes, "rotation": Rotation}
@@ -361,7 +390,7 @@ def worldline_from_dict(t: dict, what: str = "motion"):
         raise InputError(f"{what}: unknown kind {kind!r} (known: {', '.join(KINDS)})")
     allowed = {"orbit": {"omega"}, "fall": {"from_radius", "end_radius"},
                "linear": {"velocity", "t_start", "t_end"}, "keyframes": {"times", "translations"},
-               "rotation": {"omega1", "power", "direction"}}[kind]
+               "rotation": {"omega1", "power", "direction", "offset", "spin"}}[kind]
     bad = sorted(set(kw) - allowed)
     if bad:
         raise InputError(f"{what}: unknown key {bad[0]!r} for kind {kind!r} (allowed: {', '.join(sorted(allowed))})")

@@ -52,7 +52,8 @@ struct Frame {
 //   kind.x = 4 keyframes: frame.keys[kind.y + i] = (t_i, X_i), i < kind.z: P = P0 + X(t), X linear in t
 //                      between keyframes, constant before the first and after the last
 //   kind.x = 5 rotation: stationary differentially rotating matter (the accretion disc), Ω(ρ) = kind.y ·
-//                      ρ^(−kind.z) about +z at cylindrical radius ρ; the vertex is a fixed point of the
+//                      ρ^(−kind.z) about +z at cylindrical radius ρ, or kind.y / (ρ^kind.z + kind.w) when
+//                      kind.w ≠ 0 (Kerr's Keplerian law); the vertex is a fixed point of the
 //                      pattern the matter streams through: P = P0 at every t, u = Ω(ρ) ẑ × P0
 struct WorldLine {
   kind: vec4<f32>,
@@ -262,9 +263,11 @@ fn wl_at(m: WorldLine, P0: vec3<f32>, t: f32) -> Emission {
 }
 
 // Rotating flow m (kind 5) at the pattern point P0: the matter there moves at u = Ω(ρ) ẑ × P0,
-// Ω = m.kind.y · ρ^(−m.kind.z) (stationary: the emission event is at P0 whatever t_e = t_obs − T(P0)).
+// Ω = m.kind.y · ρ^(−m.kind.z) or m.kind.y / (ρ^m.kind.z + m.kind.w) (stationary: the emission event
+// is at P0 whatever t_e = t_obs − T(P0)).
 fn wl_flow(m: WorldLine, P0: vec3<f32>) -> Emission {
-  let om = m.kind.y * pow(length(P0.xy), -m.kind.z);
+  var om = m.kind.y * pow(length(P0.xy), -m.kind.z);
+  if (m.kind.w != 0.0) { om = m.kind.y / (pow(length(P0.xy), m.kind.z) + m.kind.w); }
   return Emission(P0, om * vec3<f32>(-P0.y, P0.x, 0.0), 0.0, true);
 }
 
