@@ -96,6 +96,9 @@ def test_brief_core_scene_is_accepted(tmp_path):
     (lambda s: s.replace("subdivision_px = 1.0", 'subdivision_px = "fine"'), "render"),
     (lambda s: s.replace("width    = 1280", "width    = 12.5"), "width"),
     (lambda s: s.replace("scale = 1.0", 'scale = "x"'), "mesh"),
+    (lambda s: s + "\n[spacetime]\nspin = 1.2\n", "[spacetime]: spacetime spin must be in [0, 0.998]"),
+    (lambda s: s + "\n[spacetime]\nspin = \"fast\"\n", "spacetime spin must be a number"),
+    (lambda s: s + "\n[spacetime]\nmass = 2\n", "unknown key mass"),
 ])
 def test_bad_scenes_raise_one_line_input_errors(tmp_path, edit, needle):
     with pytest.raises(InputError) as e:
@@ -154,3 +157,16 @@ def test_uv_sphere_is_watertight_with_no_degenerate_faces():
     p = m.positions
     n = np.cross(p[m.indices[:, 1]] - p[m.indices[:, 0]], p[m.indices[:, 2]] - p[m.indices[:, 0]])
     assert np.all(np.sum(n * (p[m.indices].mean(axis=1) - [1.0, 2.0, 3.0]), axis=1) > 0)
+
+
+def test_spacetime_section_sets_the_spin_and_the_flows_frame(tmp_path):
+    """[spacetime] spin reaches the Scene, and a rotating flow without its own spin measures its velocities
+    with that hole's ZAMO; no section is the Schwarzschild hole."""
+    scene, _ = load_scene(_write(tmp_path, CORE_SCENE))
+    assert scene.spin == 0.0
+    text = CORE_SCENE + "\n[spacetime]\nspin = 0.9\n"
+    text = text.replace('file = "model.obj"', 'file = "model.obj"\nmotion = { kind = "rotation", omega1 = 0.01 }')
+    scene, _ = load_scene(_write(tmp_path, text))
+    assert scene.spin == 0.9
+    flow = scene.objects[2].motion
+    assert flow.spin == 0.9 and flow.offset == 0.0

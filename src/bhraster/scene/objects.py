@@ -271,7 +271,12 @@ class Scene:
     factor on the linear image), and the tone-map stage that turns the linear image into the PNG
     (bhraster.render.tonemap): `tonemap` ("clip": clipped to [0, 1]; "aces": the fitted ACES filmic
     curve), `auto_exposure` (scale the image so that the log-average luminance of its lit pixels is
-    0.18), `bloom` (in [0, 1]: that share of the light spread into a wide Gaussian halo)."""
+    0.18), `bloom` (in [0, 1]: that share of the light spread into a wide Gaussian halo).
+
+    `spin`: the spacetime, the hole's dimensionless spin χ = J/M² (0 ≤ χ ≤ 0.998, axis world +z; 0 is
+    the Schwarzschild hole). Around a spinning hole every "static" observer — the viewer, an emitter
+    without motion — is the zero-angular-momentum observer (ZAMO) at its place, and velocities are
+    measured by it (docs/conventions.md)."""
 
     objects: list = field(default_factory=list)
     lights: list = field(default_factory=list)
@@ -283,8 +288,17 @@ class Scene:
     tonemap: str = "clip"
     auto_exposure: bool = False
     bloom: float = 0.0
+    spin: float = 0.0
 
     def __post_init__(self):
+        from ..physics.kerr import CHI_MAX
+
+        try:
+            self.spin = float(self.spin)
+        except (TypeError, ValueError):
+            raise InputError(f"spacetime spin must be a number, got {self.spin!r}") from None
+        if not (np.isfinite(self.spin) and 0.0 <= self.spin <= CHI_MAX):
+            raise InputError(f"spacetime spin must be in [0, {CHI_MAX}] (dimensionless J/M²), got {self.spin}")
         try:
             self.orders = tuple(sorted(set(int(k) for k in self.orders)))
         except (TypeError, ValueError):

@@ -11,6 +11,7 @@
     motion*    in [[points]], [[lines]], [[mesh]]: a world line {kind = "orbit" | "fall" | "linear" |
                "keyframes" | "rotation", ...}
     [[lights]]* direction, color, intensity            (* = extra keys, not in that core)
+    [spacetime]* spin (the hole's χ = J/M², 0 … 0.998; 0 = Schwarzschild)
 
 Mesh files (OBJ / PLY / STL / glTF / GLB) are read with trimesh; file and texture paths are relative
 to the scene file. Every problem raises InputError with a one-line message naming it.
@@ -39,8 +40,9 @@ _KEYS = {
     "mesh": {"file", "shape", "translate", "scale", "texture", "temperature", "emissive", "color", "ambient",
              "diffuse", "specular", "shininess", "subdivisions", "double_sided", "motion", "radiance"},
     "lights": {"direction", "color", "intensity"},
+    "spacetime": {"spin"},
 }
-_TABLES = {"camera", "render"}
+_TABLES = {"camera", "render", "spacetime"}
 _ARRAYS = {"points", "lines", "mesh", "lights"}
 
 
@@ -87,7 +89,10 @@ def _scene_from_dict(doc: dict, base: Path, name: str) -> tuple[Scene, Camera]:
     camera = _make(Camera, cam_t, f"{name} [camera]")
     rend = doc.get("render", {})
     _check_keys("render", rend, f"{name} [render]")
-    scene = _make(Scene, rend, f"{name} [render]")
+    space = doc.get("spacetime", {})
+    _check_keys("spacetime", space, f"{name} [spacetime]")
+    spin = _make(Scene, dict(space), f"{name} [spacetime]").spin
+    scene = _make(Scene, dict(rend, spin=spin), f"{name} [render]")
     for section in ("points", "lines", "mesh", "lights"):
         items = doc.get(section, [])
         if not isinstance(items, list):
@@ -96,7 +101,7 @@ def _scene_from_dict(doc: dict, base: Path, name: str) -> tuple[Scene, Camera]:
             where = f"{name} [[{section}]] #{i + 1}"
             _check_keys(section, t, where)
             try:
-                obj, cleaned = _build(section, t, base, where)
+                obj, cleaned = _build(section, t, base, where, spin)
             except InputError as e:
                 raise InputError(f"{where}: {e}") from None
             except (TypeError, ValueError, ArithmeticError) as e:
@@ -156,13 +161,17 @@ def _make(cls, kwargs: dict, where: str):
         raise InputError(f"{where}: bad value ({_first_line(e)})") from None
 
 
-def _build(section: str, t: dict, base: Path, where: str):
+def _build(section: str, t: dict, base: Path, where: str, spin: float = 0.0):
     """(object or None, Cleaned or None) of one [[points]], [[lines]], [[mesh]] or [[lights]] table;
-    vertices that are not finite are dropped with their primitives (bhraster.scene.hygiene)."""
+    vertices that are not finite are dropped with their primitives (bhraster.scene.hygiene). spin: the
+    scene's χ, the default spin of a rotating flow (whose velocities the ZAMO of that hole measures)."""
     if "motion" in t:  # a world line: {kind = "orbit" | "fall" | "linear", ...} (scene/motion.py)
         from .motion import worldline_from_dict
 
-        t = dict(t, motion=worldline_from_dict(t["motion"], "motion"))
+        m = t["motion"]
+        if isinstance(m, dict) and m.get("kind") == "rotation" and "spin" not in m:
+            m = dict(m, spin=spin)
+        t = dict(t, motion=worldline_from_dict(m, "motion"))
     if section == "points":
         if "positions" not in t:
             raise InputError("missing key positions")
