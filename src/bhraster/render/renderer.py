@@ -324,7 +324,11 @@ class Renderer:
         later). present: called as present(encoder, frame_view, (width, height)) to encode more passes
         on the frame's linear colour target into the frame's command buffer (a live view's present
         pass, render/present.py). A lost or failing device raises GPUFault (one line; the renderer is
-        then unusable)."""
+        then unusable). A scene around a spinning hole (scene.spin > 0) raises InputError in curved space:
+        the rasterizer's projection is Schwarzschild's (bhraster raytrace draws it)."""
+        if scene.spin and not self.flat:
+            raise InputError(f"the GPU rasterizer draws the non-spinning hole only and this scene has spin "
+                             f"{scene.spin:g}; draw it with bhraster raytrace (or render it with --flat)")
         try:
             image = self._render(scene, camera, read_back, present=present)
         except GPUFault:

@@ -183,7 +183,11 @@ def _attributes(wv: np.ndarray, draw: DrawKind) -> dict:
 
 
 def scene_document(scene, camera, name: str) -> tuple[dict, GlbWriter, dict]:
-    """(scene.json content, the glTF writer, {relative path: bytes} of textures) of a Scene + Camera."""
+    """(scene.json content, the glTF writer, {relative path: bytes} of textures) of a Scene + Camera.
+    A scene around a spinning hole raises InputError: the page projects through Schwarzschild tables."""
+    if scene.spin:
+        raise InputError(f"the web page draws the non-spinning hole only and this scene has spin {scene.spin:g}; "
+                         f"draw it with bhraster raytrace")
     g = GlbWriter()
     files = {}
     objects = []

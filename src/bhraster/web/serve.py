@@ -114,10 +114,10 @@ _lock = threading.Lock()
 
 def ensure_scene(data_dir: Path, name: str) -> bool:
     """DATA/scenes/NAME/ of a built-in scene, exported on first use; False for an unknown name."""
-    from ..scene.builtin import BUILTIN
+    from ..scene.builtin import BUILTIN, SCENES
     from .export import export_scene
 
-    if name not in BUILTIN:
+    if name not in BUILTIN or SCENES[name].family == "kerr":  # (the page draws the non-spinning hole)
         return False
     out = data_dir / "scenes" / name
     with _lock:
@@ -128,11 +128,12 @@ def ensure_scene(data_dir: Path, name: str) -> bool:
 
 
 def write_index(data_dir: Path) -> None:
-    from ..scene.builtin import BUILTIN
+    from ..scene.builtin import BUILTIN, SCENES
     from ..atomic import write_atomic
 
     (data_dir / "scenes").mkdir(parents=True, exist_ok=True)
-    write_atomic(data_dir / "scenes" / "index.json", json.dumps({"scenes": list(BUILTIN)}).encode())
+    names = [n for n in BUILTIN if SCENES[n].family != "kerr"]  # the page draws the non-spinning hole
+    write_atomic(data_dir / "scenes" / "index.json", json.dumps({"scenes": names}).encode())
 
 
 class _Handler(SimpleHTTPRequestHandler):
