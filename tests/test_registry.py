@@ -9,7 +9,8 @@ from bhraster.scene import registry
 from bhraster.scene.builtin import BUILTIN, GALLERY_SCENES
 
 NAMES = ["default", "stars", "teapot-lines", "lattice", "teapot", "earth", "galaxy", "disc", "shuttle", "train",
-         "fig17", "triangle", "disc-classic", "disc-sky", "fall", "orbit-ship", "teapot-fast"]
+         "fig17", "triangle", "disc-classic", "disc-sky", "fall", "orbit-ship", "teapot-fast", "kerr-disc",
+         "kerr-teapot"]
 
 
 def test_names_and_order():

@@ -19,7 +19,9 @@ Fig. 17 space train    ``train.space_train()``                     429,332 trian
 Fig. 16 space shuttle  ``shuttle.space_shuttle()``                 27,188 triangles  27,096
 =====================  ==========================================  ================  ===========
 
-The scenes of the figures (camera, objects, materials) are in bhraster.scene.builtin.paper.
+Beyond the paper: ``sky.checker_sky()`` (a checkered celestial sphere, 9,024 triangles, the backdrop
+of kerr-teapot). The scenes of the figures (camera, objects, materials) are in
+bhraster.scene.builtin.paper.
 Star colours, brightness, the disc's temperature and velocity and the train's paint are
 documented in their modules. ``bhraster.scene.geometry.save_obj`` writes any triangle geometry as a
 Wavefront OBJ.

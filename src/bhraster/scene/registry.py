@@ -15,7 +15,7 @@ from typing import Callable
 @dataclass(frozen=True)
 class BuiltinScene:
     """One registered scene: its name, its builder (width, height) -> (Scene, Camera), its family
-    ("default", "paper" or "motion") and whether `bhraster gallery` draws it."""
+    ("default", "paper", "motion" or "kerr") and whether `bhraster gallery` draws it."""
 
     name: str
     build: Callable
@@ -23,8 +23,8 @@ class BuiltinScene:
     gallery: bool
 
 
-#: The families of built-in scenes, in the order they are listed.
-FAMILIES = ("default", "paper", "motion")
+#: The families of built-in scenes, in the order they are listed ("kerr": around a spinning hole).
+FAMILIES = ("default", "paper", "motion", "kerr")
 #: name -> BuiltinScene, in the order of registration.
 SCENES: dict[str, BuiltinScene] = {}
 

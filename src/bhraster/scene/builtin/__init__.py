@@ -6,6 +6,7 @@ One module per family registers its scenes (bhraster.scene.registry.builtin_scen
     paper     the paper's figures: stars, teapot-lines, lattice, teapot, earth, galaxy, disc, shuttle,
               train, fig17, triangle, disc-classic, disc-sky                 (builtin.paper)
     motion    a moving viewer or moving objects: fall, orbit-ship, teapot-fast (builtin.motion)
+    kerr      around a spinning hole (ray tracer): kerr-disc, kerr-teapot       (builtin.kerr)
 
 BUILTIN maps each name to its builder (width, height) -> (Scene, Camera), in that order;
 GALLERY_SCENES to those `bhraster gallery` draws (the paper's scenes but disc-sky, which needs the
@@ -13,7 +14,7 @@ optional Hipparcos catalogue).
 """
 
 from ..registry import SCENES, BuiltinScene, builtin_scene, listed
-from . import default, motion, paper  # noqa: F401  (each module registers its scenes on import)
+from . import default, kerr, motion, paper  # noqa: F401  (each module registers its scenes on import)
 from .default import default_scene, lattice, star_field
 
 #: name -> builder (width, height) -> (Scene, Camera) of every built-in scene (registry.listed order).
