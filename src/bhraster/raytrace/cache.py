@@ -24,7 +24,7 @@ import numpy as np
 
 #: the source files whose text enters the key (relative to the package bhraster)
 _SOURCES = ("raytrace/tracer.py", "raytrace/kernel.py", "raytrace/bvh.py", "raytrace/frames.py", "scene/camera.py",
-            "physics/solver.py")
+            "physics/solver.py", "raytrace/kerr_tracer.py", "raytrace/kerr_kernel.py", "physics/kerr.py")
 
 
 def default_folder() -> Path:

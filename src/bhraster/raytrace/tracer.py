@@ -131,13 +131,20 @@ def blackbody(t_rest, f, radiance: str = "color"):
     return out
 
 
-def _shift(p, v, vel, view):
-    """Static redshift at radius p times the Doppler factor of velocity vel for light leaving along view."""
-    f = np.sqrt((1.0 - 1.0 / p) / (1.0 - 1.0 / v))
+def _doppler(f, vel, view):
+    """Frequency ratio f (ν_V over ν of the local static observer or ZAMO) times the Doppler factor
+    sqrt(1 − β²)/(1 − β·n) of an emitter moving at vel (N, 3; None: at rest) relative to that observer,
+    for light leaving along view (N, 3)."""
     if vel is None:
         return f
     b2 = np.einsum("ij,ij->i", vel, vel)
     return f * np.sqrt(np.maximum(1.0 - b2, 0.0)) / np.maximum(1.0 - np.einsum("ij,ij->i", vel, view), 1e-6)
+
+
+def _shift(p, v, vel, view):
+    """Static redshift at radius p (viewer at radius v) times the Doppler factor of velocity vel for light
+    leaving along view."""
+    return _doppler(np.sqrt((1.0 - 1.0 / p) / (1.0 - 1.0 / v)), vel, view)
 
 
 def _velocity(o, P, interpolated):
@@ -274,15 +281,18 @@ def raytrace(scene, camera, h: float = H_STEP, eta: float = ETA, progress: bool 
     (module docstring; TraceResult.coverage, .subsamples, .refined). store: a cache.ReferenceStore of
     this scene, camera, n, h and eta; the centre pass and each chunk of the coverage pass are read from
     it when there and written to it when traced. TraceResult.seconds: the compute time of the centre
-    pass plus the coverage pass (of a stored part, the time it took when traced)."""
+    pass plus the coverage pass (of a stored part, the time it took when traced). Around a spinning
+    hole (scene.spin > 0) the rays are Kerr geodesics (kerr_tracer.py; `eta` unused)."""
+    if scene.spin:
+        from .kerr_tracer import KerrTracer
+
+        tracer = KerrTracer(scene, camera, h)
+        return traced(tracer.centres, tracer.geometry, progress, coverage, n, store)
     prep = _Prepared(scene)
     cam = _cam_array(camera)
     params, omask = _params(scene, camera, prep, h, eta)
-    res = store.load_centre() if store is not None else None
-    if res is not None:
-        res.reused = True
-    else:
-        t0 = time.perf_counter()
+
+    def centres() -> TraceResult:
         W, H = camera.width, camera.height
         NP = K.N_POINT_SLOTS
         out_f = np.full((H, W, 9), np.nan)
@@ -301,12 +311,27 @@ def raytrace(scene, camera, h: float = H_STEP, eta: float = ETA, progress: bool 
                          out_f, out_i, pts_idx, pts_w, pts_view)
             bar.update(r1 - r0)
         bar.close()
-        res = _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view)
+        return _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view)
+
+    return traced(lambda _progress: centres(),
+                  lambda px, py: _trace_geometry(scene, camera, prep, cam, params, omask, px, py),
+                  progress, coverage, n, store)
+
+
+def traced(centres, trace_geometry, progress: bool, coverage: bool, n: int, store) -> TraceResult:
+    """The centre pass `centres(progress) -> TraceResult` (read from / written to store when given), timed,
+    then with coverage=True the coverage pass through trace_geometry(px, py) (_coverage)."""
+    res = store.load_centre() if store is not None else None
+    if res is not None:
+        res.reused = True
+    else:
+        t0 = time.perf_counter()
+        res = centres(progress)
         res.seconds = time.perf_counter() - t0
         if store is not None:
             store.save_centre(res)
     if coverage:
-        _coverage(res, scene, camera, prep, cam, params, omask, n, progress, store)
+        _coverage(res, trace_geometry, n, progress, store)
         res.seconds += res.coverage_seconds
     return res
 
@@ -338,10 +363,11 @@ def _trace_geometry(scene, camera, prep, cam, params, omask, px, py) -> np.ndarr
     return geo
 
 
-def _coverage(res, scene, camera, prep, cam, params, omask, n, progress, store=None) -> None:
+def _coverage(res, trace_geometry, n, progress, store=None) -> None:
     """Fill res.coverage, .subsamples, .refined, .coverage_rays, .coverage_seconds: pixels whose 3 × 3
-    neighbourhood of centre classes is mixed are traced at the n × n sub-samples of subsample_offsets(n);
-    the others copy their centre's class. store: chunks of CHUNK rays read from / written to it."""
+    neighbourhood of centre classes is mixed are traced at the n × n sub-samples of subsample_offsets(n)
+    (trace_geometry(px, py) -> (N,) bool, the class of the rays at those image pixel coordinates); the
+    others copy their centre's class. store: chunks of CHUNK rays read from / written to it."""
     from scipy import ndimage
     from tqdm import tqdm
 
@@ -364,7 +390,7 @@ def _coverage(res, scene, camera, prep, cam, params, omask, n, progress, store=N
         got = store.load_chunk(i0, i1) if store is not None else None
         if got is None:
             t0 = time.perf_counter()
-            g = _trace_geometry(scene, camera, prep, cam, params, omask, px[i0:i1], py[i0:i1])
+            g = trace_geometry(px[i0:i1], py[i0:i1])
             got = (g, time.perf_counter() - t0)
             if store is not None:
                 store.save_chunk(i0, i1, *got)
@@ -386,7 +412,13 @@ def _coverage(res, scene, camera, prep, cam, params, omask, n, progress, store=N
 
 def trace_directions(scene, camera, directions, h: float = H_STEP, eta: float = ETA) -> dict:
     """Trace unit world directions (N, 3) from the camera's viewer through the scene: returns kind (N,),
-    hit position (N, 3), view (N, 3), order (N,), object_id (N,) and azimuth swept phi (N,)."""
+    hit position (N, 3), view (N, 3), order (N,), object_id (N,) and azimuth swept phi (N,). Around a
+    spinning hole the directions are in the viewer's ZAMO frame, phi is the angular phase ψ
+    (kerr_kernel.py) and the result adds redshift (N,), ν_V/ν_P between the ZAMOs at V and at the hit."""
+    if scene.spin:
+        from .kerr_tracer import trace_directions_kerr
+
+        return trace_directions_kerr(scene, camera, directions, h)
     prep = _Prepared(scene)
     cam = _cam_array(camera)
     dirs = np.asarray(directions, np.float64).reshape(-1, 3)
@@ -411,7 +443,9 @@ def trace_directions(scene, camera, directions, h: float = H_STEP, eta: float = 
             "order": np.where(hit, out_i[:, 2], -1), "object_id": obj, "phi": out_f[:, 8]}
 
 
-def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> TraceResult:
+def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view, fgrav=None) -> TraceResult:
+    """The TraceResult of the kernel's per-pixel hits. fgrav (H, W): ν_V/ν_P between the ZAMOs at the
+    viewer and at each hit (a spinning hole); None: the static observers' sqrt((1 − 1/p)/(1 − 1/v))."""
     H, W = out_i.shape[:2]
     v = float(np.linalg.norm(camera.position))
     kind = out_i[..., 0].copy()
@@ -454,7 +488,8 @@ def _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view) -> Trace
             if o.black_body:
                 t = g.temperatures if g.temperatures is not None else np.full(g.n_vertices, m.temperature)
                 vel = _velocity(o, pos[sel], lambda: lerp(g.velocities))
-                base = base * blackbody(lerp(t[:, None])[:, 0], _shift(p, v, vel, vw) * dop[sel], m.radiance)
+                f = _shift(p, v, vel, vw) if fgrav is None else _doppler(fgrav[sel], vel, vw)
+                base = base * blackbody(lerp(t[:, None])[:, 0], f * dop[sel], m.radiance)
             if m.emissive:
                 rgb = base
             else:
