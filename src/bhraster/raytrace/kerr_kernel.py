@@ -13,15 +13,19 @@ step of h·r is an angle of about h seen from the hole). State y = (r, w, m̂, v
 numbers, classical RK4 with step dτ = h · min(r, 4 (r − r₊)) (shorter next to the horizon).
 
 Per ray: captured when r < r₊ (1 + 1e-5) (BL coordinates end there); background when it climbs past
-R_ESC. The triangles are tested while its angular phase ψ = π σ / σ_½ (σ_½, the Mino time between two
-turning points of θ, from the constants (λ, η): physics/kerr_rays.py) is within the sweep of the
-highest image order drawn, ⌊ψ/π⌋ being the image order of a hit (the Schwarzschild tracer's swept
-azimuth at χ = 0); a ray that winds further is still followed to the horizon or to R_ESC, so that the
-shadow's edge does not depend on the orders drawn (up to MAX_STEPS steps; a ray still held on the
-photon shell then counts as background). A hit records the
+R_ESC. Image order: the number of times the ray has passed the axis O–V, i.e. turned back in its
+angle a from V̂ (seen from the hole) after closing in on the half-axis behind the hole (a > π/2) or in
+front of it (a < π/2); its swept angle is then mπ + a (m even) or (m + 1)π − a (m odd). A Schwarzschild
+ray is planar and crosses that axis, so this is its order and azimuth exactly; a Kerr ray is dragged
+past the axis instead of through it, and this count follows the Schwarzschild image as the spin is
+turned up, where an angular phase would not (the order-1 image of a point in front of a χ = 0.9 hole
+has the θ-phase of an order-2 ray). The triangles are tested while the order is one drawn; a ray that
+winds further is still followed to the horizon or to R_ESC, so that the shadow's edge does not depend
+on the orders drawn (up to MAX_STEPS steps; a ray still held on the photon shell then counts as
+background). A hit records the
 triangle, its barycentric coordinates, the world point, the direction in which the light leaves it
 towards the viewer (ZAMO frame there, from the momentum one RK4 step from the chord's start to the
-hit's share of it), ψ and the
+hit's share of it), the swept angle and the
 frequency ratio ν_V / ν_P between the ZAMOs at V and at the hit, 1 / (e^{−ν}(E − ωL)) at P for the
 photon normalised so that the viewer's ZAMO measures energy 1.
 """
@@ -33,7 +37,6 @@ import math
 import numba as nb
 import numpy as np
 
-from ..physics.carlson import rf
 from ..physics.kerr import M
 from .kernel import BACKGROUND, CAPTURED, TRIANGLE, _tri_chord
 
@@ -152,27 +155,6 @@ def position(y, out):
 
 
 @_jit
-def half_period(ak, lam, eta):
-    """σ_½: Mino time between two turning points of θ for a photon (λ, η), E = 1 (inf: θ never turns
-    and the ray is not on the equator; physics/kerr_rays.py _angular for the phases)."""
-    aa = ak * ak
-    if eta >= 0.0:
-        q = eta + lam * lam - aa
-        root = math.sqrt(max(q * q + 4.0 * aa * eta, 0.0))
-        w = 0.5 * (q + root) if q >= 0.0 else (2.0 * aa * eta / (root - q) if root - q > 0.0 else 0.0)
-        if w <= 0.0:
-            return math.inf
-        m = -aa * eta / (w * w)
-        return 2.0 * rf(0.0, 1.0 - m, 1.0) / math.sqrt(w)
-    # vortical: cos²θ between u₋ and u₊ in (0, 1)
-    half = 0.5 * (1.0 - (eta + lam * lam) / aa)
-    disc = math.sqrt(max(half * half + eta / aa, 0.0))
-    u_plus, u_minus = half + disc, half - disc
-    k = (u_plus - u_minus) / u_plus
-    return rf(0.0, 1.0 - k, 1.0) / (ak * math.sqrt(u_plus))
-
-
-@_jit
 def _hit_view(ak, c, ya, yb, s, P, out):
     """Unit world direction in which the light leaves the world point P (on the chord between states ya
     and yb, at parameter s) towards the viewer, in the ZAMO frame there, and the ZAMO-to-ZAMO frequency
@@ -215,10 +197,41 @@ def _hit_view(ak, c, ya, yb, s, P, out):
 
 
 @_jit
+def axis_angle(P, vhat):
+    """Angle (radians, 0 … π) between the world point P and the viewer's direction V̂ seen from the hole."""
+    cx = P[1] * vhat[2] - P[2] * vhat[1]
+    cy = P[2] * vhat[0] - P[0] * vhat[2]
+    cz = P[0] * vhat[1] - P[1] * vhat[0]
+    return math.atan2(math.sqrt(cx * cx + cy * cy + cz * cz), P[0] * vhat[0] + P[1] * vhat[1] + P[2] * vhat[2])
+
+
+@_jit
+def pass_axis(sw, a):
+    """Advance the sweep state sw = (angle a from V̂ at the last step, its direction ±1, passes m) to the
+    next step's angle a: a pass is counted where a turns back beyond π/2 (after closing in on the
+    half-axis behind the hole) or below it (in front)."""
+    da = a - sw[0]
+    if sw[1] > 0.0 and da < 0.0 and sw[0] > 0.5 * math.pi:
+        sw[1] = -1.0
+        sw[2] += 1.0
+    elif sw[1] < 0.0 and da > 0.0 and sw[0] < 0.5 * math.pi:
+        sw[1] = 1.0
+        sw[2] += 1.0
+    sw[0] = a
+
+
+@_jit
+def swept(m, a):
+    """The swept angle of a ray after m passes of the axis O–V at angle a from V̂: mπ + a (m even),
+    (m + 1)π − a (m odd); the Schwarzschild ray's azimuth in its plane."""
+    return m * math.pi + a if m % 2 == 0 else (m + 1) * math.pi - a
+
+
+@_jit
 def trace_ray(chi, V, d, params, omask, tri_p, tri_n, tri_single, tb, stack, out_f, out_i):
     """Trace one backward ray from V along ZAMO-frame direction d; params = (h, sweep of the highest order
     drawn, largest triangle radius, r_min, r_max of the drawn part of primitives). Writes out_f = (a, b,
-    x, y, z, vx, vy, vz, psi, f) and out_i = (kind, prim, order, steps)."""
+    x, y, z, vx, vy, vz, swept angle, f) and out_i = (kind, prim, order, steps)."""
     h = params[0]
     sweep = params[1]
     tri_rmax = params[2]
@@ -232,8 +245,8 @@ def trace_ray(chi, V, d, params, omask, tri_p, tri_n, tri_single, tb, stack, out
     pts = np.empty((5, 3))  # chord start and end, its direction, a hit point and its view vector
     P0, P1, D, hit, view = pts[0], pts[1], pts[2], pts[3], pts[4]
     start_state(chi, V, d, y, c)
-    s_half = half_period(ak, c[4], c[5])
-    to_psi = math.pi / s_half if math.isfinite(s_half) else 0.0
+    vhat = V / math.sqrt(V[0] ** 2 + V[1] ** 2 + V[2] ** 2)
+    sw = np.array([0.0, 1.0, 0.0])  # pass_axis state: leaving V, the angle from V̂ grows from 0
     position(y, P0)
     out_i[0] = BACKGROUND
     out_i[1] = -1
@@ -244,10 +257,8 @@ def trace_ray(chi, V, d, params, omask, tri_p, tri_n, tri_single, tb, stack, out
         hh = h * min(r, 4.0 * (r - r_h))
         _rk4(ak, c, y, hh, k1, k2, k3, k4, tmp, y1)
         position(y1, P1)
-        psi0 = y[11] * to_psi
-        psi1 = y1[11] * to_psi
-        kmid = int(0.5 * (psi0 + psi1) / math.pi)
-        if psi0 <= sweep and kmid < omask.shape[0] and omask[kmid] and 0.999 * min(y[0], y1[0]) <= tri_rmax:
+        m = int(sw[2])  # the chord's image order
+        if m * math.pi <= sweep and m < omask.shape[0] and omask[m] and 0.999 * min(y[0], y1[0]) <= tri_rmax:
             for k in range(3):
                 D[k] = P1[k] - P0[k]
             best, prim, ta, tb_ = _tri_chord(P0, D, 1.0, rlim, tri_p, tri_n, tri_single, tb[0], tb[1], tb[2],
@@ -265,9 +276,9 @@ def trace_ray(chi, V, d, params, omask, tri_p, tri_n, tri_single, tb, stack, out
                 for k in range(3):
                     out_f[2 + k] = hit[k]
                     out_f[5 + k] = view[k]
-                out_f[8] = psi0 + best * (psi1 - psi0)
+                out_f[8] = swept(m, axis_angle(hit, vhat))
                 out_f[9] = f
-                out_i[2] = int(out_f[8] / math.pi)
+                out_i[2] = m
                 return
         if y1[0] < r_stop:
             out_i[0] = CAPTURED
@@ -275,6 +286,7 @@ def trace_ray(chi, V, d, params, omask, tri_p, tri_n, tri_single, tb, stack, out
         if y1[0] > R_ESC and y1[1] > 0.0:
             out_i[0] = BACKGROUND
             return
+        pass_axis(sw, axis_angle(P1, vhat))
         for k in range(12):
             y[k] = y1[k]
         for k in range(3):
