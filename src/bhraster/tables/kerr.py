@@ -1,0 +1,324 @@
+"""Per-viewer ray tables of a spinning hole: where a viewer at (r_V, θ_V) sees each point P, per image
+order, as a 3D table over P's (r, φ_P, χ_P) (kerr_build.py's docstring defines the coordinates).
+
+Why per viewer. Around a Schwarzschild hole the image of P depends on (|P|, |V|, angle P–O–V): one 3D
+table serves every viewer. A spinning hole keeps only the symmetries in t and φ, so the image depends
+on r_V, θ_V, r, θ and φ − φ_V: for a viewer at given (r_V, θ_V) — anywhere on that circle about the
+spin axis, looking anywhere — one 3D table over P suffices, built when the viewer moves off it.
+
+How it is built. Rays are shot back from the viewer on a grid of its sky: position angle ϑ about −V̂
+(uniform) times, per ϑ, the angle ψ from −V̂, uniform over the sky and geometric in the distance from
+the shadow's edge ψ_c(ϑ) (the analytic critical curve) on both sides of it, so that the thin rings of
+the higher orders are resolved (sky_grid). Each ray
+(kerr_build.shoot, RK4 on the equations of physics.kerr.ray_ode) records where it crosses each table
+radius r_j, on its way in and after its radial turning point, with its image order (the passes of the
+axis O–V, raytrace/kerr_kernel.py), the direction the light leaves P, the ZAMO redshift and the affine
+length. For each radius,
+leg and order the sky grid's triangles are drawn into the (φ_P, χ_P) grid (kerr_build.rasterize): each
+grid point gets the barycentric mix of the three rays around it, of their values relative to the
+Schwarzschild ray of their own crossing point (smooth, where the crossing points may lie far apart,
+next to the radial turning point).
+
+What is stored, per order k and grid point (channels of `data[k]`, float32), each as a smooth
+correction of the exact Schwarzschild ray of the same order between the same radii and angle P–O–V
+(physics.solver: ψ_S, γ_S), which the lookup adds back:
+    0, 1  δ = the image's chart position X_K minus the Schwarzschild image's X_S (position angle χ_P
+          for even k, χ_P + π for odd k), rotated into the frame (radial, tangential) of X_S
+    2     f / f_S: f = ν_V/ν_P between the ZAMOs at V and at P, f_S = sqrt((1 − 1/r)/(1 − 1/r_V))
+    3     the affine length from P to V (E = 1) over the Euclidean distance |P − V| (depth)
+    4..6  the direction n the light leaves P (P's ZAMO frame) minus the Schwarzschild one,
+          cos γ_S P̂ ± sin γ_S ê (− for odd k), in the frame (P̂, ê, b̂) of the plane O–V–P: ê ⟂ P̂
+          towards V's side, b̂ = P̂ × ê
+    7     magnification D²/D_A², as physics.kerr_rays defines it, from the table's own map
+          (_texel_magnification)
+NaN where no ray of that order reaches the grid point (e.g. on the caustic behind the hole).
+
+`project(tables, P, k)` evaluates the tables for world points (numpy, float64): the reference of the
+GPU's lookup and what `bhraster bench kerr-tables` measures against the closed-form solver.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import R_MAX, R_MIN
+from ..errors import InputError
+from ..physics import kerr
+from . import kerr_build as KB
+
+#: channels of a Kerr viewer table (module docstring)
+CHANNELS = ("delta_rad", "delta_tan", "redshift", "length", "emit_p", "emit_e", "emit_b", "magnification")
+
+
+@dataclass
+class KerrViewerTables:
+    """The tables of one viewer radius and inclination (module docstring). radii (n_r,): the layers, at
+    log(r − 1) uniform over [R_MIN, R_MAX]; data: order -> (n_r, n_phi, n_chi, 8) float32."""
+
+    chi: float
+    r_v: float
+    theta_v: float
+    radii: np.ndarray
+    n_phi: int
+    n_chi: int
+    data: dict = field(default_factory=dict)
+    build_seconds: float = 0.0
+    rays: int = 0
+
+    @property
+    def orders(self) -> tuple:
+        return tuple(sorted(self.data))
+
+    @property
+    def nbytes(self) -> int:
+        return sum(a.nbytes for a in self.data.values())
+
+
+def _viewer(r_v, theta_v):
+    """World position of the table's viewer (φ_V = 0) and its screen basis: −V̂, up = −θ̂_V, right = φ̂_V."""
+    r_hat, th_hat, ph_hat = kerr.spherical_basis(theta_v, 0.0)
+    return r_v * r_hat, -r_hat, -th_hat, ph_hat
+
+
+def point_coords(P, V, up, right):
+    """(r, φ_P, χ_P, ŵ) of world points P (N, 3) for a viewer at V with screen basis up, right: φ_P the
+    angle P–O–V, χ_P the position angle about V̂ of P's part ⟂ V̂ (from `up` towards `right`), ŵ its
+    unit vector (up where P is on the axis O–V)."""
+    P = np.asarray(P, np.float64)
+    vhat = V / np.linalg.norm(V)
+    r = np.linalg.norm(P, axis=-1)
+    phi = np.arctan2(np.linalg.norm(np.cross(P, vhat), axis=-1), P @ vhat)
+    w = P - (P @ vhat)[..., None] * vhat
+    wl = np.linalg.norm(w, axis=-1)
+    w = np.where(wl[..., None] > 1e-12 * np.maximum(r, 1e-30)[..., None], w / np.maximum(wl, 1e-300)[..., None], up)
+    chi_p = np.mod(np.arctan2(w @ right, w @ up), 2.0 * math.pi)
+    return r, phi, chi_p, w
+
+
+def _plane_frame(P, V, w, phi):
+    """(P̂, ê, b̂) of the plane O–V–P at points P: ê = sin φ V̂ − cos φ ŵ (⟂ P̂, towards V), b̂ = P̂ × ê."""
+    vhat = V / np.linalg.norm(V)
+    ph = np.cos(phi)[..., None] * vhat + np.sin(phi)[..., None] * w
+    e = np.sin(phi)[..., None] * vhat - np.cos(phi)[..., None] * w
+    return ph, e, np.cross(ph, e)
+
+
+def sky_grid(chi, r_v, theta_v, n_theta=256, n_in=64, n_out=128, edge=1e-6, near=0.05):
+    """The viewer's sky grid: ϑ (n_theta,) and ψ (n_theta, n_in + n_out). Per ϑ, with ψ_c(ϑ) the
+    shadow's edge: inside, half the samples uniform in ψ/ψ_c over [0, 1 − near) and half at 1 − e^s,
+    s geometric from `near` to `edge`; outside, at 1 + e^s, a quarter with s geometric from `edge` to
+    `near` and the rest from `near` to ψ = 0.999π, coarser. The images of orders ≥ 1 lie within `near`
+    of the edge; those of order 0 spread over the rest."""
+    cc = kerr.critical_curve(chi, r_v, theta_v, n=512)
+    d = kerr.sky_to_world(cc.alpha, cc.beta, theta_v)
+    _, centre, up, right = _viewer(r_v, theta_v)
+    psi_c = np.arccos(np.clip(d @ centre, -1.0, 1.0))
+    vt = np.arctan2(d @ right, d @ up)
+    order = np.argsort(vt)
+    vt, psi_c = vt[order], psi_c[order]
+    theta = np.arange(n_theta) * (2.0 * math.pi / n_theta) - math.pi
+    pc = np.interp(theta, vt, psi_c, period=2.0 * math.pi)[:, None]
+    a = n_in // 2
+    inside = np.concatenate([np.linspace(0.0, 1.0 - near, a, endpoint=False),
+                             1.0 - np.geomspace(near, edge, n_in - a)])
+    b = n_out // 4
+    close = 1.0 + np.geomspace(edge, near, b, endpoint=False)
+    t = np.linspace(0.0, 1.0, n_out - b)[None, :]
+    far = 1.0 + near * np.exp(t * np.log((0.999 * math.pi / pc - 1.0) / near))
+    psi = np.concatenate([pc * inside[None, :], pc * close[None, :], pc * far], axis=1)
+    return theta, psi
+
+
+def _triangles(n_theta, n_psi):
+    """(T, 3) triangles of the periodic-in-ϑ sky grid, samples indexed i·n_psi + l."""
+    i, l = np.meshgrid(np.arange(n_theta), np.arange(n_psi - 1), indexing="ij")
+    a = i * n_psi + l
+    b = ((i + 1) % n_theta) * n_psi + l
+    return np.concatenate([np.stack([a, b, b + 1], -1).reshape(-1, 3),
+                           np.stack([a, b + 1, a + 1], -1).reshape(-1, 3)]).astype(np.int64)
+
+
+def table_radii(n_r):
+    """The layers' radii: 1 + e^x, x uniform from log(R_MIN − 1) to log(R_MAX − 1)."""
+    return 1.0 + np.exp(np.linspace(math.log(R_MIN - 1.0), math.log(R_MAX - 1.0), n_r))
+
+
+def build_kerr_tables(chi, r_v, theta_v, orders=(0, 1), n_r=48, n_phi=128, n_chi=128, n_theta=256, n_in=64,
+                      n_out=128, h=0.02) -> KerrViewerTables:
+    """Build the tables of a ZAMO viewer at Boyer–Lindquist (r_v, θ_v) around a hole of spin χ (module
+    docstring). orders ⊆ {0, 1, 2, 3}; n_r, n_phi, n_chi: the table's grid; n_theta × (n_in + n_out):
+    the sky grid of rays; h: the integration step (radians of arc seen from the hole)."""
+    from ..physics.api import solve_rays
+
+    chi = kerr.check_spin(chi)
+    if not (R_MIN <= r_v <= R_MAX):
+        raise InputError(f"viewer radius {r_v} is outside {R_MIN} <= r <= {R_MAX}")
+    if not (1e-6 < theta_v < math.pi - 1e-6):
+        raise InputError("the Kerr tables need a viewer off the spin axis (0 < theta < pi)")
+    t0 = time.perf_counter()
+    V, centre, up, right = _viewer(r_v, theta_v)
+    theta, psi = sky_grid(chi, r_v, theta_v, n_theta, n_in, n_out)
+    n_psi = psi.shape[1]
+    ct, st = np.cos(theta)[:, None], np.sin(theta)[:, None]
+    sp, cp = np.sin(psi)[..., None], np.cos(psi)[..., None]
+    dirs = cp * centre + sp * (ct[..., None] * up + st[..., None] * right)
+    dirs = np.ascontiguousarray(dirs.reshape(-1, 3))
+    chart = np.stack([(psi * ct).ravel(), (psi * st).ravel()], axis=1)
+    radii = table_radii(n_r)
+    cross = np.zeros((len(dirs), n_r, 2, KB.CROSS_CHANNELS))
+    KB.shoot(chi, V, dirs, radii, h, (max(orders) + 1) * math.pi, cross)
+    # per layer, the crossings of a column of rays ϑ = const unfolded at the radial turning point: the
+    # first leg's crossings along ψ, then the second leg's back along ψ, the rays without one at the end,
+    # so that the two crossings of the ray that grazes the layer sit side by side and the triangles
+    # close over the fold
+    tri = _triangles(n_theta, 2 * n_psi)
+    lpos = np.concatenate([np.arange(n_psi), np.arange(n_psi)[::-1]])  # ψ index of each unfolded position
+    leg = np.broadcast_to(np.repeat([0, 1], n_psi)[None, :], (n_theta, 2 * n_psi))
+    base = (np.arange(n_theta)[:, None] * n_psi + lpos[None, :])
+    rank = np.broadcast_to(np.arange(2 * n_psi)[None, :], (n_theta, 2 * n_psi))
+    out = {k: np.full((n_r, n_phi, n_chi, len(CHANNELS)), np.nan, np.float32) for k in orders}
+    for j, r in enumerate(radii):
+        layer = {k: np.full((n_phi, n_chi, 9), np.nan) for k in orders}
+        valid = cross[base, j, leg, 10] > 0.5
+        order = np.argsort(np.where(valid, rank, rank + 2 * n_psi), axis=1, kind="stable")
+        ray = np.take_along_axis(base, order, axis=1).ravel()
+        c = cross[ray, j, np.take_along_axis(leg, order, axis=1).ravel()]
+        ok = c[:, 10] > 0.5
+        if ok.any():
+            P = c[:, 0:3]
+            rr, phi_p, chi_p, w = point_coords(P, V, up, right)
+            ph, e, b = _plane_frame(P, V, w, phi_p)
+            n = c[:, 4:7]
+            mag = np.zeros(len(c))
+            order_of = np.where(ok, np.floor(c[:, 3] / math.pi), -1).astype(np.int64)
+            # each ray's chart position relative to the exact Schwarzschild image of its own crossing point
+            # (smooth across the layer, where the crossing points themselves may lie far apart)
+            use = ok & (order_of <= max(orders))
+            ps = np.full(len(c), np.nan)
+            gs = np.full(len(c), np.nan)
+            sol = solve_rays(r, phi_p[use], r_v, order_of[use], full=False)
+            ps[use], gs[use] = sol.psi, sol.gamma
+            odd = order_of % 2 == 1
+            th_s = chi_p + np.where(odd, math.pi, 0.0)
+            cs, ss = np.cos(th_s), np.sin(th_s)
+            dx = chart[ray, 0] - ps * cs
+            dy = chart[ray, 1] - ps * ss
+            # emission relative to the Schwarzschild ray's, cos γ P̂ ± sin γ ê (− for odd orders)
+            n_p = np.sum(n * ph, -1) - np.cos(gs)
+            n_e = np.sum(n * e, -1) - np.where(odd, -1.0, 1.0) * np.sin(gs)
+            f_s = np.sqrt((1.0 - 1.0 / r) / (1.0 - 1.0 / r_v))
+            dist = np.linalg.norm(P - V, axis=1)
+            vals = np.stack([dx * cs + dy * ss, -dx * ss + dy * cs, c[:, 7] / f_s, c[:, 8] / dist, n_p, n_e,
+                             np.sum(n * b, -1), mag, np.zeros(len(c))], axis=1)
+            ok = use & np.isfinite(ps)
+            vals = np.ascontiguousarray(np.where(ok[:, None], vals, 0.0))
+            for k in orders:
+                weight = np.zeros((n_phi, n_chi))
+                KB.rasterize(np.ascontiguousarray(phi_p), np.ascontiguousarray(chi_p), vals, ok, order_of, tri,
+                             n_phi, n_chi, math.pi, 2.0 * math.pi, k, layer[k], weight)
+        for k in orders:
+            out[k][j] = layer[k][..., :8]
+            out[k][j][..., 7] = _texel_magnification(out[k][j], chi, r, r_v, theta_v, k)
+    return KerrViewerTables(chi, float(r_v), float(theta_v), radii, n_phi, n_chi, out,
+                            time.perf_counter() - t0, len(dirs))
+
+
+def _texel_magnification(layer, chi_spin, r, r_v, theta_v, k):
+    """(n_phi, n_chi) magnification D²/D_A² of one layer of order k (physics.kerr_rays: D the distance
+    P–V, D_A² the bundle's cross-section at P, measured by P's ZAMO, per solid angle at V). The table's
+    own map from the grid (φ_P, χ_P) to the viewer's chart, differentiated by central differences
+    (one-sided at φ_P = 0, π), times the chart's solid-angle element sin ψ/ψ, gives the solid angle at V
+    of a patch of the sphere r = const; the patch's proper area is √A sin θ dθ dφ (√A/r² times the
+    Euclidean r² sin φ_P dφ_P dχ_P) and the bundle's cross-section that area times |n_(r)|, the radial
+    component of the light's direction at P."""
+    from ..physics.api import solve_rays
+
+    n_phi, n_chi = layer.shape[:2]
+    phi = np.linspace(0.0, math.pi, n_phi)
+    chi = np.arange(n_chi) * (2.0 * math.pi / n_chi)
+    sol = solve_rays(r, phi, r_v, k, full=False)
+    ps = sol.psi[:, None]
+    th = chi[None, :] + (math.pi if k % 2 else 0.0)
+    cs, ss = np.cos(th), np.sin(th)
+    X = (ps + layer[..., 0]) * cs - layer[..., 1] * ss
+    Y = (ps + layer[..., 0]) * ss + layer[..., 1] * cs
+    dphi, dchi = phi[1] - phi[0], chi[1] - chi[0]
+    gx, gy = np.gradient(X, dphi, axis=0), np.gradient(Y, dphi, axis=0)
+    hx = (np.roll(X, -1, axis=1) - np.roll(X, 1, axis=1)) / (2.0 * dchi)
+    hy = (np.roll(Y, -1, axis=1) - np.roll(Y, 1, axis=1)) / (2.0 * dchi)
+    psi = np.hypot(X, Y)
+    V, _, up, right = _viewer(r_v, theta_v)
+    vhat = V / r_v
+    w = np.cos(chi)[None, :, None] * up + np.sin(chi)[None, :, None] * right
+    P = r * (np.cos(phi)[:, None, None] * vhat + np.sin(phi)[:, None, None] * w)
+    ak = chi_spin * kerr.M
+    sin2 = np.clip(1.0 - (P[..., 2] / r) ** 2, 0.0, 1.0)
+    big_a = (r * r + ak * ak) ** 2 - ak * ak * (r * r - 2.0 * kerr.M * r + ak * ak) * sin2
+    n_r = np.abs(layer[..., 4] + np.cos(sol.gamma)[:, None])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        screen = np.abs(gx * hy - gy * hx) * np.where(psi > 1e-12, np.sin(psi) / psi, 1.0)
+        d2 = r * r + r_v * r_v - 2.0 * r * r_v * np.cos(phi)[:, None]
+        area = np.sqrt(big_a) * np.sin(phi)[:, None] * n_r  # cross-section per dφ_P dχ_P
+        return screen * d2 / area
+
+
+def _trilinear(tab, fr, fp, fc):
+    """tab (n_r, n_phi, n_chi, C) at fractional indices (N,) each; periodic in the last axis."""
+    n_r, n_p, n_c = tab.shape[:3]
+    i = np.clip(np.floor(fr).astype(np.int64), 0, n_r - 2)
+    j = np.clip(np.floor(fp).astype(np.int64), 0, n_p - 2)
+    l0 = np.floor(fc).astype(np.int64)
+    tr, tp, tc = (fr - i)[:, None], (fp - j)[:, None], (fc - l0)[:, None]
+    l0m, l1m = l0 % n_c, (l0 + 1) % n_c
+
+    def lerp_c(ii, jj):
+        return tab[ii, jj, l0m] * (1 - tc) + tab[ii, jj, l1m] * tc
+
+    a = lerp_c(i, j) * (1 - tp) + lerp_c(i, j + 1) * tp
+    b = lerp_c(i + 1, j) * (1 - tp) + lerp_c(i + 1, j + 1) * tp
+    return a * (1 - tr) + b * tr
+
+
+def project(tables: KerrViewerTables, P, k, phi_v: float = 0.0) -> dict:
+    """The image of order k of world points P (N, 3) for the tables' viewer at azimuth φ_V = phi_v: sky
+    (N, 3) world unit direction where the viewer (its ZAMO frame) sees it, emit (N, 3) the direction the
+    light leaves P (P's ZAMO frame), redshift, length, magnification (N,), NaN where the table has none."""
+    from ..physics.api import solve_rays
+
+    P = np.atleast_2d(np.asarray(P, np.float64))
+    c, s = math.cos(-phi_v), math.sin(-phi_v)
+    rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    Q = P @ rot.T  # into the table's frame, φ_V = 0
+    V, centre, up, right = _viewer(tables.r_v, tables.theta_v)
+    r, phi_p, chi_p, w = point_coords(Q, V, up, right)
+    x = np.log(np.clip(r, R_MIN, R_MAX) - 1.0)
+    x0, x1 = math.log(tables.radii[0] - 1.0), math.log(tables.radii[-1] - 1.0)
+    fr = (x - x0) / (x1 - x0) * (len(tables.radii) - 1)
+    fp = phi_p / math.pi * (tables.n_phi - 1)
+    fc = chi_p / (2.0 * math.pi) * tables.n_chi
+    v = _trilinear(tables.data[k].astype(np.float64), fr, fp, fc)
+    sol = solve_rays(r, phi_p, tables.r_v, k, full=False)
+    ps = sol.psi
+    th_s = chi_p + (math.pi if k % 2 else 0.0)
+    cs, ss = np.cos(th_s), np.sin(th_s)
+    X = ps * cs + v[:, 0] * cs - v[:, 1] * ss
+    Y = ps * ss + v[:, 0] * ss + v[:, 1] * cs
+    psi = np.hypot(X, Y)
+    th = np.arctan2(Y, X)
+    with np.errstate(invalid="ignore"):
+        sky = (np.cos(psi)[:, None] * centre
+               + np.sin(psi)[:, None] * (np.cos(th)[:, None] * up + np.sin(th)[:, None] * right))
+    ph, e, b = _plane_frame(Q, V, w, phi_p)
+    sgn = -1.0 if k % 2 else 1.0
+    emit = (v[:, 4:5] + np.cos(sol.gamma)[:, None]) * ph + (v[:, 5:6] + sgn * np.sin(sol.gamma)[:, None]) * e \
+        + v[:, 6:7] * b
+    emit = emit / np.linalg.norm(emit, axis=1, keepdims=True)
+    f_s = np.sqrt((1.0 - 1.0 / r) / (1.0 - 1.0 / tables.r_v))
+    dist = np.linalg.norm(Q - V, axis=1)
+    # back to world axes: rot is a rotation, its inverse its transpose (row vectors: · rot)
+    return {"sky": sky @ rot, "emit": emit @ rot, "redshift": v[:, 2] * f_s, "length": v[:, 3] * dist,
+            "magnification": v[:, 7], "ok": np.isfinite(v[:, 0]) & (r >= R_MIN) & (r <= R_MAX)}
