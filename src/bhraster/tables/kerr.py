@@ -31,7 +31,8 @@ correction of the exact Schwarzschild ray of the same order between the same rad
           towards V's side, b̂ = P̂ × ê
     7     magnification D²/D_A², as physics.kerr_rays defines it, from the table's own map
           (_texel_magnification)
-NaN where no ray of that order reaches the grid point (e.g. on the caustic behind the hole).
+NaN where no ray of that order was found for the grid point (next to φ_P = 0 and π the gaps of the
+rasterization are filled from the nearest covered point, _fill_gaps).
 
 `project(tables, P, k)` evaluates the tables for world points (numpy, float64): the reference of the
 GPU's lookup and what `bhraster bench kerr-tables` measures against the closed-form solver.
@@ -78,7 +79,7 @@ class KerrViewerTables:
         return sum(a.nbytes for a in self.data.values())
 
 
-def _viewer(r_v, theta_v):
+def table_viewer(r_v, theta_v):
     """World position of the table's viewer (φ_V = 0) and its screen basis: −V̂, up = −θ̂_V, right = φ̂_V."""
     r_hat, th_hat, ph_hat = kerr.spherical_basis(theta_v, 0.0)
     return r_v * r_hat, -r_hat, -th_hat, ph_hat
@@ -107,21 +108,26 @@ def _plane_frame(P, V, w, phi):
     return ph, e, np.cross(ph, e)
 
 
+def shadow_edge_angles(chi, r_v, theta_v, theta):
+    """ψ_c(ϑ): the angle from −V̂ of the shadow's edge (physics.kerr.critical_curve, the ZAMO at
+    (r_v, θ_v)) at position angles ϑ (radians, from the screen's up −θ̂_V towards φ̂_V)."""
+    cc = kerr.critical_curve(chi, r_v, theta_v, n=512)
+    d = kerr.sky_to_world(cc.alpha, cc.beta, theta_v)
+    _, centre, up, right = table_viewer(r_v, theta_v)
+    psi_c = np.arccos(np.clip(d @ centre, -1.0, 1.0))
+    vt = np.arctan2(d @ right, d @ up)
+    order = np.argsort(vt)
+    return np.interp(theta, vt[order], psi_c[order], period=2.0 * math.pi)
+
+
 def sky_grid(chi, r_v, theta_v, n_theta=256, n_in=64, n_out=128, edge=1e-6, near=0.05):
     """The viewer's sky grid: ϑ (n_theta,) and ψ (n_theta, n_in + n_out). Per ϑ, with ψ_c(ϑ) the
     shadow's edge: inside, half the samples uniform in ψ/ψ_c over [0, 1 − near) and half at 1 − e^s,
     s geometric from `near` to `edge`; outside, at 1 + e^s, a quarter with s geometric from `edge` to
     `near` and the rest from `near` to ψ = 0.999π, coarser. The images of orders ≥ 1 lie within `near`
     of the edge; those of order 0 spread over the rest."""
-    cc = kerr.critical_curve(chi, r_v, theta_v, n=512)
-    d = kerr.sky_to_world(cc.alpha, cc.beta, theta_v)
-    _, centre, up, right = _viewer(r_v, theta_v)
-    psi_c = np.arccos(np.clip(d @ centre, -1.0, 1.0))
-    vt = np.arctan2(d @ right, d @ up)
-    order = np.argsort(vt)
-    vt, psi_c = vt[order], psi_c[order]
     theta = np.arange(n_theta) * (2.0 * math.pi / n_theta) - math.pi
-    pc = np.interp(theta, vt, psi_c, period=2.0 * math.pi)[:, None]
+    pc = shadow_edge_angles(chi, r_v, theta_v, theta)[:, None]
     a = n_in // 2
     inside = np.concatenate([np.linspace(0.0, 1.0 - near, a, endpoint=False),
                              1.0 - np.geomspace(near, edge, n_in - a)])
@@ -160,7 +166,7 @@ def build_kerr_tables(chi, r_v, theta_v, orders=(0, 1), n_r=48, n_phi=128, n_chi
     if not (1e-6 < theta_v < math.pi - 1e-6):
         raise InputError("the Kerr tables need a viewer off the spin axis (0 < theta < pi)")
     t0 = time.perf_counter()
-    V, centre, up, right = _viewer(r_v, theta_v)
+    V, centre, up, right = table_viewer(r_v, theta_v)
     theta, psi = sky_grid(chi, r_v, theta_v, n_theta, n_in, n_out)
     n_psi = psi.shape[1]
     ct, st = np.cos(theta)[:, None], np.sin(theta)[:, None]
@@ -223,8 +229,37 @@ def build_kerr_tables(chi, r_v, theta_v, orders=(0, 1), n_r=48, n_phi=128, n_chi
         for k in orders:
             out[k][j] = layer[k][..., :8]
             out[k][j][..., 7] = _texel_magnification(out[k][j], chi, r, r_v, theta_v, k)
+    for k in orders:
+        _fill_gaps(out[k])
     return KerrViewerTables(chi, float(r_v), float(theta_v), radii, n_phi, n_chi, out,
                             time.perf_counter() - t0, len(dirs))
+
+
+#: grid points along φ_P that _fill_gaps bridges
+FILL_ROWS = 6
+
+
+def _fill_gaps(data):
+    """Fill the grid points within FILL_ROWS of φ_P = 0 and π that no sky triangle covered (NaN) from the
+    nearest covered point along φ_P (the same layer and χ_P): there the (φ_P, χ_P) chart has its poles
+    and the sky's triangles span too wide a range of χ_P to be drawn, though every point has an image of
+    every order. The values are offsets from the Schwarzschild ray, smooth along φ_P. (Holes elsewhere
+    are left: next to a caustic the nearest point may hold another image.)"""
+    n_phi = data.shape[1]
+    bad = np.isnan(data[..., 0])
+    idx = np.broadcast_to(np.arange(n_phi)[None, :, None], bad.shape)
+    # nearest covered row below and above each point (−1 / n_phi where none)
+    below = np.where(bad, -1, idx)
+    below = np.maximum.accumulate(below, axis=1)
+    above = np.where(bad, n_phi, idx)
+    above = np.minimum.accumulate(above[:, ::-1], axis=1)[:, ::-1]
+    d_below = np.where(below >= 0, idx - below, n_phi)
+    d_above = np.where(above < n_phi, above - idx, n_phi)
+    src = np.where(d_below <= d_above, below, above)
+    near_pole = (idx < FILL_ROWS) | (idx >= n_phi - FILL_ROWS)
+    fill = bad & near_pole & (np.minimum(d_below, d_above) <= FILL_ROWS)
+    i, j, l = np.nonzero(fill)
+    data[i, j, l] = data[i, src[i, j, l], l]
 
 
 def _texel_magnification(layer, chi_spin, r, r_v, theta_v, k):
@@ -251,7 +286,7 @@ def _texel_magnification(layer, chi_spin, r, r_v, theta_v, k):
     hx = (np.roll(X, -1, axis=1) - np.roll(X, 1, axis=1)) / (2.0 * dchi)
     hy = (np.roll(Y, -1, axis=1) - np.roll(Y, 1, axis=1)) / (2.0 * dchi)
     psi = np.hypot(X, Y)
-    V, _, up, right = _viewer(r_v, theta_v)
+    V, _, up, right = table_viewer(r_v, theta_v)
     vhat = V / r_v
     w = np.cos(chi)[None, :, None] * up + np.sin(chi)[None, :, None] * right
     P = r * (np.cos(phi)[:, None, None] * vhat + np.sin(phi)[:, None, None] * w)
@@ -263,7 +298,10 @@ def _texel_magnification(layer, chi_spin, r, r_v, theta_v, k):
         screen = np.abs(gx * hy - gy * hx) * np.where(psi > 1e-12, np.sin(psi) / psi, 1.0)
         d2 = r * r + r_v * r_v - 2.0 * r * r_v * np.cos(phi)[:, None]
         area = np.sqrt(big_a) * np.sin(phi)[:, None] * n_r  # cross-section per dφ_P dχ_P
-        return screen * d2 / area
+        mag = screen * d2 / area
+    # on the axis O–V (φ_P = 0, π) the ratio is 0/0: the value next to it
+    mag[0], mag[-1] = mag[1], mag[-2]
+    return mag
 
 
 def _trilinear(tab, fr, fp, fc):
@@ -293,7 +331,7 @@ def project(tables: KerrViewerTables, P, k, phi_v: float = 0.0) -> dict:
     c, s = math.cos(-phi_v), math.sin(-phi_v)
     rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
     Q = P @ rot.T  # into the table's frame, φ_V = 0
-    V, centre, up, right = _viewer(tables.r_v, tables.theta_v)
+    V, centre, up, right = table_viewer(tables.r_v, tables.theta_v)
     r, phi_p, chi_p, w = point_coords(Q, V, up, right)
     x = np.log(np.clip(r, R_MIN, R_MAX) - 1.0)
     x0, x1 = math.log(tables.radii[0] - 1.0), math.log(tables.radii[-1] - 1.0)
