@@ -28,6 +28,8 @@ BENCHES = {
              "resident and GPU memory, frame time over many frames of a moving viewer"),
     "kerr": ("bhraster.physics.kerr_bench", "run", None,
              "the Kerr two-point solver against the independent ODE integrator"),
+    "kerr-tables": ("bhraster.tables.kerr_bench", "run", None,
+                    "the per-viewer Kerr tables against the closed-form solver"),
     "fuzz": ("bhraster.cli.fuzz", "bench_fuzz", None, "fuzzed inputs per loader: loaded, refused, failed"),
 }
 
@@ -45,7 +47,8 @@ def add_parser(sub):
     p.add_argument("--scenes", default=None, help="scenes, compare: comma-separated subset")
     p.add_argument("--repeat", type=int, default=3, help="solver, tables: runs; medians are reported")
     p.add_argument("--points", type=int, default=1_000_000,
-                   help="solver: rays per run; kerr: points per spin (default 2000)")
+                   help="solver: rays per run; kerr: points per spin (default 2000); kerr-tables: points "
+                        "per spin and inclination (default 200)")
     p.add_argument("--size", default="default", help="tables, soak: table size preset")
     p.add_argument("--raytrace", action="store_true",
                    help="scenes: also time the reference ray tracer on each frame (slow)")

@@ -221,6 +221,22 @@ def kerr(d: dict) -> list[str]:
     return lines
 
 
+def kerr_tables(d: dict) -> list[str]:
+    """`bhraster bench kerr-tables --json`: the per-viewer Kerr tables against the closed-form solver,
+    per spin, viewer inclination and image order."""
+    rows = [(_fix(r["chi"], 3), _fix(r["inclination_deg"], 0), str(r["order"]), _int(r["solved"]),
+             _fix(100 * r["missing_share"], 1), _fix(100 * r["other_image_share"], 1), _fix(r["px_median"], 3),
+             _fix(r["px_p99"], 2), _fix(r["px_max"], 2), f"{r['emission_median_rad']:.1e}",
+             f"{r['redshift_median_rel']:.1e}", _fix(r["magnification_median_rel"], 3), _fix(r["build_seconds"], 1),
+             _fix(r["table_mib"], 0))
+            for r in d["results"]]
+    return [f"Viewer at r = {_fix(d['viewer_radius'], 0)}, {d['results'][0]['points']} random points per row, "
+            f"{d['workers']} worker(s), {_fix(d['wall_seconds'], 0)} s in all; image errors in pixels of a "
+            f"640-pixel, 60° picture ({_fix(d['px_per_rad'], 0)} px/rad):", ""] + _table(
+        ("χ", "inclination °", "order", "solved", "missed %", "another image %", "px median", "px p99", "px max",
+         "emission median (rad)", "redshift median (rel.)", "magnification median (rel.)", "build s", "MiB"), rows)
+
+
 #: Section name -> (JSON file in docs/benchmarks/, the function that writes its table).
 SECTIONS: dict[str, tuple[str, Callable[[dict], list[str]]]] = {
     "table3": ("table3-cpu-lavapipe.json", table3),
@@ -235,6 +251,7 @@ SECTIONS: dict[str, tuple[str, Callable[[dict], list[str]]]] = {
     "compare": ("compare-640x360.json", compare),
     "soak": ("soak-cpu-lavapipe.json", soak),
     "kerr": ("kerr-rays-cpu.json", kerr),
+    "kerr-tables": ("kerr-tables-cpu.json", kerr_tables),
 }
 
 _BLOCK = re.compile(r"(<!-- begin bench ([\w-]+) -->\n)(.*?)(<!-- end bench ([\w-]+) -->)", re.S)

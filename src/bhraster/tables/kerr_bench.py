@@ -1,0 +1,107 @@
+"""`bhraster bench kerr-tables`: the per-viewer Kerr tables against the closed-form two-point solver.
+
+For each spin χ ∈ {0.5, 0.9, 0.998} and a ZAMO viewer at r = 30 (inclinations 60° and 85°), the tables
+of orders 0 and 1 are built at their default size (the build time and memory are reported: they are
+paid each time the viewer moves to another radius or inclination), then random points P (r from 1.5
+to 40, log-uniform, random directions) are looked up (tables.kerr.project) and solved exactly
+(physics.kerr_rays.solve_kerr). Reported per spin, inclination and order, for the points where both
+give an image: the image's angular error in pixels of a 640-pixel, 60° picture (median, p99, max), the
+share whose image is another one than the solver's (farther than 4e-3 rad: next to a caustic), the
+share the tables miss, and the median errors of the emission direction, redshift and magnification.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+
+import numpy as np
+
+SPINS = (0.5, 0.9, 0.998)
+INCLINATIONS_DEG = (60.0, 85.0)
+R_VIEWER = 30.0
+#: pixels per radian at the centre of a 640-pixel picture with a 60° field of view
+PX_PER_RAD = 320.0 / math.tan(math.radians(30.0))
+#: farther than this (radians) the tables hold another image of the point than the solver
+OTHER_IMAGE_RAD = 4e-3
+
+
+def _solve(args):
+    from ..physics.kerr_rays import solve_kerr
+
+    chi, p, v, k = args
+    sol = solve_kerr(chi, p, v, k)
+    if sol is None:
+        return None
+    return sol.look, sol.emit, sol.redshift, sol.magnification
+
+
+def run(args):
+    from .kerr import build_kerr_tables, project
+
+    n = int(args.points) if args.points != 1_000_000 else 200
+    rng = np.random.default_rng(23)
+    workers = max(1, min(len(os.sched_getaffinity(0)), 8))
+    rows = []
+    t_all = time.perf_counter()
+    for chi in SPINS:
+        for incl in INCLINATIONS_DEG:
+            th = math.radians(incl)
+            V = R_VIEWER * np.array([math.sin(th), 0.0, math.cos(th)])
+            kt = build_kerr_tables(chi, R_VIEWER, th, orders=(0, 1))
+            r = np.exp(rng.uniform(math.log(1.5), math.log(40.0), n))
+            u = rng.normal(size=(n, 3))
+            P = r[:, None] * u / np.linalg.norm(u, axis=1, keepdims=True)
+            for k in (0, 1):
+                got = project(kt, P, k)
+                jobs = [(chi, P[i], V, k) for i in range(n)]
+                if workers > 1:
+                    import multiprocessing
+
+                    with multiprocessing.get_context("spawn").Pool(workers) as pool:
+                        sols = pool.map(_solve, jobs, chunksize=4)
+                else:
+                    sols = [_solve(j) for j in jobs]
+                ang, emit, f, mag, missing, solved = [], [], [], [], 0, 0
+                for i, s in enumerate(sols):
+                    if s is None:
+                        continue
+                    solved += 1
+                    if not got["ok"][i]:
+                        missing += 1
+                        continue
+                    look, e, red, mu = s
+                    ang.append(math.acos(min(1.0, float(look @ got["sky"][i]))))
+                    emit.append(math.acos(min(1.0, float(e @ got["emit"][i]))))
+                    f.append(abs(got["redshift"][i] / red - 1.0))
+                    mag.append(abs(got["magnification"][i] / mu - 1.0))
+                ang = np.array(ang)
+                same = ang <= OTHER_IMAGE_RAD
+                px = ang[same] * PX_PER_RAD
+                pick = lambda a: np.array(a)[same] if len(a) else np.array([math.nan])  # noqa: E731
+                rows.append({"chi": chi, "inclination_deg": incl, "order": k, "points": n, "solved": solved,
+                             "missing_share": missing / max(solved, 1),
+                             "other_image_share": float(np.mean(~same)) if len(ang) else math.nan,
+                             "px_median": float(np.median(px)) if len(px) else math.nan,
+                             "px_p99": float(np.percentile(px, 99)) if len(px) else math.nan,
+                             "px_max": float(px.max()) if len(px) else math.nan,
+                             "emission_median_rad": float(np.nanmedian(pick(emit))),
+                             "redshift_median_rel": float(np.nanmedian(pick(f))),
+                             "magnification_median_rel": float(np.nanmedian(pick(mag))),
+                             "build_seconds": kt.build_seconds, "table_mib": kt.nbytes / 2 ** 20, "rays": kt.rays})
+    res = {"viewer_radius": R_VIEWER, "px_per_rad": PX_PER_RAD, "workers": workers,
+           "wall_seconds": time.perf_counter() - t_all, "results": rows}
+    if not args.json:
+        print(f"Kerr viewer tables vs solve_kerr: {n} points per case, viewer r = {R_VIEWER:g}; pixels of a "
+              f"640 px, 60° picture")
+        print(f"{'chi':>6} {'incl':>5} {'k':>2} {'solved':>6} {'miss':>6} {'other':>6} {'px med':>7} {'px p99':>7} "
+              f"{'px max':>7} {'emit':>8} {'f':>8} {'mag':>7} {'build s':>7} {'MiB':>5}")
+        for s in rows:
+            print(f"{s['chi']:6.3f} {s['inclination_deg']:5.0f} {s['order']:2d} {s['solved']:6d} "
+                  f"{s['missing_share']:6.3f} {s['other_image_share']:6.3f} {s['px_median']:7.3f} {s['px_p99']:7.3f} "
+                  f"{s['px_max']:7.3f} {s['emission_median_rad']:8.1e} {s['redshift_median_rel']:8.1e} "
+                  f"{s['magnification_median_rel']:7.3f} {s['build_seconds']:7.1f} {s['table_mib']:5.0f}")
+    print(json.dumps(res))
+    return 0
