@@ -247,10 +247,11 @@ def random_scene(rng: np.random.Generator) -> bytes:
     from ..scene.toml import _KEYS
 
     lines = []
-    for section in ("camera", "render"):
-        if rng.random() < 0.8:
+    for section in ("camera", "render", "spacetime"):
+        if rng.random() < (0.3 if section == "spacetime" else 0.8):
             lines.append(f"[{section}]")
-            for key in rng.choice(sorted(_KEYS[section]), size=int(rng.integers(0, 5)), replace=False):
+            keys = sorted(_KEYS[section])
+            for key in rng.choice(keys, size=int(rng.integers(0, min(4, len(keys)) + 1)), replace=False):
                 lines.append(f"{key} = {_toml_value(_random_value(rng))}")
     for _ in range(int(rng.integers(0, 4))):
         section = str(rng.choice(["points", "lines", "mesh", "lights", "stars"]))
