@@ -51,6 +51,9 @@ from ..errors import InputError
 from ..physics import kerr
 from . import kerr_build as KB
 
+#: angles P–O–V at which the Schwarzschild reference ray of each layer is solved (then interpolated)
+REFERENCE_PHI = np.linspace(0.0, math.pi, 4097)
+
 #: channels of a Kerr viewer table (module docstring)
 CHANNELS = ("delta_rad", "delta_tan", "redshift", "length", "emit_p", "emit_e", "emit_b", "magnification")
 
@@ -193,39 +196,48 @@ def build_kerr_tables(chi, r_v, theta_v, orders=(0, 1), n_r=48, n_phi=128, n_chi
         order = np.argsort(np.where(valid, rank, rank + 2 * n_psi), axis=1, kind="stable")
         ray = np.take_along_axis(base, order, axis=1).ravel()
         c = cross[ray, j, np.take_along_axis(leg, order, axis=1).ravel()]
-        ok = c[:, 10] > 0.5
-        if ok.any():
-            P = c[:, 0:3]
-            rr, phi_p, chi_p, w = point_coords(P, V, up, right)
-            ph, e, b = _plane_frame(P, V, w, phi_p)
-            n = c[:, 4:7]
-            mag = np.zeros(len(c))
-            order_of = np.where(ok, np.floor(c[:, 3] / math.pi), -1).astype(np.int64)
+        order_of = np.where(c[:, 10] > 0.5, np.floor(c[:, 3] / math.pi), -1).astype(np.int64)
+        use = (order_of >= 0) & (order_of <= max(orders))
+        phi_p = np.zeros(len(c))
+        chi_p = np.zeros(len(c))
+        vals = np.zeros((len(c), 9))
+        if use.any():
+            cu, ku = c[use], order_of[use]
+            P = cu[:, 0:3]
+            _, phi_u, chi_u, w = point_coords(P, V, up, right)
+            ph, e, b = _plane_frame(P, V, w, phi_u)
+            n = cu[:, 4:7]
             # each ray's chart position relative to the exact Schwarzschild image of its own crossing point
-            # (smooth across the layer, where the crossing points themselves may lie far apart)
-            use = ok & (order_of <= max(orders))
-            ps = np.full(len(c), np.nan)
-            gs = np.full(len(c), np.nan)
-            sol = solve_rays(r, phi_p[use], r_v, order_of[use], full=False)
-            ps[use], gs[use] = sol.psi, sol.gamma
-            odd = order_of % 2 == 1
-            th_s = chi_p + np.where(odd, math.pi, 0.0)
+            # (smooth across the layer, where the crossing points themselves may lie far apart); ψ_S, γ_S of
+            # this radius are smooth functions of φ_P, solved on REFERENCE_POINTS angles and interpolated
+            ps = np.empty(len(cu))
+            gs = np.empty(len(cu))
+            for k in np.unique(ku):
+                ref = solve_rays(r, REFERENCE_PHI, r_v, int(k), full=False)
+                sel = ku == k
+                ps[sel] = np.interp(phi_u[sel], REFERENCE_PHI, ref.psi)
+                gs[sel] = np.interp(phi_u[sel], REFERENCE_PHI, ref.gamma)
+            odd = ku % 2 == 1
+            th_s = chi_u + np.where(odd, math.pi, 0.0)
             cs, ss = np.cos(th_s), np.sin(th_s)
-            dx = chart[ray, 0] - ps * cs
-            dy = chart[ray, 1] - ps * ss
+            dx = chart[ray[use], 0] - ps * cs
+            dy = chart[ray[use], 1] - ps * ss
             # emission relative to the Schwarzschild ray's, cos γ P̂ ± sin γ ê (− for odd orders)
             n_p = np.sum(n * ph, -1) - np.cos(gs)
             n_e = np.sum(n * e, -1) - np.where(odd, -1.0, 1.0) * np.sin(gs)
             f_s = np.sqrt((1.0 - 1.0 / r) / (1.0 - 1.0 / r_v))
             dist = np.linalg.norm(P - V, axis=1)
-            vals = np.stack([dx * cs + dy * ss, -dx * ss + dy * cs, c[:, 7] / f_s, c[:, 8] / dist, n_p, n_e,
-                             np.sum(n * b, -1), mag, np.zeros(len(c))], axis=1)
-            ok = use & np.isfinite(ps)
-            vals = np.ascontiguousarray(np.where(ok[:, None], vals, 0.0))
+            vals[use, :8] = np.stack([dx * cs + dy * ss, -dx * ss + dy * cs, cu[:, 7] / f_s, cu[:, 8] / dist, n_p,
+                                      n_e, np.sum(n * b, -1), np.zeros(len(cu))], axis=1)
+            phi_p[use], chi_p[use] = phi_u, chi_u
+        ok = use & np.all(np.isfinite(vals), axis=1)
+        vals[~ok] = 0.0
+        if ok.any():
+            vals = np.ascontiguousarray(vals)
             for k in orders:
                 weight = np.zeros((n_phi, n_chi))
-                KB.rasterize(np.ascontiguousarray(phi_p), np.ascontiguousarray(chi_p), vals, ok, order_of, tri,
-                             n_phi, n_chi, math.pi, 2.0 * math.pi, k, layer[k], weight)
+                KB.rasterize(phi_p, chi_p, vals, ok, order_of, tri, n_phi, n_chi, math.pi, 2.0 * math.pi, k,
+                             layer[k], weight)
         for k in orders:
             out[k][j] = layer[k][..., :8]
             out[k][j][..., 7] = _texel_magnification(out[k][j], chi, r, r_v, theta_v, k)
