@@ -22,12 +22,13 @@ turned up, where an angular phase would not (the order-1 image of a point in fro
 has the θ-phase of an order-2 ray). The triangles are tested while the order is one drawn; a ray that
 winds further is still followed to the horizon or to R_ESC, so that the shadow's edge does not depend
 on the orders drawn (up to MAX_STEPS steps; a ray still held on the photon shell then counts as
-background). A hit records the
-triangle, its barycentric coordinates, the world point, the direction in which the light leaves it
-towards the viewer (ZAMO frame there, from the momentum one RK4 step from the chord's start to the
-hit's share of it), the swept angle and the
-frequency ratio ν_V / ν_P between the ZAMOs at V and at the hit, 1 / (e^{−ν}(E − ωL)) at P for the
-photon normalised so that the viewer's ZAMO measures energy 1.
+background).
+
+A hit records the triangle, its barycentric coordinates, the world point, the direction in which the
+light leaves it towards the viewer (ZAMO frame there, from the momentum one RK4 step from the chord's
+start to the hit's share of it), the swept angle and the frequency ratio ν_V / ν_P between the ZAMOs
+at V and at the hit, 1 / (e^{−ν}(E − ωL)) at P for the photon normalised so that the viewer's ZAMO
+measures energy 1.
 """
 
 from __future__ import annotations
