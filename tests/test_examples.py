@@ -20,7 +20,10 @@ OUTPUTS = {
     "03_stars.py": ["03_stars.png"],
     "04_move_camera.py": ["04_frame_00.png", "04_frame_01.png", "04_frame_02.png"],
     "05_video.py": ["05_orbit.mp4"],
+    "06_spinning_hole.py": ["06_spinning_hole.png"],
 }
+#: pictures wider than one frame: the example writes frames side by side
+WIDTH = {"06_spinning_hole.png": 2 * 96}
 
 
 def test_every_example_is_listed():
@@ -52,9 +55,9 @@ def test_example_runs_small(name, tmp_path, gpu_device, test_tables):
         assert f.is_file() and f.stat().st_size > 0, f"{name} did not write {fname}"
         if f.suffix in (".png", ".mp4"):
             px = _pixels(f)
-            assert px.shape[-3:] == (54, 96, 3)
+            assert px.shape[-3:] == (54, WIDTH.get(fname, 96), 3)
             # not all background (black): some pixels are clearly lit, in every frame of a video
-            lit = (px.max(axis=-1) > 40).reshape(-1, 54 * 96).sum(axis=1)
+            lit = (px.max(axis=-1) > 40).reshape(-1, 54 * WIDTH.get(fname, 96)).sum(axis=1)
             assert np.all(lit >= 20), f"{fname}: only {lit.min()} lit pixels"
     if name == "05_video.py":
         assert _pixels(tmp_path / "05_orbit.mp4").shape[0] == 2  # 0.5 s at 4 fps
