@@ -38,7 +38,7 @@ import math
 import numba as nb
 import numpy as np
 
-from ..physics.kerr import M
+from ..physics.kerr import M, _kerr_scalars
 from .kernel import BACKGROUND, CAPTURED, TRIANGLE, _tri_chord
 
 R_ESC = 600.0
@@ -46,24 +46,15 @@ HORIZON_STOP = 1e-5  # captured below r₊ (1 + HORIZON_STOP)
 MAX_STEPS = 200000
 
 _jit = nb.njit(cache=True, fastmath=False, error_model="numpy")
-
-
-@_jit
-def _scalars(ak, r, ct, st):
-    """Σ, Δ, A, e^ν, ω of the Boyer–Lindquist metric at radius r, cos θ = ct, sin θ = st."""
-    sig = r * r + ak * ak * ct * ct
-    dlt = r * r - 2.0 * M * r + ak * ak
-    a_ = (r * r + ak * ak) ** 2 - ak * ak * dlt * st * st
-    e_nu = math.sqrt(max(sig * dlt / a_, 0.0))
-    omega = 2.0 * M * ak * r / a_
-    return sig, dlt, a_, e_nu, omega
+#: Σ, Δ, A, e^ν, e^ψ, e^{μ₁}, e^{μ₂}, ω of the Boyer–Lindquist metric at (r, θ): physics.kerr's, compiled
+_scalars = _jit(_kerr_scalars)
 
 
 @_jit
 def start_state(chi, x0, d, y, c):
     """Backward ray from world point x0 along ZAMO-frame world direction d (where the camera looks):
-    fills the state y (12,) and the constants c = (E_k, L_k, K, a²E_k², λ, η) of the internal momentum
-    k = −p (followed forward in σ), λ = L/E and η = Q/E² of the physical photon."""
+    fills the state y (12,) and the constants c = (E_k, L_k, K, a²E_k²) of the internal momentum
+    k = −p (followed forward in σ)."""
     ak = chi * M
     r0 = math.sqrt(x0[0] ** 2 + x0[1] ** 2 + x0[2] ** 2)
     rho = math.hypot(x0[0], x0[1])
@@ -76,8 +67,7 @@ def start_state(chi, x0, d, y, c):
     d_r = d[0] * rh[0] + d[1] * rh[1] + d[2] * rh[2]
     d_th = d[0] * thh[0] + d[1] * thh[1] + d[2] * thh[2]
     d_ph = d[0] * phh[0] + d[1] * phh[1]
-    sig, dlt, a_, e_nu, omega = _scalars(ak, r0, ct, st)
-    e_psi = math.sqrt(a_ / sig) * st
+    sig, dlt, a_, e_nu, e_psi, _, _, omega = _scalars(ak, r0, th)
     k_phi = e_psi * d_ph
     e_k = omega * k_phi - e_nu  # −k_t for k^(a) = (−1, d): past-directed
     l_k = k_phi
@@ -95,8 +85,6 @@ def start_state(chi, x0, d, y, c):
     c[1] = l_k
     c[2] = q + (l_k - ak * e_k) ** 2
     c[3] = (ak * e_k) ** 2
-    c[4] = l_k / e_k  # λ = L/E: the physical photon's (−l_k)/(−e_k)
-    c[5] = q / (e_k * e_k)
 
 
 @_jit
@@ -156,23 +144,16 @@ def position(y, out):
 
 
 @_jit
-def _hit_view(ak, c, ya, yb, s, P, out):
-    """Unit world direction in which the light leaves the world point P (on the chord between states ya
-    and yb, at parameter s) towards the viewer, in the ZAMO frame there, and the ZAMO-to-ZAMO frequency
-    ratio ν_V/ν_P (returned)."""
+def hit_view(ak, c, y, P, out):
+    """Unit world direction in which the light leaves the world point P (the position of state y)
+    towards the viewer, in the ZAMO frame there, and the ZAMO-to-ZAMO frequency ratio ν_V/ν_P
+    (returned)."""
     r = math.sqrt(P[0] ** 2 + P[1] ** 2 + P[2] ** 2)
-    rho = math.hypot(P[0], P[1])
-    th = math.atan2(rho, P[2])
+    th = math.atan2(math.hypot(P[0], P[1]), P[2])
     ct, st = math.cos(th), math.sin(th)
-    sig, dlt, a_, e_nu, omega = _scalars(ak, r, ct, st)
-    # momentum components along the pendulum's own (θ̂, φ̂) at m̂, interpolated along the chord
-    w = ya[1] + s * (yb[1] - ya[1])
-    mx = ya[2] + s * (yb[2] - ya[2])
-    my = ya[3] + s * (yb[3] - ya[3])
-    mz = ya[4] + s * (yb[4] - ya[4])
-    vx = ya[5] + s * (yb[5] - ya[5])
-    vy = ya[6] + s * (yb[6] - ya[6])
-    vz = ya[7] + s * (yb[7] - ya[7])
+    sig, dlt, a_, e_nu, _, _, _, omega = _scalars(ak, r, th)
+    # momentum components along the pendulum's own (θ̂, φ̂) at m̂
+    w, mx, my, mz, vx, vy, vz = y[1], y[2], y[3], y[4], y[5], y[6], y[7]
     mr = math.hypot(mx, my)
     if mr > 0.0:
         cphm, sphm = mx / mr, my / mr
@@ -208,9 +189,9 @@ def axis_angle(P, vhat):
 
 @_jit
 def pass_axis(sw, a):
-    """Advance the sweep state sw = (angle a from V̂ at the last step, its direction ±1, passes m) to the
-    next step's angle a: a pass is counted where a turns back beyond π/2 (after closing in on the
-    half-axis behind the hole) or below it (in front)."""
+    """Advance the sweep state sw = (angle from V̂ at the step's start, the direction ±1 it moves in,
+    passes m) to the angle a at the step's end: a pass is counted where the angle turns back beyond π/2
+    (after closing in on the half-axis behind the hole) or below it (in front)."""
     da = a - sw[0]
     if sw[1] > 0.0 and da < 0.0 and sw[0] > 0.5 * math.pi:
         sw[1] = -1.0
@@ -242,7 +223,7 @@ def trace_ray(chi, V, d, params, omask, tri_p, tri_n, tri_single, tb, stack, out
     r_stop = r_h * (1.0 + HORIZON_STOP)
     work = np.empty((8, 12))  # states at a step's start, end and hit; RK4 stages and scratch
     y, y1, y2, k1, k2, k3, k4, tmp = work[0], work[1], work[2], work[3], work[4], work[5], work[6], work[7]
-    c = np.empty(6)
+    c = np.empty(4)
     pts = np.empty((5, 3))  # chord start and end, its direction, a hit point and its view vector
     P0, P1, D, hit, view = pts[0], pts[1], pts[2], pts[3], pts[4]
     start_state(chi, V, d, y, c)
@@ -269,7 +250,7 @@ def trace_ray(chi, V, d, params, omask, tri_p, tri_n, tri_single, tb, stack, out
                     hit[k] = P0[k] + best * D[k]
                 # the state at the hit: one RK4 step of that share of the step's τ from its start
                 _rk4(ak, c, y, best * hh, k1, k2, k3, k4, tmp, y2)
-                f = _hit_view(ak, c, y2, y2, 0.0, hit, view)
+                f = hit_view(ak, c, y2, hit, view)
                 out_i[0] = TRIANGLE
                 out_i[1] = prim
                 out_f[0] = ta

@@ -19,7 +19,7 @@ import numba as nb
 import numpy as np
 
 from ..physics.kerr import M
-from ..raytrace.kerr_kernel import _hit_view, _rk4, axis_angle, pass_axis, position, start_state, swept
+from ..raytrace.kerr_kernel import _rk4, axis_angle, hit_view, pass_axis, position, start_state, swept
 
 _jit = nb.njit(cache=True, fastmath=False, error_model="numpy")
 
@@ -36,7 +36,7 @@ def _record(ak, c, y, hh, frac, m, vhat, k1, k2, k3, k4, tmp, ys, P, view, out, 
     as a crossing record."""
     _rk4(ak, c, y, frac * hh, k1, k2, k3, k4, tmp, ys)
     position(ys, P)
-    f = _hit_view(ak, c, ys, ys, 0.0, P, view)
+    f = hit_view(ak, c, ys, P, view)
     for i in range(3):
         out[i] = P[i]
         out[4 + i] = view[i]
@@ -57,7 +57,7 @@ def shoot_one(chi, V, d, radii, h, psi_max, out):
     r_stop = r_h * (1.0 + 1e-5)
     work = np.empty((9, 12))
     y, y1, ys, k1, k2, k3, k4, tmp = work[0], work[1], work[2], work[3], work[4], work[5], work[6], work[7]
-    c = np.empty(6)
+    c = np.empty(4)
     pts = np.empty((2, 3))
     P, view = pts[0], pts[1]
     for j in range(out.shape[0]):
