@@ -67,8 +67,6 @@ class KerrViewerTables:
     r_v: float
     theta_v: float
     radii: np.ndarray
-    n_phi: int
-    n_chi: int
     data: dict = field(default_factory=dict)
     build_seconds: float = 0.0
     rays: int = 0
@@ -76,6 +74,16 @@ class KerrViewerTables:
     @property
     def orders(self) -> tuple:
         return tuple(sorted(self.data))
+
+    @property
+    def n_phi(self) -> int:
+        """Grid points in φ_P over [0, π]."""
+        return next(iter(self.data.values())).shape[1]
+
+    @property
+    def n_chi(self) -> int:
+        """Grid points in χ_P over [0, 2π) (periodic)."""
+        return next(iter(self.data.values())).shape[2]
 
     @property
     def nbytes(self) -> int:
@@ -191,16 +199,18 @@ def build_kerr_tables(chi, r_v, theta_v, orders=(0, 1), n_r=48, n_phi=128, n_chi
     rank = np.broadcast_to(np.arange(2 * n_psi)[None, :], (n_theta, 2 * n_psi))
     out = {k: np.full((n_r, n_phi, n_chi, len(CHANNELS)), np.nan, np.float32) for k in orders}
     for j, r in enumerate(radii):
-        layer = {k: np.full((n_phi, n_chi, 9), np.nan) for k in orders}
+        layer = {k: np.full((n_phi, n_chi, len(CHANNELS)), np.nan) for k in orders}
+        # the Schwarzschild reference ray of this radius, a smooth function of φ_P, solved at REFERENCE_PHI
+        refs = {k: solve_rays(r, REFERENCE_PHI, r_v, k, full=False) for k in orders}
         valid = cross[base, j, leg, 10] > 0.5
         order = np.argsort(np.where(valid, rank, rank + 2 * n_psi), axis=1, kind="stable")
         ray = np.take_along_axis(base, order, axis=1).ravel()
         c = cross[ray, j, np.take_along_axis(leg, order, axis=1).ravel()]
         order_of = np.where(c[:, 10] > 0.5, np.floor(c[:, 3] / math.pi), -1).astype(np.int64)
-        use = (order_of >= 0) & (order_of <= max(orders))
+        use = np.isin(order_of, orders)
         phi_p = np.zeros(len(c))
         chi_p = np.zeros(len(c))
-        vals = np.zeros((len(c), 9))
+        vals = np.zeros((len(c), len(CHANNELS)))
         if use.any():
             cu, ku = c[use], order_of[use]
             P = cu[:, 0:3]
@@ -208,15 +218,13 @@ def build_kerr_tables(chi, r_v, theta_v, orders=(0, 1), n_r=48, n_phi=128, n_chi
             ph, e, b = _plane_frame(P, V, w, phi_u)
             n = cu[:, 4:7]
             # each ray's chart position relative to the exact Schwarzschild image of its own crossing point
-            # (smooth across the layer, where the crossing points themselves may lie far apart); ψ_S, γ_S of
-            # this radius are smooth functions of φ_P, solved on REFERENCE_POINTS angles and interpolated
+            # (smooth across the layer, where the crossing points themselves may lie far apart)
             ps = np.empty(len(cu))
             gs = np.empty(len(cu))
             for k in np.unique(ku):
-                ref = solve_rays(r, REFERENCE_PHI, r_v, int(k), full=False)
                 sel = ku == k
-                ps[sel] = np.interp(phi_u[sel], REFERENCE_PHI, ref.psi)
-                gs[sel] = np.interp(phi_u[sel], REFERENCE_PHI, ref.gamma)
+                ps[sel] = np.interp(phi_u[sel], REFERENCE_PHI, refs[k].psi)
+                gs[sel] = np.interp(phi_u[sel], REFERENCE_PHI, refs[k].gamma)
             odd = ku % 2 == 1
             th_s = chi_u + np.where(odd, math.pi, 0.0)
             cs, ss = np.cos(th_s), np.sin(th_s)
@@ -227,8 +235,9 @@ def build_kerr_tables(chi, r_v, theta_v, orders=(0, 1), n_r=48, n_phi=128, n_chi
             n_e = np.sum(n * e, -1) - np.where(odd, -1.0, 1.0) * np.sin(gs)
             f_s = np.sqrt((1.0 - 1.0 / r) / (1.0 - 1.0 / r_v))
             dist = np.linalg.norm(P - V, axis=1)
-            vals[use, :8] = np.stack([dx * cs + dy * ss, -dx * ss + dy * cs, cu[:, 7] / f_s, cu[:, 8] / dist, n_p,
-                                      n_e, np.sum(n * b, -1), np.zeros(len(cu))], axis=1)
+            # (the magnification, channel 7, comes from the whole layer: _texel_magnification)
+            vals[use] = np.stack([dx * cs + dy * ss, -dx * ss + dy * cs, cu[:, 7] / f_s, cu[:, 8] / dist, n_p, n_e,
+                                  np.sum(n * b, -1), np.zeros(len(cu))], axis=1)
             phi_p[use], chi_p[use] = phi_u, chi_u
         ok = use & np.all(np.isfinite(vals), axis=1)
         vals[~ok] = 0.0
@@ -239,11 +248,11 @@ def build_kerr_tables(chi, r_v, theta_v, orders=(0, 1), n_r=48, n_phi=128, n_chi
                 KB.rasterize(phi_p, chi_p, vals, ok, order_of, tri, n_phi, n_chi, math.pi, 2.0 * math.pi, k,
                              layer[k], weight)
         for k in orders:
-            out[k][j] = layer[k][..., :8]
-            out[k][j][..., 7] = _texel_magnification(out[k][j], chi, r, r_v, theta_v, k)
+            out[k][j] = layer[k]
+            out[k][j][..., 7] = _texel_magnification(out[k][j], refs[k], chi, r, r_v, theta_v, k)
     for k in orders:
         _fill_gaps(out[k])
-    return KerrViewerTables(chi, float(r_v), float(theta_v), radii, n_phi, n_chi, out,
+    return KerrViewerTables(chi, float(r_v), float(theta_v), radii, out,
                             time.perf_counter() - t0, len(dirs))
 
 
@@ -274,21 +283,20 @@ def _fill_gaps(data):
     data[i, j, l] = data[i, src[i, j, l], l]
 
 
-def _texel_magnification(layer, chi_spin, r, r_v, theta_v, k):
+def _texel_magnification(layer, ref, chi_spin, r, r_v, theta_v, k):
     """(n_phi, n_chi) magnification D²/D_A² of one layer of order k (physics.kerr_rays: D the distance
     P–V, D_A² the bundle's cross-section at P, measured by P's ZAMO, per solid angle at V). The table's
     own map from the grid (φ_P, χ_P) to the viewer's chart, differentiated by central differences
     (one-sided at φ_P = 0, π), times the chart's solid-angle element sin ψ/ψ, gives the solid angle at V
     of a patch of the sphere r = const; the patch's proper area is √A sin θ dθ dφ (√A/r² times the
     Euclidean r² sin φ_P dφ_P dχ_P) and the bundle's cross-section that area times |n_(r)|, the radial
-    component of the light's direction at P."""
-    from ..physics.api import solve_rays
-
+    component of the light's direction at P. ref: the layer's Schwarzschild reference ray at
+    REFERENCE_PHI (solve_rays)."""
     n_phi, n_chi = layer.shape[:2]
     phi = np.linspace(0.0, math.pi, n_phi)
     chi = np.arange(n_chi) * (2.0 * math.pi / n_chi)
-    sol = solve_rays(r, phi, r_v, k, full=False)
-    ps = sol.psi[:, None]
+    ps = np.interp(phi, REFERENCE_PHI, ref.psi)[:, None]
+    gamma = np.interp(phi, REFERENCE_PHI, ref.gamma)
     th = chi[None, :] + (math.pi if k % 2 else 0.0)
     cs, ss = np.cos(th), np.sin(th)
     X = (ps + layer[..., 0]) * cs - layer[..., 1] * ss
@@ -305,7 +313,7 @@ def _texel_magnification(layer, chi_spin, r, r_v, theta_v, k):
     ak = chi_spin * kerr.M
     sin2 = np.clip(1.0 - (P[..., 2] / r) ** 2, 0.0, 1.0)
     big_a = (r * r + ak * ak) ** 2 - ak * ak * (r * r - 2.0 * kerr.M * r + ak * ak) * sin2
-    n_r = np.abs(layer[..., 4] + np.cos(sol.gamma)[:, None])
+    n_r = np.abs(layer[..., 4] + np.cos(gamma)[:, None])
     with np.errstate(invalid="ignore", divide="ignore"):
         screen = np.abs(gx * hy - gy * hx) * np.where(psi > 1e-12, np.sin(psi) / psi, 1.0)
         d2 = r * r + r_v * r_v - 2.0 * r * r_v * np.cos(phi)[:, None]
