@@ -30,6 +30,8 @@ The Lorentz factor is ``1 / sqrt(1 - beta^2)``.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ..scene.geometry import Geometry
@@ -82,8 +84,10 @@ def page_thorne_flux(r, mdot: float = 1.0, spin: float = 0.0) -> np.ndarray:
     return np.where(r > r_in, np.maximum(f, 0.0), 0.0)
 
 
-def peak_radius(spin: float = 0.0) -> float:
-    """Radius of the maximum of page_thorne_flux(r, spin=spin), in Schwarzschild radii."""
+@functools.lru_cache(maxsize=16)
+def peak_flux(spin: float = 0.0) -> tuple[float, float]:
+    """(radius, value) of the maximum of page_thorne_flux(r, spin=spin): Schwarzschild radii, flux for
+    mdot = 1 (found once per spin)."""
     from scipy.optimize import minimize_scalar
 
     from ..physics.kerr import isco_radius
@@ -91,19 +95,18 @@ def peak_radius(spin: float = 0.0) -> float:
     r_in = R_ISCO if spin == 0.0 else isco_radius(spin)
     res = minimize_scalar(lambda r: -page_thorne_flux(r, spin=spin), bounds=(r_in, 20.0), method="bounded",
                           options={"xatol": 1e-10})
-    return float(res.x)
+    return float(res.x), float(page_thorne_flux(res.x, spin=spin))
 
 
 #: Radius of the flux (and temperature) maximum around a Schwarzschild hole, in Schwarzschild radii
-#: (~4.775; 9.55 M).
-R_PEAK = peak_radius()
-F_MAX = float(page_thorne_flux(R_PEAK))
+#: (~4.775; 9.55 M), and the flux there.
+R_PEAK, F_MAX = peak_flux()
 
 
 def disc_temperature(r, t_peak: float = 10000.0, spin: float = 0.0) -> np.ndarray:
     """Local effective temperature T = t_peak (F(r)/F_max)^(1/4) in kelvin (0 inside the ISCO), F the
     Page-Thorne flux around a hole of spin χ = ``spin`` and F_max its maximum."""
-    f_max = F_MAX if spin == 0.0 else float(page_thorne_flux(peak_radius(spin), spin=spin))
+    f_max = peak_flux(float(spin))[1]
     return t_peak * (page_thorne_flux(r, spin=spin) / f_max) ** 0.25
 
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...assets.disc import F_MAX, accretion_disc, page_thorne_flux, peak_radius
+from ...assets.disc import F_MAX, accretion_disc, peak_flux
 from ...assets.sky import checker_sky
 from ...assets.teapot import teapot_mesh
 from ..camera import Camera
@@ -38,8 +38,7 @@ def kerr_disc(width=1280, height=720):
     cam = Camera((CLASSIC_VIEW_R * np.sin(i), 0.0, CLASSIC_VIEW_R * np.cos(i)), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0),
                  60.0, width, height)
     # the same accretion rate as disc-classic: T scales as the flux's fourth root
-    f_max = float(page_thorne_flux(peak_radius(KERR_SCENE_SPIN), spin=KERR_SCENE_SPIN))
-    t_peak = 10000.0 * (f_max / F_MAX) ** 0.25
+    t_peak = 10000.0 * (peak_flux(KERR_SCENE_SPIN)[1] / F_MAX) ** 0.25
     m = physical_disc(accretion_disc(r_out=15.0, spin=KERR_SCENE_SPIN, t_peak=t_peak))
     return _scene([m], lights=False, exposure=DISC_EXPOSURE, tonemap="aces", spin=KERR_SCENE_SPIN), cam
 
