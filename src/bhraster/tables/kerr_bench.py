@@ -38,59 +38,63 @@ def _solve(args):
     return sol.look, sol.emit, sol.redshift, sol.magnification
 
 
+def _row(chi, incl, k, n, kt, P, sols) -> dict:
+    """One row of the benchmark: the tables' images of order k of the points P against the solver's."""
+    from .kerr import project
+
+    got = project(kt, P, k)
+    ang, emit, f, mag, missing, solved = [], [], [], [], 0, 0
+    for i, s in enumerate(sols):
+        if s is None:
+            continue
+        solved += 1
+        if not got["ok"][i]:
+            missing += 1
+            continue
+        look, e, red, mu = s
+        ang.append(math.acos(min(1.0, float(look @ got["sky"][i]))))
+        emit.append(math.acos(min(1.0, float(e @ got["emit"][i]))))
+        f.append(abs(got["redshift"][i] / red - 1.0))
+        mag.append(abs(got["magnification"][i] / mu - 1.0))
+    ang = np.array(ang)
+    same = ang <= OTHER_IMAGE_RAD
+    px = ang[same] * PX_PER_RAD
+    pick = lambda a: np.array(a)[same] if len(a) else np.array([math.nan])  # noqa: E731
+    return {"chi": chi, "inclination_deg": incl, "order": k, "points": n, "solved": solved,
+            "missing_share": missing / max(solved, 1),
+            "other_image_share": float(np.mean(~same)) if len(ang) else math.nan,
+            "px_median": float(np.median(px)) if len(px) else math.nan,
+            "px_p99": float(np.percentile(px, 99)) if len(px) else math.nan,
+            "px_max": float(px.max()) if len(px) else math.nan,
+            "emission_median_rad": float(np.nanmedian(pick(emit))),
+            "redshift_median_rel": float(np.nanmedian(pick(f))),
+            "magnification_median_rel": float(np.nanmedian(pick(mag))),
+            "build_seconds": kt.build_seconds, "table_mib": kt.nbytes / 2 ** 20, "rays": kt.rays}
+
+
 def run(args):
-    from .kerr import build_kerr_tables, project
+    import multiprocessing
+
+    from .kerr import build_kerr_tables
 
     n = int(args.points) if args.points != 1_000_000 else 200
     rng = np.random.default_rng(23)
     workers = max(1, min(len(os.sched_getaffinity(0)), 8))
     rows = []
     t_all = time.perf_counter()
-    for chi in SPINS:
-        for incl in INCLINATIONS_DEG:
-            th = math.radians(incl)
-            V = R_VIEWER * np.array([math.sin(th), 0.0, math.cos(th)])
-            kt = build_kerr_tables(chi, R_VIEWER, th, orders=(0, 1))
-            r = np.exp(rng.uniform(math.log(1.5), math.log(40.0), n))
-            u = rng.normal(size=(n, 3))
-            P = r[:, None] * u / np.linalg.norm(u, axis=1, keepdims=True)
-            for k in (0, 1):
-                got = project(kt, P, k)
-                jobs = [(chi, P[i], V, k) for i in range(n)]
-                if workers > 1:
-                    import multiprocessing
-
-                    with multiprocessing.get_context("spawn").Pool(workers) as pool:
-                        sols = pool.map(_solve, jobs, chunksize=4)
-                else:
-                    sols = [_solve(j) for j in jobs]
-                ang, emit, f, mag, missing, solved = [], [], [], [], 0, 0
-                for i, s in enumerate(sols):
-                    if s is None:
-                        continue
-                    solved += 1
-                    if not got["ok"][i]:
-                        missing += 1
-                        continue
-                    look, e, red, mu = s
-                    ang.append(math.acos(min(1.0, float(look @ got["sky"][i]))))
-                    emit.append(math.acos(min(1.0, float(e @ got["emit"][i]))))
-                    f.append(abs(got["redshift"][i] / red - 1.0))
-                    mag.append(abs(got["magnification"][i] / mu - 1.0))
-                ang = np.array(ang)
-                same = ang <= OTHER_IMAGE_RAD
-                px = ang[same] * PX_PER_RAD
-                pick = lambda a: np.array(a)[same] if len(a) else np.array([math.nan])  # noqa: E731
-                rows.append({"chi": chi, "inclination_deg": incl, "order": k, "points": n, "solved": solved,
-                             "missing_share": missing / max(solved, 1),
-                             "other_image_share": float(np.mean(~same)) if len(ang) else math.nan,
-                             "px_median": float(np.median(px)) if len(px) else math.nan,
-                             "px_p99": float(np.percentile(px, 99)) if len(px) else math.nan,
-                             "px_max": float(px.max()) if len(px) else math.nan,
-                             "emission_median_rad": float(np.nanmedian(pick(emit))),
-                             "redshift_median_rel": float(np.nanmedian(pick(f))),
-                             "magnification_median_rel": float(np.nanmedian(pick(mag))),
-                             "build_seconds": kt.build_seconds, "table_mib": kt.nbytes / 2 ** 20, "rays": kt.rays})
+    # one pool of solver processes for the whole run (each spawn imports the package anew)
+    with multiprocessing.get_context("spawn").Pool(workers) as pool:
+        for chi in SPINS:
+            for incl in INCLINATIONS_DEG:
+                th = math.radians(incl)
+                V = R_VIEWER * np.array([math.sin(th), 0.0, math.cos(th)])
+                kt = build_kerr_tables(chi, R_VIEWER, th, orders=(0, 1))
+                r = np.exp(rng.uniform(math.log(1.5), math.log(40.0), n))
+                u = rng.normal(size=(n, 3))
+                P = r[:, None] * u / np.linalg.norm(u, axis=1, keepdims=True)
+                for k in (0, 1):
+                    sols = pool.map(_solve, [(chi, P[i], V, k) for i in range(n)], chunksize=4)
+                    rows.append(_row(chi, incl, k, n, kt, P, sols))
     res = {"viewer_radius": R_VIEWER, "px_per_rad": PX_PER_RAD, "workers": workers,
            "wall_seconds": time.perf_counter() - t_all, "results": rows}
     if not args.json:
