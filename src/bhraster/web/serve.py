@@ -112,12 +112,21 @@ def ensure_tables(data_dir: Path, size: str = "small", log=print) -> None:
 _lock = threading.Lock()
 
 
-def ensure_scene(data_dir: Path, name: str) -> bool:
-    """DATA/scenes/NAME/ of a built-in scene, exported on first use; False for an unknown name."""
+def page_scenes() -> list[str]:
+    """The built-in scenes the page lists and draws: all but the spinning holes' (family "kerr"), as its
+    projection is the non-spinning hole's."""
     from ..scene.builtin import BUILTIN, SCENES
+
+    return [n for n in BUILTIN if SCENES[n].family != "kerr"]
+
+
+def ensure_scene(data_dir: Path, name: str) -> bool:
+    """DATA/scenes/NAME/ of a built-in scene, exported on first use; False for a name the page does not
+    draw (page_scenes)."""
+    from ..scene.builtin import BUILTIN
     from .export import export_scene
 
-    if name not in BUILTIN or SCENES[name].family == "kerr":  # (the page draws the non-spinning hole)
+    if name not in page_scenes():
         return False
     out = data_dir / "scenes" / name
     with _lock:
@@ -128,12 +137,10 @@ def ensure_scene(data_dir: Path, name: str) -> bool:
 
 
 def write_index(data_dir: Path) -> None:
-    from ..scene.builtin import BUILTIN, SCENES
     from ..atomic import write_atomic
 
     (data_dir / "scenes").mkdir(parents=True, exist_ok=True)
-    names = [n for n in BUILTIN if SCENES[n].family != "kerr"]  # the page draws the non-spinning hole
-    write_atomic(data_dir / "scenes" / "index.json", json.dumps({"scenes": names}).encode())
+    write_atomic(data_dir / "scenes" / "index.json", json.dumps({"scenes": page_scenes()}).encode())
 
 
 class _Handler(SimpleHTTPRequestHandler):
