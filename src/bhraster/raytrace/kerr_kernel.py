@@ -213,7 +213,7 @@ def swept(m, a):
 def trace_ray(chi, V, d, params, omask, tri_p, tri_n, tri_single, tb, stack, out_f, out_i):
     """Trace one backward ray from V along ZAMO-frame direction d; params = (h, sweep of the highest order
     drawn, largest triangle radius, r_min, r_max of the drawn part of primitives). Writes out_f = (a, b,
-    x, y, z, vx, vy, vz, swept angle, f) and out_i = (kind, prim, order, steps)."""
+    x, y, z, vx, vy, vz, swept angle, f) and out_i = (kind, prim, order, 0)."""
     h = params[0]
     sweep = params[1]
     tri_rmax = params[2]
@@ -233,8 +233,8 @@ def trace_ray(chi, V, d, params, omask, tri_p, tri_n, tri_single, tb, stack, out
     out_i[0] = BACKGROUND
     out_i[1] = -1
     out_i[2] = -1
-    for step in range(MAX_STEPS):
-        out_i[3] = step
+    out_i[3] = 0  # (no point sprites: the layout of the Schwarzschild kernel's out_i)
+    for _ in range(MAX_STEPS):
         r = y[0]
         hh = h * min(r, 4.0 * (r - r_h))
         _rk4(ak, c, y, hh, k1, k2, k3, k4, tmp, y1)

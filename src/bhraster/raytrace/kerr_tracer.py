@@ -5,7 +5,7 @@ frequency ratio at the hit in place of the static observers'.
 What it draws: triangle meshes (textured, lit or emissive, black bodies, rotating flows such as the
 accretion disc) and the shadow; the background where a ray escapes. Point sprites and lines (screen
 sizes decided on the exact image of each point, which needs the two-point solver per primitive) and
-objects moving on other world lines are refused with a one-line InputError, as is a camera on an orbit
+objects moving on other world lines (tracer.check_static) are refused with a one-line InputError, as is a camera on an orbit
 or a fall (Schwarzschild world lines). The viewer is the ZAMO at V, or moves at `camera.velocity`
 relative to it (the Schwarzschild tracer's aberration and Doppler factor, with the ZAMO in place of
 the static observer).
@@ -40,10 +40,7 @@ def check_kerr_scene(scene, camera) -> None:
         if kind is not DrawKind.TRI:
             raise InputError(f"the ray tracer draws only triangle meshes around a spinning hole; this scene has "
                              f"{name} (spin {scene.spin}); remove them or set spin = 0")
-        m = o.motion
-        if m is not None and not m.stationary:
-            raise InputError(f"the ray tracer does not support moving objects yet (a {name} moves on the world "
-                             f"line {type(m).__name__})")
+        m = o.motion  # (other moving objects: tracer.check_static, through _Prepared)
         if isinstance(m, Rotation) and m.spin != scene.spin:
             raise InputError(f"a {name}'s rotating flow was built for spin {m.spin}, the scene's spin is "
                              f"{scene.spin}: build it with keplerian_flow(spin={scene.spin})")
@@ -56,14 +53,14 @@ class KerrTracer:
     """The scene's triangles flattened for kerr_kernel, and a function from viewer directions to hits."""
 
     def __init__(self, scene, camera, h: float):
-        from .tracer import _Prepared
+        from .tracer import _Prepared, order_mask
 
         check_kerr_scene(scene, camera)
         self.prep = _Prepared(scene)
         self.chi = float(scene.spin)
         self.V = np.asarray(camera.position, np.float64)
         self.params = np.array([h, (max(scene.orders) + 1) * math.pi, self.prep.tri_rmax, R_MIN, R_MAX], np.float64)
-        self.omask = np.array([k in scene.orders for k in range(4)], np.bool_)
+        self.omask = order_mask(scene)
         self.camera = camera
         self.scene = scene
 
@@ -95,7 +92,6 @@ class KerrTracer:
         out_f, out_i = self.trace(cam.to_static(cam.pixel_directions().reshape(-1, 3)), progress)
         out_f = out_f.reshape(H, W, N_F)
         out_i = out_i.reshape(H, W, N_I)
-        out_i[..., 3] = 0  # no point sprites (the kernel's step count is not a sprite count)
         NP = N_POINT_SLOTS
         return _shade(self.scene, cam, self.prep, out_f[..., :9], out_i, -np.ones((H, W, NP), np.int64),
                       np.zeros((H, W, NP)), np.zeros((H, W, NP, 3)), fgrav=out_f[..., 9])

@@ -265,12 +265,16 @@ class _Prepared:
         # the kernel needs at least one primitive of each array (numba typing of empty arrays is fine)
 
 
+def order_mask(scene) -> np.ndarray:
+    """(4,) bool: the image orders 0–3 the scene draws (the kernels' omask)."""
+    return np.array([k in scene.orders for k in range(4)], np.bool_)
+
+
 def _params(scene, camera, prep, h, eta):
     """The kernel's (params, omask): steps, sweep of the highest order, camera size, reach, radii."""
     params = np.array([h, eta, (max(scene.orders) + 1) * math.pi, camera.width, camera.tan_half_fov,
                        camera.height, prep.hwmax, *prep.seg_rrange, prep.tri_rmax, R_MIN, R_MAX], np.float64)
-    omask = np.array([k in scene.orders for k in range(4)], np.bool_)
-    return params, omask
+    return params, order_mask(scene)
 
 
 def raytrace(scene, camera, h: float = H_STEP, eta: float = ETA, progress: bool = True,
