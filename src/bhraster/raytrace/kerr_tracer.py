@@ -5,8 +5,8 @@ frequency ratio at the hit in place of the static observers'.
 What it draws: triangle meshes (textured, lit or emissive, black bodies, rotating flows such as the
 accretion disc) and the shadow; the background where a ray escapes. Point sprites and lines (screen
 sizes decided on the exact image of each point, which needs the two-point solver per primitive) and
-objects moving on other world lines (tracer.check_static) are refused with a one-line InputError, as is a camera on an orbit
-or a fall (Schwarzschild world lines). The viewer is the ZAMO at V, or moves at `camera.velocity`
+objects moving on other world lines (tracer.check_static) are refused with a one-line InputError, as
+is a camera on an orbit or a fall (Schwarzschild world lines). The viewer is the ZAMO at V, or moves at `camera.velocity`
 relative to it (the Schwarzschild tracer's aberration and Doppler factor, with the ZAMO in place of
 the static observer).
 """
