@@ -67,6 +67,17 @@ def static_beta(P: np.ndarray, u: np.ndarray, flat: bool = False) -> np.ndarray:
     return ur / lapse2 * n + (u - ur * n) / np.sqrt(lapse2)
 
 
+def local_beta(P: np.ndarray, u: np.ndarray, spin: float = 0.0) -> np.ndarray:
+    """3-velocity (units of c) of coordinate velocity u = dP/dt at P (N, 3) measured by the local static
+    observer (static_beta), or by the ZAMO around a hole of spin χ = spin > 0 (physics.kerr.zamo_beta,
+    which equals static_beta at χ = 0 up to rounding)."""
+    if spin:
+        from ..physics.kerr import zamo_beta
+
+        return zamo_beta(spin, P, u)
+    return static_beta(P, u)
+
+
 def _check_speed(P: np.ndarray, u: np.ndarray, what: str, when: str, spin: float = 0.0) -> None:
     """InputError when some vertex of P (N, 3) with R_MIN <= p <= R_MAX moves at |β| >= 1 (measured by
     the static observer, or by the ZAMO around a hole of spin χ = spin > 0)."""
@@ -74,12 +85,7 @@ def _check_speed(P: np.ndarray, u: np.ndarray, what: str, when: str, spin: float
     ok = (p >= R_MIN) & (p <= R_MAX)
     if not np.any(ok):
         return
-    if spin:
-        from ..physics.kerr import zamo_beta
-
-        b = np.linalg.norm(zamo_beta(spin, P[ok], u[ok]), axis=-1)
-    else:
-        b = np.linalg.norm(static_beta(P[ok], u[ok]), axis=-1)
+    b = np.linalg.norm(local_beta(P[ok], u[ok], spin), axis=-1)
     j = int(np.argmax(b))
     if not b[j] < 1.0:
         raise InputError(f"{what}: a vertex at r = {p[ok][j]:.4g} would move at {b[j]:.4g} c {when}; "
@@ -352,11 +358,7 @@ class Rotation(WorldLine):
         """3-velocity (units of c) of the matter at P (N, 3) measured by the static observer there, or by
         the ZAMO around a spinning hole (the one definition both renderers use: the GPU's project.wgsl
         `wl_flow` and the ray tracer)."""
-        if self.spin and not flat:
-            from ..physics.kerr import zamo_beta
-
-            return zamo_beta(self.spin, P, self.velocity(P))
-        return static_beta(P, self.velocity(P), flat)
+        return self.velocity(P) if flat else local_beta(P, self.velocity(P), self.spin)
 
     def position(self, P0, t):
         return np.asarray(P0, float)  # the pattern is stationary
