@@ -296,7 +296,7 @@ def raytrace(scene, camera, h: float = H_STEP, eta: float = ETA, progress: bool 
     cam = _cam_array(camera)
     params, omask = _params(scene, camera, prep, h, eta)
 
-    def centres() -> TraceResult:
+    def centres(progress: bool) -> TraceResult:
         W, H = camera.width, camera.height
         NP = K.N_POINT_SLOTS
         out_f = np.full((H, W, 9), np.nan)
@@ -317,8 +317,7 @@ def raytrace(scene, camera, h: float = H_STEP, eta: float = ETA, progress: bool 
         bar.close()
         return _shade(scene, camera, prep, out_f, out_i, pts_idx, pts_w, pts_view)
 
-    return traced(lambda _progress: centres(),
-                  lambda px, py: _trace_geometry(scene, camera, prep, cam, params, omask, px, py),
+    return traced(centres, lambda px, py: _trace_geometry(scene, camera, prep, cam, params, omask, px, py),
                   progress, coverage, n, store)
 
 
