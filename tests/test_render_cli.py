@@ -94,3 +94,20 @@ def test_flat_render_writes_png(tmp_path, gpu_device):
     assert img.shape == (40, 80, 3)
     assert img.max() > 100  # the sprite is there
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no temp file left
+
+
+def test_orders_override_keeps_every_other_scene_setting():
+    """--orders replaces the image orders only: spin, tone map, exposure and the rest stay the scene's
+    (negative control: the scene as built has other orders, so the override did take effect)."""
+    import dataclasses
+
+    from bhraster.cli.render import load, load_sized
+
+    base, _ = load("kerr-disc")
+    scene, camera = load_sized("kerr-disc", 64, 36, "0")
+    assert scene.orders == (0,) and base.orders != (0,)
+    assert (camera.width, camera.height) == (64, 36)
+    for f in dataclasses.fields(base):
+        if f.name not in ("orders", "objects", "lights"):
+            assert getattr(scene, f.name) == getattr(base, f.name), f.name
+    assert scene.spin == 0.9 and scene.tonemap == "aces"

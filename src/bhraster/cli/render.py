@@ -7,6 +7,7 @@ SCENE is a TOML scene file or the name of a built-in scene (default). Bad input:
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -79,13 +80,10 @@ def png_output(path) -> Path:
 def load_sized(scene_arg, width=None, height=None, orders=None):
     """(Scene, Camera) of a scene file or built-in name with the command line's size and image-order
     overrides applied (render, raytrace, compare)."""
-    from ..scene import Scene
-
     scene, camera = load(scene_arg)
     camera = camera.with_size(width, height)
     if orders:
-        scene = Scene(scene.objects, scene.lights, _parse_orders(orders), scene.subdivision_px,
-                      scene.background, scene.magnification, scene.exposure)
+        scene = dataclasses.replace(scene, orders=_parse_orders(orders))  # every other setting kept
     return scene, camera
 
 
