@@ -76,3 +76,19 @@ def test_tables_of_another_spin_miss():
     other = build_kerr_tables(0.5, R_V, THETA_V, orders=(0,), **GRID)
     e, _ = _errors(other, CHI, 0, _points(12))
     assert np.median(e[:, 0]) > 1e-3
+
+
+def test_forward_check_against_rays_shot_from_the_viewer(tables):
+    """bench kerr-tables' forward check: every crossing of a ray shot from the viewer is a point whose
+    image of that ray's order is the ray's direction; the tables agree at the median to a few hundredths
+    of a pixel, the rest next to the caustics of the spinning hole (by the axis O–V for order 0)."""
+    from bhraster.tables.kerr_bench import forward
+
+    f = forward(CHI, tables, n_rays=1500)
+    assert f[0]["crossings"] > 5000 and f[1]["crossings"] > 1000
+    assert f[0]["px_median"] < 0.02 and f[1]["px_median"] < 0.3
+    assert f[0]["missing_share"] < 0.02 and f[0]["over_1px_share"] < 0.08
+    assert f[0]["over_1px_outside_share"] < 0.02
+    # negative control: rays of a χ = 0.5 hole against these χ = 0.9 tables
+    g = forward(0.5, tables, n_rays=1500)
+    assert g[0]["px_median"] > 0.2 and g[0]["over_1px_outside_share"] > 0.1 and g[1]["px_median"] > 2.0

@@ -234,7 +234,24 @@ def kerr_tables(d: dict) -> list[str]:
             f"{d['workers']} worker(s), {_fix(d['wall_seconds'], 0)} s in all; image errors in pixels of a "
             f"640-pixel, 60° picture ({_fix(d['px_per_rad'], 0)} px/rad):", ""] + _table(
         ("χ", "inclination °", "order", "solved", "missed %", "another image %", "px median", "px p99", "px max",
-         "emission median (rad)", "redshift median (rel.)", "magnification median (rel.)", "build s", "MiB"), rows)
+         "emission median (rad)", "redshift median (rel.)", "magnification median (rel.)", "build s", "MiB"), rows) \
+        + _kerr_tables_forward(d)
+
+
+def _kerr_tables_forward(d: dict) -> list[str]:
+    """The forward check's rows of `bench kerr-tables --json` (none in a file written without it)."""
+    if "forward" not in d["results"][0]:
+        return []
+    rows = [(_fix(r["chi"], 3), _fix(r["inclination_deg"], 0), str(r["order"]), _int(r["forward"]["crossings"]),
+             _fix(100 * r["forward"]["missing_share"], 1), _fix(r["forward"]["px_median"], 3),
+             _fix(r["forward"]["px_p99"], 1), _fix(100 * r["forward"]["over_1px_share"], 1),
+             _fix(100 * r["forward"]["over_5px_share"], 1), _fix(r["forward"]["axis_cone_deg"], 0),
+             _fix(100 * r["forward"]["over_1px_outside_share"], 1))
+            for r in d["results"]]
+    radii = ", ".join(f"{x:.3g}" for x in d["forward_radii"])
+    return ["", f"Forward check: {_int(d['forward_rays'])} rays per spin and inclination, crossing r = {radii}:",
+            ""] + _table(("χ", "inclination °", "order", "crossings", "missed %", "px median", "px p99", "> 1 px %",
+                          "> 5 px %", "cone of > 1 px (° from the axis, p99)", "> 1 px beyond 20° %"), rows)
 
 
 #: Section name -> (JSON file in docs/benchmarks/, the function that writes its table).
