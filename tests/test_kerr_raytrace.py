@@ -144,3 +144,27 @@ def test_rasterizer_and_page_refuse_spinning_holes(bh_renderer, tmp_path):
     names = json.loads((tmp_path / "scenes" / "index.json").read_text())["scenes"]
     assert "teapot" in names and not any(n.startswith("kerr-") for n in names)
     assert not ensure_scene(tmp_path, "kerr-disc")
+
+
+def test_traced_shadow_is_the_critical_curve():
+    """bench kerr-shadow: the edge between captured and escaping rays of the tracer, bisected, lies on the
+    analytic critical curve of the finite-distance ZAMO (well within 0.01 px at 1280 px), and the traced
+    picture of a bright shell is dark exactly at the pixels whose directions lie inside that curve; the
+    curve of another spin is pixels away (negative control)."""
+    from bhraster.raytrace.kerr_shadow_bench import VIEWER_R, measure, traced_edge
+    from bhraster.raytrace.tracer import H_STEP
+    from bhraster.tables.kerr import shadow_edge_angles
+
+    r = measure(0.9, 60.0, 160, 90)
+    f1280 = 640.0 / math.tan(math.radians(30.0))
+    for e in r["edge"].values():
+        assert e["max_abs_px"] * 8.0 < 0.01
+    p = r["picture"]
+    assert p["dark_pixels"] > 300 and p["misclassified_max_px"] < 0.05
+    assert abs(p["r_eq_px"] - p["r_sampled_px"]) < 0.05
+    vt = np.linspace(-math.pi, math.pi, 16, endpoint=False)
+    th = math.radians(90.0)
+    psi = traced_edge(0.9, 90.0, vt, H_STEP)
+    other = shadow_edge_angles(0.5, VIEWER_R, th, vt)
+    assert np.abs(f1280 * (np.tan(psi) - np.tan(other))).max() > 5.0
+    assert np.abs(f1280 * (np.tan(psi) - np.tan(shadow_edge_angles(0.9, VIEWER_R, th, vt)))).max() < 0.01

@@ -30,6 +30,8 @@ BENCHES = {
              "the Kerr two-point solver against the independent ODE integrator"),
     "kerr-tables": ("bhraster.tables.kerr_bench", "run", None,
                     "the per-viewer Kerr tables against the closed-form solver"),
+    "kerr-shadow": ("bhraster.raytrace.kerr_shadow_bench", "run", (1280, 720),
+                    "the ray tracer's shadow of a spinning hole against the analytic critical curve"),
     "fuzz": ("bhraster.cli.fuzz", "bench_fuzz", None, "fuzzed inputs per loader: loaded, refused, failed"),
 }
 

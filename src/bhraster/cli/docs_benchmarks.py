@@ -254,6 +254,22 @@ def _kerr_tables_forward(d: dict) -> list[str]:
                           "> 5 px %", "cone of > 1 px (° from the axis, p99)", "> 1 px beyond 20° %"), rows)
 
 
+def kerr_shadow(d: dict) -> list[str]:
+    """`bhraster bench kerr-shadow --json`: the ray tracer's shadow of a spinning hole against the analytic
+    critical curve, per spin and inclination."""
+    p0 = d["results"][0]["picture"]
+    rows = [(_fix(r["chi"], 3), _fix(r["inclination_deg"], 0), f"{r['edge']['tracer_step']['max_abs_px']:.1e}",
+             f"{r['edge']['tracer_step']['mean_px']:+.1e}", f"{r['edge']['fine_step']['max_abs_px']:.1e}",
+             _int(r["picture"]["dark_pixels"]), _int(r["picture"]["misclassified"]),
+             _fix(r["picture"]["r_eq_px"], 3), _fix(r["picture"]["r_theory_px"], 3),
+             f"{100 * r['picture']['r_eq_rel']:+.3f}", f"{100 * (r['picture']['r_eq_px'] / r['picture']['r_sampled_px'] - 1):+.3f}")
+            for r in d["results"]]
+    return [f"ZAMO at r = {_fix(d['viewer_radius'], 0)}, {p0['width']}×{p0['height']}, {_fix(d['fov_deg'], 0)}°; "
+            f"edge bisected at {d['edge_angles']} position angles; {_fix(d['wall_seconds'], 0)} s in all:", ""] + _table(
+        ("χ", "inclination °", "edge: largest offset px", "edge: mean offset px", "largest offset, step / 4", "dark pixels",
+         "pixels classified otherwise", "r_eq px", "theory px", "r_eq − theory %", "r_eq − sampled theory %"), rows)
+
+
 #: Section name -> (JSON file in docs/benchmarks/, the function that writes its table).
 SECTIONS: dict[str, tuple[str, Callable[[dict], list[str]]]] = {
     "table3": ("table3-cpu-lavapipe.json", table3),
@@ -269,6 +285,7 @@ SECTIONS: dict[str, tuple[str, Callable[[dict], list[str]]]] = {
     "soak": ("soak-cpu-lavapipe.json", soak),
     "kerr": ("kerr-rays-cpu.json", kerr),
     "kerr-tables": ("kerr-tables-cpu.json", kerr_tables),
+    "kerr-shadow": ("kerr-shadow-cpu.json", kerr_shadow),
 }
 
 _BLOCK = re.compile(r"(<!-- begin bench ([\w-]+) -->\n)(.*?)(<!-- end bench ([\w-]+) -->)", re.S)
