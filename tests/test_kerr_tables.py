@@ -87,8 +87,62 @@ def test_forward_check_against_rays_shot_from_the_viewer(tables):
     f = forward(CHI, tables, n_rays=1500)
     assert f[0]["crossings"] > 5000 and f[1]["crossings"] > 1000
     assert f[0]["px_median"] < 0.02 and f[1]["px_median"] < 0.3
-    assert f[0]["missing_share"] < 0.02 and f[0]["over_1px_share"] < 0.08
-    assert f[0]["over_1px_outside_share"] < 0.02
+    assert f[0]["missing_share"] < 0.02 and f[0]["over_1px_share"] < 0.04
+    assert f[0]["over_1px_outside_share"] < 0.015  # (this coarse grid; 0.4–0.5 % at the default size)
+    # refined on the forward table where the tables' image is off: half as many order-0 points off by a pixel
+    t = forward(CHI, tables, n_rays=1500, refine=False)
+    assert 0.01 < f[0]["refined_share"] < 0.2 and t[0]["refined_share"] == 0.0
+    assert f[0]["over_1px_share"] < 0.6 * t[0]["over_1px_share"]
+    assert f[1]["over_1px_share"] < 0.8 * t[1]["over_1px_share"]
     # negative control: rays of a χ = 0.5 hole against these χ = 0.9 tables
     g = forward(0.5, tables, n_rays=1500)
     assert g[0]["px_median"] > 0.2 and g[0]["over_1px_outside_share"] > 0.1 and g[1]["px_median"] > 2.0
+
+
+def test_sky_coordinates_round_trip(tables):
+    """kerr_forward's continuous sky-grid coordinates: sky_index inverts sky_direction, and integer
+    coordinates are the sky grid's own rays (sky_grid)."""
+    from bhraster.tables import kerr_forward as KF
+    from bhraster.tables.kerr import sky_grid, table_viewer
+
+    rng = np.random.default_rng(4)
+    n_theta, n_psi = tables.forward.shape[:2]
+    fi, fl = rng.uniform(0, n_theta, 300), rng.uniform(0, n_psi - 1, 300)
+    fi2, fl2 = KF.sky_index(tables, KF.sky_direction(tables, fi, fl))
+    assert np.abs(np.mod(fi2 - fi + n_theta / 2, n_theta) - n_theta / 2).max() < 1e-9
+    assert np.abs(fl2 - fl).max() < 1e-6
+    theta, psi = sky_grid(CHI, R_V, THETA_V, n_theta, GRID["n_in"], GRID["n_out"])
+    _, centre, _, _ = table_viewer(R_V, THETA_V)
+    i, l = rng.integers(0, n_theta, 50), rng.integers(0, n_psi, 50)
+    d = KF.sky_direction(tables, i.astype(float), l.astype(float))
+    assert np.abs(np.arccos(np.clip(d @ centre, -1, 1)) - psi[i, l]).max() < 1e-12
+
+
+def test_forward_refinement_inverts_the_rays(tables):
+    """kerr_forward.refine from a seed most of a sky cell away finds the ray of the sky grid through a
+    point where it crosses a table radius: for most such points, and then its direction, to 1e-7 rad at
+    the median and within the accepted residual (a hundredth of a sky cell, under 0.3 px) everywhere."""
+    from bhraster.tables import kerr_forward as KF
+
+    rng = np.random.default_rng(6)
+    fwd = tables.forward
+    n_theta, n_psi, n_r = fwd.shape[:3]
+    valid, err, wrong = 0, [], 0
+    for _ in range(200):
+        i, l, j, leg = rng.integers(0, n_theta), rng.integers(1, n_psi - 2), rng.integers(4, n_r - 4), rng.integers(0, 2)
+        rec = fwd[i, l, j, leg]
+        if not np.isfinite(rec[0]):
+            continue
+        valid += 1
+        k = int(rec[3] // math.pi)
+        seed = KF.sky_direction(tables, np.array([i + 0.6]), np.array([l - 0.6]))
+        sol = KF.refine(tables, rec[None, 0:3].astype(float), k, seed)
+        if not sol["ok"][0]:
+            continue
+        d = KF.sky_direction(tables, np.array([float(i)]), np.array([float(l)]))[0]
+        err.append(math.acos(min(1.0, float(d @ sol["sky"][0]))))
+        # negative control: the same point and seed asked for the next image order finds no ray here
+        other = KF.refine(tables, rec[None, 0:3].astype(float), k + 1, seed)
+        wrong += bool(other["ok"][0]) and math.acos(min(1.0, float(d @ other["sky"][0]))) < 1e-3
+    assert valid >= 40 and len(err) >= 0.8 * valid and wrong == 0
+    assert np.median(err) < 1e-7 and max(err) < 5e-4

@@ -243,15 +243,17 @@ def _kerr_tables_forward(d: dict) -> list[str]:
     if "forward" not in d["results"][0]:
         return []
     rows = [(_fix(r["chi"], 3), _fix(r["inclination_deg"], 0), str(r["order"]), _int(r["forward"]["crossings"]),
-             _fix(100 * r["forward"]["missing_share"], 1), _fix(r["forward"]["px_median"], 3),
-             _fix(r["forward"]["px_p99"], 1), _fix(100 * r["forward"]["over_1px_share"], 1),
-             _fix(100 * r["forward"]["over_5px_share"], 1), _fix(r["forward"]["axis_cone_deg"], 0),
-             _fix(100 * r["forward"]["over_1px_outside_share"], 1))
+             _fix(100 * r["forward"]["missing_share"], 1), _fix(100 * r["forward"]["refined_share"], 1),
+             _fix(r["forward"]["px_median"], 3), _fix(r["forward"]["px_p99"], 1),
+             _fix(100 * r["forward"]["over_1px_share"], 1), _fix(100 * r["forward"]["over_5px_share"], 1),
+             _fix(r["forward"]["axis_cone_deg"], 0), _fix(100 * r["forward"]["over_1px_outside_share"], 1),
+             _fix(100 * r["forward_tables"]["over_1px_share"], 1))
             for r in d["results"]]
     radii = ", ".join(f"{x:.3g}" for x in d["forward_radii"])
     return ["", f"Forward check: {_int(d['forward_rays'])} rays per spin and inclination, crossing r = {radii}:",
-            ""] + _table(("χ", "inclination °", "order", "crossings", "missed %", "px median", "px p99", "> 1 px %",
-                          "> 5 px %", "cone of > 1 px (° from the axis, p99)", "> 1 px beyond 20° %"), rows)
+            ""] + _table(("χ", "inclination °", "order", "crossings", "missed %", "refined %", "px median", "px p99",
+                          "> 1 px %", "> 5 px %", "cone of > 1 px (° from the axis, p99)", "> 1 px beyond 20° %",
+                          "> 1 px %, tables alone"), rows)
 
 
 def kerr_shadow(d: dict) -> list[str]:

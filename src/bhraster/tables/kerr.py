@@ -34,8 +34,13 @@ correction of the exact Schwarzschild ray of the same order between the same rad
 NaN where no ray of that order was found for the grid point (next to φ_P = 0 and π the gaps of the
 rasterization are filled from the nearest covered point, _fill_gaps).
 
-`project(tables, P, k)` evaluates the tables for world points (numpy, float64): the reference of the
-GPU's lookup and what `bhraster bench kerr-tables` measures against the closed-form solver.
+The rays themselves are kept as the forward table (`KerrViewerTables.forward`, tables/kerr_forward.py):
+sky-grid point × radius × leg → crossing point, swept angle, emission direction, redshift, length.
+
+`project(tables, P, k)` evaluates the tables for world points (numpy, float64) and refines each image
+by Newton iterations on the forward table, seeded by the tables' image (kerr_forward.refine): what
+`bhraster bench kerr-tables` measures against the closed-form solver and against rays shot from the
+viewer.
 """
 
 from __future__ import annotations
@@ -54,6 +59,8 @@ from . import kerr_build as KB
 #: angles P–O–V at which the Schwarzschild reference ray of each layer is solved (then interpolated)
 REFERENCE_PHI = np.linspace(0.0, math.pi, 4097)
 
+#: project: the refined image replaces the tables' where the two lie farther apart than this (radians)
+REFINE_APART_RAD = 1e-3
 #: channels of a Kerr viewer table (module docstring)
 CHANNELS = ("delta_rad", "delta_tan", "redshift", "length", "emit_p", "emit_e", "emit_b", "magnification")
 
@@ -70,6 +77,11 @@ class KerrViewerTables:
     data: dict = field(default_factory=dict)
     build_seconds: float = 0.0
     rays: int = 0
+    #: the rays behind the tables as a forward table (tables/kerr_forward.py): (n_theta, n_psi, n_r, 2 legs,
+    #: FORWARD_CHANNELS) float32, NaN where a ray does not cross; None when not kept
+    forward: np.ndarray | None = None
+    #: the sky grid's parameters (sky_grid: n_theta, n_in, n_out, edge, near)
+    sky: dict = field(default_factory=dict)
 
     @property
     def orders(self) -> tuple:
@@ -87,6 +99,7 @@ class KerrViewerTables:
 
     @property
     def nbytes(self) -> int:
+        """Bytes of the inverse tables (data; the forward table apart: forward.nbytes)."""
         return sum(a.nbytes for a in self.data.values())
 
 
@@ -165,10 +178,11 @@ def table_radii(n_r):
 
 
 def build_kerr_tables(chi, r_v, theta_v, orders=(0, 1), n_r=48, n_phi=128, n_chi=128, n_theta=256, n_in=64,
-                      n_out=128, h=0.02) -> KerrViewerTables:
+                      n_out=128, h=0.02, keep_forward=True) -> KerrViewerTables:
     """Build the tables of a ZAMO viewer at Boyer–Lindquist (r_v, θ_v) around a hole of spin χ (module
     docstring). orders ⊆ {0, 1, 2, 3}; n_r, n_phi, n_chi: the table's grid; n_theta × (n_in + n_out):
-    the sky grid of rays; h: the integration step (radians of arc seen from the hole)."""
+    the sky grid of rays; h: the integration step (radians of arc seen from the hole); keep_forward:
+    keep the rays as the forward table that `project` refines its lookups on (tables/kerr_forward.py)."""
     from ..physics.api import solve_rays
 
     chi = kerr.check_spin(chi)
@@ -252,8 +266,12 @@ def build_kerr_tables(chi, r_v, theta_v, orders=(0, 1), n_r=48, n_phi=128, n_chi
             out[k][j][..., 7] = _texel_magnification(out[k][j], refs[k], chi, r, r_v, theta_v, k)
     for k in orders:
         _fill_gaps(out[k])
-    return KerrViewerTables(chi, float(r_v), float(theta_v), radii, out,
-                            time.perf_counter() - t0, len(dirs))
+    forward = None
+    if keep_forward:
+        forward = np.where(cross[..., 10:11] > 0.5, cross[..., 0:9], np.nan).astype(np.float32)
+        forward = forward.reshape(n_theta, n_psi, n_r, 2, 9)
+    return KerrViewerTables(chi, float(r_v), float(theta_v), radii, out, time.perf_counter() - t0, len(dirs),
+                            forward, {"n_theta": n_theta, "n_in": n_in, "n_out": n_out, "edge": 1e-6, "near": 0.05})
 
 
 #: grid points along φ_P that _fill_gaps bridges
@@ -341,10 +359,13 @@ def _trilinear(tab, fr, fp, fc):
     return a * (1 - tr) + b * tr
 
 
-def project(tables: KerrViewerTables, P, k, phi_v: float = 0.0) -> dict:
+def project(tables: KerrViewerTables, P, k, phi_v: float = 0.0, refine: bool = True) -> dict:
     """The image of order k of world points P (N, 3) for the tables' viewer at azimuth φ_V = phi_v: sky
     (N, 3) world unit direction where the viewer (its ZAMO frame) sees it, emit (N, 3) the direction the
-    light leaves P (P's ZAMO frame), redshift, length, magnification (N,), NaN where the table has none."""
+    light leaves P (P's ZAMO frame), redshift, length, magnification (N,), NaN where the table has none.
+    With refine (and the forward table kept) the image is then solved on the forward table from the
+    tables' image (kerr_forward.refine): sky, emit, redshift and length of the points where that
+    converges (refined (N,) bool) are the solution's; the magnification stays the table's."""
     from ..physics.api import solve_rays
 
     P = np.atleast_2d(np.asarray(P, np.float64))
@@ -377,6 +398,22 @@ def project(tables: KerrViewerTables, P, k, phi_v: float = 0.0) -> dict:
     emit = emit / np.linalg.norm(emit, axis=1, keepdims=True)
     f_s = np.sqrt((1.0 - 1.0 / r) / (1.0 - 1.0 / tables.r_v))
     dist = np.linalg.norm(Q - V, axis=1)
+    ok = np.isfinite(v[:, 0]) & (r >= R_MIN) & (r <= R_MAX)
+    redshift, length = v[:, 2] * f_s, v[:, 3] * dist
+    refined = np.zeros(len(Q), bool)
+    if refine and tables.forward is not None and ok.any():
+        from .kerr_forward import refine as solve_forward
+
+        idx = np.nonzero(ok)[0]
+        sol = solve_forward(tables, Q[idx], k, sky[idx])
+        # where the two agree the tables' smooth corrections to the exact Schwarzschild ray are the finer
+        with np.errstate(invalid="ignore"):
+            apart = np.arccos(np.clip(np.sum(sol["sky"] * sky[idx], axis=1), -1.0, 1.0)) > REFINE_APART_RAD
+        got = idx[sol["ok"] & apart]
+        refined[got] = True
+        use = sol["ok"] & apart
+        sky[got], emit[got] = sol["sky"][use], sol["emit"][use]
+        redshift[got], length[got] = sol["redshift"][use], sol["length"][use]
     # back to world axes: rot is a rotation, its inverse its transpose (row vectors: · rot)
-    return {"sky": sky @ rot, "emit": emit @ rot, "redshift": v[:, 2] * f_s, "length": v[:, 3] * dist,
-            "magnification": v[:, 7], "ok": np.isfinite(v[:, 0]) & (r >= R_MIN) & (r <= R_MAX)}
+    return {"sky": sky @ rot, "emit": emit @ rot, "redshift": redshift, "length": length,
+            "magnification": v[:, 7], "ok": ok, "refined": refined}

@@ -13,11 +13,14 @@ The forward check (`forward`) needs no solver: rays are shot back from the viewe
 RK4 kernel, the one that builds the tables, at a step four times finer) uniformly over the sky within
 FORWARD_CAP shadow radii of the hole's centre, and as many again in the band within FORWARD_BAND of the
 shadow's edge, where the images of order 1 lie; each crossing of FORWARD_RADII is a point P whose image
-of that ray's order must be the ray's own direction. Reported per order: the share of crossings the
-tables miss, the median and p99 angular error in pixels, the shares beyond 1 and 5 pixels, the cone
+of that ray's order must be the ray's own direction. Reported per order, for the lookup refined on the
+forward table (tables/kerr_forward.py; tables.kerr.project's default, as in the solver comparison):
+the share of the points whose image the refinement replaced (tables.kerr.REFINE_APART_RAD), the
+share of crossings the tables miss, the median and p99 angular error in pixels, the shares beyond 1 and 5 pixels, the cone
 about the axis O–V (the angle of P from it, p99 over the crossings off by more than a pixel) that holds
 those errors — next to the axis a point has several images of one order (the caustic of a spinning
-hole) and the tables keep one — and the share off by more than a pixel farther than AXIS_CONE_DEG from it.
+hole) and the tables keep one — and the share off by more than a pixel farther than AXIS_CONE_DEG from it;
+then the share off by more than a pixel of the tables alone (refine False).
 """
 
 from __future__ import annotations
@@ -45,8 +48,9 @@ FORWARD_RADII = np.geomspace(1.5, 40.0, 8)
 AXIS_CONE_DEG = 20.0
 
 
-def forward(chi, kt, n_rays=FORWARD_RAYS, seed=0) -> dict:
-    """The forward check of tables kt (module docstring): order -> its figures."""
+def forward(chi, kt, n_rays=FORWARD_RAYS, seed=0, refine=True) -> dict:
+    """The forward check of tables kt (module docstring): order -> its figures, of the lookup refined on
+    the forward table (tables.kerr.project's default) or of the tables alone (refine False)."""
     from . import kerr_build as KB
     from .kerr import point_coords, project, shadow_edge_angles, table_viewer
 
@@ -67,13 +71,14 @@ def forward(chi, kt, n_rays=FORWARD_RAYS, seed=0) -> dict:
     for k in (0, 1):
         sel = (c[:, 10] > 0.5) & (np.floor(c[:, 3] / math.pi) == k)
         P = c[sel, 0:3]
-        got = project(kt, P, k)
+        got = project(kt, P, k, refine=refine)
         ok = got["ok"]
         px = np.arccos(np.clip(np.sum(got["sky"][ok] * d[sel][ok], axis=1), -1.0, 1.0)) * PX_PER_RAD
         _, phi_p, _, _ = point_coords(P[ok], V, up, right)
         axis = np.degrees(np.minimum(phi_p, math.pi - phi_p))  # angle from the axis O–V
         off = px > 1.0
         res[k] = {"crossings": int(sel.sum()), "missing_share": float(np.mean(~ok)) if len(ok) else math.nan,
+                  "refined_share": float(np.mean(got["refined"])) if len(ok) else math.nan,
                   "px_median": float(np.median(px)) if len(px) else math.nan,
                   "px_p99": float(np.percentile(px, 99)) if len(px) else math.nan,
                   "over_1px_share": float(np.mean(off)) if len(px) else math.nan,
@@ -93,7 +98,7 @@ def _solve(args):
     return sol.look, sol.emit, sol.redshift, sol.magnification
 
 
-def _row(chi, incl, k, n, kt, P, sols, fwd) -> dict:
+def _row(chi, incl, k, n, kt, P, sols, fwd, fwd_tables) -> dict:
     """One row of the benchmark: the tables' images of order k of the points P against the solver's."""
     from .kerr import project
 
@@ -125,7 +130,7 @@ def _row(chi, incl, k, n, kt, P, sols, fwd) -> dict:
             "redshift_median_rel": float(np.nanmedian(pick(f))),
             "magnification_median_rel": float(np.nanmedian(pick(mag))),
             "build_seconds": kt.build_seconds, "table_mib": kt.nbytes / 2 ** 20, "rays": kt.rays,
-            "forward": fwd[k]}
+            "forward": fwd[k], "forward_tables": fwd_tables[k]}
 
 
 def run(args):
@@ -145,13 +150,13 @@ def run(args):
                 th = math.radians(incl)
                 V = R_VIEWER * np.array([math.sin(th), 0.0, math.cos(th)])
                 kt = build_kerr_tables(chi, R_VIEWER, th, orders=(0, 1))
-                fwd = forward(chi, kt)
+                fwd, fwd_tables = forward(chi, kt), forward(chi, kt, refine=False)
                 r = np.exp(rng.uniform(math.log(1.5), math.log(40.0), n))
                 u = rng.normal(size=(n, 3))
                 P = r[:, None] * u / np.linalg.norm(u, axis=1, keepdims=True)
                 for k in (0, 1):
                     sols = pool.map(_solve, [(chi, P[i], V, k) for i in range(n)], chunksize=4)
-                    rows.append(_row(chi, incl, k, n, kt, P, sols, fwd))
+                    rows.append(_row(chi, incl, k, n, kt, P, sols, fwd, fwd_tables))
     res = {"viewer_radius": R_VIEWER, "px_per_rad": PX_PER_RAD, "workers": workers,
            "forward_rays": 2 * FORWARD_RAYS, "forward_radii": FORWARD_RADII.tolist(),
            "wall_seconds": time.perf_counter() - t_all, "results": rows}
@@ -167,12 +172,13 @@ def run(args):
                   f"{s['magnification_median_rel']:7.3f} {s['build_seconds']:7.1f} {s['table_mib']:5.0f}")
         print(f"forward check: {2 * FORWARD_RAYS} rays per case crossing r = "
               f"{', '.join(f'{r:.3g}' for r in FORWARD_RADII)}")
-        print(f"{'chi':>6} {'incl':>5} {'k':>2} {'cross':>7} {'miss':>6} {'px med':>7} {'px p99':>7} {'>1px':>6} "
-              f"{'>5px':>6} {'cone':>5} {'>1px out':>8}")
+        print(f"{'chi':>6} {'incl':>5} {'k':>2} {'cross':>7} {'miss':>6} {'refined':>7} {'px med':>7} {'px p99':>7} "
+              f"{'>1px':>6} {'>5px':>6} {'cone':>5} {'>1px out':>8} {'tables >1px':>11}")
         for s in rows:
             f = s["forward"]
             print(f"{s['chi']:6.3f} {s['inclination_deg']:5.0f} {s['order']:2d} {f['crossings']:7d} "
-                  f"{f['missing_share']:6.3f} {f['px_median']:7.3f} {f['px_p99']:7.2f} {f['over_1px_share']:6.3f} "
-                  f"{f['over_5px_share']:6.3f} {f['axis_cone_deg']:5.1f} {f['over_1px_outside_share']:8.4f}")
+                  f"{f['missing_share']:6.3f} {f['refined_share']:7.3f} {f['px_median']:7.3f} {f['px_p99']:7.2f} "
+                  f"{f['over_1px_share']:6.3f} {f['over_5px_share']:6.3f} {f['axis_cone_deg']:5.1f} "
+                  f"{f['over_1px_outside_share']:8.4f} {s['forward_tables']['over_1px_share']:11.3f}")
     print(json.dumps(res))
     return 0
