@@ -173,7 +173,8 @@ def test_bench_compare_json(bh_renderer, monkeypatch, capsys, tmp_path):
     assert not m["reference_reused"] and any(tmp_path.iterdir())
     assert main(["bench", "compare", "--scenes", "earth", "--samples", "9"]) == 2
     assert main(["compare", "earth", "--samples", "0"]) == 2
-    assert capsys.readouterr().err.count("bhraster: error:") == 2
+    assert main(["bench", "kerr-shadow", "--width", "0"]) == 2  # (0 is no frame, not the default one)
+    assert capsys.readouterr().err.count("bhraster: error:") == 3
 
 
 def test_reference_store_reuses_and_resumes(tmp_path):

@@ -168,3 +168,10 @@ def test_traced_shadow_is_the_critical_curve():
     other = shadow_edge_angles(0.5, VIEWER_R, th, vt)
     assert np.abs(f1280 * (np.tan(psi) - np.tan(other))).max() > 5.0
     assert np.abs(f1280 * (np.tan(psi) - np.tan(shadow_edge_angles(0.9, VIEWER_R, th, vt)))).max() < 0.01
+
+
+def test_kerr_shadow_bench_refuses_a_frame_that_crops_the_shadow():
+    from bhraster.raytrace.kerr_shadow_bench import measure
+
+    with pytest.raises(InputError, match="does not hold the whole shadow"):
+        measure(0.9, 60.0, 160, 20)

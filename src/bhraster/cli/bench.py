@@ -11,6 +11,8 @@ import platform
 import statistics
 import time
 
+from ..errors import InputError
+
 #: name -> (module, function, default (width, height) or None, what it measures)
 BENCHES = {
     "scenes": ("bhraster.paper.bench", "run_table3", (1280, 720),
@@ -126,6 +128,9 @@ def bench_tables(args):
 
 def run(args):
     module, function, size, _ = BENCHES[args.what]
+    for name in ("width", "height"):
+        if getattr(args, name) is not None and getattr(args, name) < 1:
+            raise InputError(f"--{name} must be at least 1 pixel, got {getattr(args, name)}")
     if size is not None:
         args.width = args.width or size[0]
         args.height = args.height or size[1]

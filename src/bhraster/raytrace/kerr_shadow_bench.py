@@ -30,6 +30,8 @@ import time
 
 import numpy as np
 
+from ..errors import InputError
+
 SPINS = (0.5, 0.9, 0.998)
 INCLINATIONS_DEG = (17.0, 60.0, 90.0)
 VIEWER_R = 30.0
@@ -128,6 +130,11 @@ def measure(spin, inclination_deg, width, height, h_fine_factor=4.0) -> dict:
     f = 0.5 * width / math.tan(math.radians(0.5 * FOV_DEG))  # px per unit of tan ψ (the pinhole camera)
     vt = -math.pi + 2.0 * math.pi * np.arange(EDGE_ANGLES) / EDGE_ANGLES
     pc = shadow_edge_angles(spin, VIEWER_R, th, vt)
+    # the shadow's image about the frame's centre: f tan ψ_c, up along cos ϑ and right along sin ϑ
+    reach = f * np.tan(pc)
+    if (reach * np.abs(np.sin(vt))).max() >= 0.5 * width or (reach * np.abs(np.cos(vt))).max() >= 0.5 * height:
+        raise InputError(f"bench kerr-shadow: a {width}x{height} frame does not hold the whole shadow "
+                         f"({2.0 * reach.max():.0f} px across); use a larger frame")
     t0 = time.perf_counter()
     edges = {}
     for name, h in (("tracer_step", H_STEP), ("fine_step", H_STEP / h_fine_factor)):
