@@ -144,23 +144,32 @@ def shadow_edge_angles(chi, r_v, theta_v, theta):
     return np.interp(theta, vt[order], psi_c[order], period=2.0 * math.pi)
 
 
-def sky_grid(chi, r_v, theta_v, n_theta=256, n_in=64, n_out=128, edge=1e-6, near=0.05):
+#: sky_grid: the relative distances from the shadow's edge where its geometric spacing ends (near) and
+#: where the closest samples lie (edge)
+SKY_NEAR = 0.05
+SKY_EDGE = 1e-6
+
+
+def sky_profile(pc, n_in, n_out, edge=SKY_EDGE, near=SKY_NEAR) -> np.ndarray:
+    """The sky grid's ψ/ψ_c along each row (sky_grid) for edge angles pc (M,): (M, n_in + n_out)."""
+    pc = np.asarray(pc, float).reshape(-1)
+    a, b = n_in // 2, n_out // 4
+    fixed = np.concatenate([np.linspace(0.0, 1.0 - near, a, endpoint=False), 1.0 - np.geomspace(near, edge, n_in - a),
+                            1.0 + np.geomspace(edge, near, b, endpoint=False)])
+    t = np.linspace(0.0, 1.0, n_out - b)[None, :]
+    far = 1.0 + near * np.exp(t * np.log((0.999 * math.pi / pc[:, None] - 1.0) / near))
+    return np.concatenate([np.broadcast_to(fixed, (len(pc), len(fixed))), far], axis=1)
+
+
+def sky_grid(chi, r_v, theta_v, n_theta=256, n_in=64, n_out=128, edge=SKY_EDGE, near=SKY_NEAR):
     """The viewer's sky grid: ϑ (n_theta,) and ψ (n_theta, n_in + n_out). Per ϑ, with ψ_c(ϑ) the
     shadow's edge: inside, half the samples uniform in ψ/ψ_c over [0, 1 − near) and half at 1 − e^s,
     s geometric from `near` to `edge`; outside, at 1 + e^s, a quarter with s geometric from `edge` to
-    `near` and the rest from `near` to ψ = 0.999π, coarser. The images of orders ≥ 1 lie within `near`
-    of the edge; those of order 0 spread over the rest."""
+    `near` and the rest from `near` to ψ = 0.999π, coarser (sky_profile). The images of orders ≥ 1 lie
+    within `near` of the edge; those of order 0 spread over the rest."""
     theta = np.arange(n_theta) * (2.0 * math.pi / n_theta) - math.pi
-    pc = shadow_edge_angles(chi, r_v, theta_v, theta)[:, None]
-    a = n_in // 2
-    inside = np.concatenate([np.linspace(0.0, 1.0 - near, a, endpoint=False),
-                             1.0 - np.geomspace(near, edge, n_in - a)])
-    b = n_out // 4
-    close = 1.0 + np.geomspace(edge, near, b, endpoint=False)
-    t = np.linspace(0.0, 1.0, n_out - b)[None, :]
-    far = 1.0 + near * np.exp(t * np.log((0.999 * math.pi / pc - 1.0) / near))
-    psi = np.concatenate([pc * inside[None, :], pc * close[None, :], pc * far], axis=1)
-    return theta, psi
+    pc = shadow_edge_angles(chi, r_v, theta_v, theta)
+    return theta, pc[:, None] * sky_profile(pc, n_in, n_out, edge, near)
 
 
 def _triangles(n_theta, n_psi):
@@ -271,7 +280,8 @@ def build_kerr_tables(chi, r_v, theta_v, orders=(0, 1), n_r=48, n_phi=128, n_chi
         forward = np.where(cross[..., 10:11] > 0.5, cross[..., 0:9], np.nan).astype(np.float32)
         forward = forward.reshape(n_theta, n_psi, n_r, 2, 9)
     return KerrViewerTables(chi, float(r_v), float(theta_v), radii, out, time.perf_counter() - t0, len(dirs),
-                            forward, {"n_theta": n_theta, "n_in": n_in, "n_out": n_out, "edge": 1e-6, "near": 0.05})
+                            forward, {"n_theta": n_theta, "n_in": n_in, "n_out": n_out, "edge": SKY_EDGE,
+                                      "near": SKY_NEAR})
 
 
 #: grid points along φ_P that _fill_gaps bridges
@@ -405,15 +415,14 @@ def project(tables: KerrViewerTables, P, k, phi_v: float = 0.0, refine: bool = T
         from .kerr_forward import refine as solve_forward
 
         idx = np.nonzero(ok)[0]
-        sol = solve_forward(tables, Q[idx], k, sky[idx])
+        fw = solve_forward(tables, Q[idx], k, sky[idx])
         # where the two agree the tables' smooth corrections to the exact Schwarzschild ray are the finer
         with np.errstate(invalid="ignore"):
-            apart = np.arccos(np.clip(np.sum(sol["sky"] * sky[idx], axis=1), -1.0, 1.0)) > REFINE_APART_RAD
-        got = idx[sol["ok"] & apart]
+            use = fw["ok"] & (np.arccos(np.clip(np.sum(fw["sky"] * sky[idx], axis=1), -1.0, 1.0)) > REFINE_APART_RAD)
+        got = idx[use]
         refined[got] = True
-        use = sol["ok"] & apart
-        sky[got], emit[got] = sol["sky"][use], sol["emit"][use]
-        redshift[got], length[got] = sol["redshift"][use], sol["length"][use]
+        sky[got], emit[got] = fw["sky"][use], fw["emit"][use]
+        redshift[got], length[got] = fw["redshift"][use], fw["length"][use]
     # back to world axes: rot is a rotation, its inverse its transpose (row vectors: · rot)
     return {"sky": sky @ rot, "emit": emit @ rot, "redshift": redshift, "length": length,
             "magnification": v[:, 7], "ok": ok, "refined": refined}

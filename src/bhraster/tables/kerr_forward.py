@@ -33,14 +33,10 @@ TOLERANCE = 1e-2
 
 
 def _x_profile(grid, pc):
-    """The sky grid's ψ/ψ_c at integer fl for edge angles pc (M,): (M, n_psi) (tables.kerr.sky_grid)."""
-    n_in, n_out, edge, near = grid["n_in"], grid["n_out"], grid["edge"], grid["near"]
-    a, b = n_in // 2, n_out // 4
-    fixed = np.concatenate([np.linspace(0.0, 1.0 - near, a, endpoint=False), 1.0 - np.geomspace(near, edge, n_in - a),
-                            1.0 + np.geomspace(edge, near, b, endpoint=False)])
-    t = np.linspace(0.0, 1.0, n_out - b)[None, :]
-    far = 1.0 + near * np.exp(t * np.log((0.999 * math.pi / pc[:, None] - 1.0) / near))
-    return np.concatenate([np.broadcast_to(fixed, (len(pc), len(fixed))), far], axis=1)
+    """The sky grid's ψ/ψ_c at integer fl for edge angles pc (M,): (M, n_psi) (tables.kerr.sky_profile)."""
+    from .kerr import sky_profile
+
+    return sky_profile(pc, grid["n_in"], grid["n_out"], grid["edge"], grid["near"])
 
 
 def sky_direction(tables, fi, fl) -> np.ndarray:
