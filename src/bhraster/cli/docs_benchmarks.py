@@ -264,12 +264,15 @@ def kerr_shadow(d: dict) -> list[str]:
              f"{r['edge']['tracer_step']['mean_px']:+.1e}", f"{r['edge']['fine_step']['max_abs_px']:.1e}",
              _int(r["picture"]["dark_pixels"]), _int(r["picture"]["misclassified"]),
              _fix(r["picture"]["r_eq_px"], 3), _fix(r["picture"]["r_theory_px"], 3),
-             f"{100 * r['picture']['r_eq_rel']:+.3f}", f"{100 * (r['picture']['r_eq_px'] / r['picture']['r_sampled_px'] - 1):+.3f}")
+             f"{100 * r['picture']['r_eq_rel']:+.3f}",
+             f"{100 * (r['picture']['r_eq_px'] / r['picture']['r_sampled_px'] - 1):+.3f}")
             for r in d["results"]]
     return [f"ZAMO at r = {_fix(d['viewer_radius'], 0)}, {p0['width']}×{p0['height']}, {_fix(d['fov_deg'], 0)}°; "
-            f"edge bisected at {d['edge_angles']} position angles; {_fix(d['wall_seconds'], 0)} s in all:", ""] + _table(
-        ("χ", "inclination °", "edge: largest offset px", "edge: mean offset px", "largest offset, step / 4", "dark pixels",
-         "pixels classified otherwise", "r_eq px", "theory px", "r_eq − theory %", "r_eq − sampled theory %"), rows)
+            f"edge bisected at {d['edge_angles']} position angles; {_fix(d['wall_seconds'], 0)} s in all:",
+            ""] + _table(
+        ("χ", "inclination °", "edge: largest offset px", "edge: mean offset px", "largest offset, step / 4",
+         "dark pixels", "pixels classified otherwise", "r_eq px", "theory px", "r_eq − theory %",
+         "r_eq − sampled theory %"), rows)
 
 
 #: Section name -> (JSON file in docs/benchmarks/, the function that writes its table).

@@ -65,23 +65,6 @@ def viewer_camera(inclination_deg: float, width: int, height: int):
                   height=height)
 
 
-def _sky(r_v, theta_v, psi, vt):
-    """World directions at angle ψ from −V̂ and position angle ϑ (from −θ̂_V towards φ̂_V)."""
-    from ..tables.kerr import table_viewer
-
-    _, centre, up, right = table_viewer(r_v, theta_v)
-    psi, vt = np.asarray(psi)[..., None], np.asarray(vt)[..., None]
-    return np.cos(psi) * centre + np.sin(psi) * (np.cos(vt) * up + np.sin(vt) * right)
-
-
-def _sky_angles(r_v, theta_v, d):
-    """(ψ, ϑ) of world directions d (..., 3): _sky's inverse."""
-    from ..tables.kerr import table_viewer
-
-    _, centre, up, right = table_viewer(r_v, theta_v)
-    return np.arccos(np.clip(d @ centre, -1.0, 1.0)), np.arctan2(d @ right, d @ up)
-
-
 def captured(tracer, dirs) -> np.ndarray:
     """(N,) bool: the rays from the tracer's viewer along ZAMO-frame directions dirs (N, 3) fall into the hole."""
     from .kernel import CAPTURED
@@ -92,18 +75,19 @@ def captured(tracer, dirs) -> np.ndarray:
 def traced_edge(spin, inclination_deg, vt, h) -> np.ndarray:
     """ψ (radians) of the shadow's edge at position angles vt, bisected between captured and escaping rays
     of the Kerr tracer at step h. ValueError when the bracket about the analytic edge does not hold."""
-    from ..tables.kerr import shadow_edge_angles
+    from ..tables.kerr import chart_direction, shadow_edge_angles
     from .kerr_tracer import KerrTracer
 
     th = math.radians(inclination_deg)
     tracer = KerrTracer(kerr_shell(spin, 8), viewer_camera(inclination_deg, 8, 8), h)
     pc = shadow_edge_angles(spin, VIEWER_R, th, vt)
     lo, hi = pc * (1.0 - BRACKET), pc * (1.0 + BRACKET)
-    if not (captured(tracer, _sky(VIEWER_R, th, lo, vt)).all() and not captured(tracer, _sky(VIEWER_R, th, hi, vt)).any()):
+    inner, outer = (captured(tracer, chart_direction(VIEWER_R, th, x, vt)) for x in (lo, hi))
+    if not (inner.all() and not outer.any()):
         raise ValueError("the bisection's bracket about the analytic edge does not hold")
     for _ in range(BISECTIONS):
         mid = 0.5 * (lo + hi)
-        c = captured(tracer, _sky(VIEWER_R, th, mid, vt))
+        c = captured(tracer, chart_direction(VIEWER_R, th, mid, vt))
         lo, hi = np.where(c, mid, lo), np.where(c, hi, mid)
     return 0.5 * (lo + hi)
 
@@ -112,17 +96,18 @@ def curve_area_px(spin, inclination_deg, f) -> float:
     """Area (px²) of the analytic edge's image: a pinhole camera looking at −V̂ puts the direction (ψ, ϑ)
     at f tan ψ from the image centre, at position angle ϑ."""
     from ..physics import kerr
+    from ..tables.kerr import chart_angles
 
     th = math.radians(inclination_deg)
     cc = kerr.critical_curve(spin, VIEWER_R, th, n=CURVE_POINTS)
-    psi, vt = _sky_angles(VIEWER_R, th, kerr.sky_to_world(cc.alpha, cc.beta, th))
+    psi, vt = chart_angles(VIEWER_R, th, kerr.sky_to_world(cc.alpha, cc.beta, th))
     x, y = f * np.tan(psi) * np.cos(vt), f * np.tan(psi) * np.sin(vt)
     return 0.5 * abs(float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)))
 
 
 def measure(spin, inclination_deg, width, height, h_fine_factor=4.0) -> dict:
     """The figures of one case (module docstring)."""
-    from ..tables.kerr import shadow_edge_angles
+    from ..tables.kerr import chart_angles, shadow_edge_angles
     from .kerr_tracer import KerrTracer
     from .tracer import H_STEP
 
@@ -146,7 +131,7 @@ def measure(spin, inclination_deg, width, height, h_fine_factor=4.0) -> dict:
     tracer = KerrTracer(kerr_shell(spin), cam, H_STEP)
     dirs = cam.to_static(cam.pixel_directions().reshape(-1, 3))
     dark = captured(tracer, dirs)
-    psi, vpix = _sky_angles(VIEWER_R, th, dirs)
+    psi, vpix = chart_angles(VIEWER_R, th, dirs)
     pcp = shadow_edge_angles(spin, VIEWER_R, th, vpix)
     inside = psi < pcp
     wrong = dark != inside
@@ -177,7 +162,8 @@ def run(args):
         for r in rows:
             e, g, p = r["edge"]["tracer_step"], r["edge"]["fine_step"], r["picture"]
             print(f"{r['chi']:6.3f} {r['inclination_deg']:5.0f} {e['max_abs_px']:9.2e} {e['mean_px']:+10.2e} "
-                  f"{g['max_abs_px']:9.2e} {g['mean_px']:+10.2e} {p['misclassified']:8d} {p['misclassified_max_px']:9.2e} "
+                  f"{g['max_abs_px']:9.2e} {g['mean_px']:+10.2e} {p['misclassified']:8d} "
+                  f"{p['misclassified_max_px']:9.2e} "
                   f"{p['r_eq_px']:9.3f} {p['r_theory_px']:9.3f} {p['r_eq_rel']:+9.2e}")
     print(json.dumps(res))
     return 0

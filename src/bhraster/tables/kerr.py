@@ -132,14 +132,26 @@ def _plane_frame(P, V, w, phi):
     return ph, e, np.cross(ph, e)
 
 
+def chart_direction(r_v, theta_v, psi, theta) -> np.ndarray:
+    """World directions (table frame, φ_V = 0) at angle ψ from −V̂ and position angle ϑ (from the screen's
+    up −θ̂_V towards φ̂_V) on the sky of a viewer at (r_v, θ_v): arrays (...) -> (..., 3)."""
+    _, centre, up, right = table_viewer(r_v, theta_v)
+    psi, theta = np.asarray(psi)[..., None], np.asarray(theta)[..., None]
+    with np.errstate(invalid="ignore"):
+        return np.cos(psi) * centre + np.sin(psi) * (np.cos(theta) * up + np.sin(theta) * right)
+
+
+def chart_angles(r_v, theta_v, d) -> tuple[np.ndarray, np.ndarray]:
+    """(ψ, ϑ) of world directions d (..., 3) (table frame): chart_direction's inverse."""
+    _, centre, up, right = table_viewer(r_v, theta_v)
+    return np.arccos(np.clip(d @ centre, -1.0, 1.0)), np.arctan2(d @ right, d @ up)
+
+
 def shadow_edge_angles(chi, r_v, theta_v, theta):
     """ψ_c(ϑ): the angle from −V̂ of the shadow's edge (physics.kerr.critical_curve, the ZAMO at
     (r_v, θ_v)) at position angles ϑ (radians, from the screen's up −θ̂_V towards φ̂_V)."""
     cc = kerr.critical_curve(chi, r_v, theta_v, n=512)
-    d = kerr.sky_to_world(cc.alpha, cc.beta, theta_v)
-    _, centre, up, right = table_viewer(r_v, theta_v)
-    psi_c = np.arccos(np.clip(d @ centre, -1.0, 1.0))
-    vt = np.arctan2(d @ right, d @ up)
+    psi_c, vt = chart_angles(r_v, theta_v, kerr.sky_to_world(cc.alpha, cc.beta, theta_v))
     order = np.argsort(vt)
     return np.interp(theta, vt[order], psi_c[order], period=2.0 * math.pi)
 
@@ -204,9 +216,7 @@ def build_kerr_tables(chi, r_v, theta_v, orders=(0, 1), n_r=48, n_phi=128, n_chi
     theta, psi = sky_grid(chi, r_v, theta_v, n_theta, n_in, n_out)
     n_psi = psi.shape[1]
     ct, st = np.cos(theta)[:, None], np.sin(theta)[:, None]
-    sp, cp = np.sin(psi)[..., None], np.cos(psi)[..., None]
-    dirs = cp * centre + sp * (ct[..., None] * up + st[..., None] * right)
-    dirs = np.ascontiguousarray(dirs.reshape(-1, 3))
+    dirs = np.ascontiguousarray(chart_direction(r_v, theta_v, psi, theta[:, None]).reshape(-1, 3))
     chart = np.stack([(psi * ct).ravel(), (psi * st).ravel()], axis=1)
     radii = table_radii(n_r)
     cross = np.zeros((len(dirs), n_r, 2, KB.CROSS_CHANNELS))
@@ -396,11 +406,7 @@ def project(tables: KerrViewerTables, P, k, phi_v: float = 0.0, refine: bool = T
     cs, ss = np.cos(th_s), np.sin(th_s)
     X = ps * cs + v[:, 0] * cs - v[:, 1] * ss
     Y = ps * ss + v[:, 0] * ss + v[:, 1] * cs
-    psi = np.hypot(X, Y)
-    th = np.arctan2(Y, X)
-    with np.errstate(invalid="ignore"):
-        sky = (np.cos(psi)[:, None] * centre
-               + np.sin(psi)[:, None] * (np.cos(th)[:, None] * up + np.sin(th)[:, None] * right))
+    sky = chart_direction(tables.r_v, tables.theta_v, np.hypot(X, Y), np.arctan2(Y, X))
     ph, e, b = _plane_frame(Q, V, w, phi_p)
     sgn = -1.0 if k % 2 else 1.0
     emit = (v[:, 4:5] + np.cos(sol.gamma)[:, None]) * ph + (v[:, 5:6] + sgn * np.sin(sol.gamma)[:, None]) * e \

@@ -15,12 +15,12 @@ FORWARD_CAP shadow radii of the hole's centre, and as many again in the band wit
 shadow's edge, where the images of order 1 lie; each crossing of FORWARD_RADII is a point P whose image
 of that ray's order must be the ray's own direction. Reported per order, for the lookup refined on the
 forward table (tables/kerr_forward.py; tables.kerr.project's default, as in the solver comparison):
-the share of the points whose image the refinement replaced (tables.kerr.REFINE_APART_RAD), the
-share of crossings the tables miss, the median and p99 angular error in pixels, the shares beyond 1 and 5 pixels, the cone
-about the axis O–V (the angle of P from it, p99 over the crossings off by more than a pixel) that holds
-those errors — next to the axis a point has several images of one order (the caustic of a spinning
-hole) and the tables keep one — and the share off by more than a pixel farther than AXIS_CONE_DEG from it;
-then the share off by more than a pixel of the tables alone (refine False).
+the share of the points whose image the refinement replaced (tables.kerr.REFINE_APART_RAD), the share
+of crossings the tables miss, the median and p99 angular error in pixels, the shares beyond 1 and 5
+pixels, the cone about the axis O–V (the angle of P from it, p99 over the crossings off by more than a
+pixel) that holds those errors — next to the axis a point has several images of one order (the caustic
+of a spinning hole) and the tables keep one — and the share off by more than a pixel farther than
+AXIS_CONE_DEG from it; then the share off by more than a pixel of the tables alone (refine False).
 """
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ def forward(chi, kt, n_rays=FORWARD_RAYS, seed=0, refine=True) -> dict:
     """The forward check of tables kt (module docstring): order -> its figures, of the lookup refined on
     the forward table (tables.kerr.project's default) or of the tables alone (refine False)."""
     from . import kerr_build as KB
-    from .kerr import point_coords, project, shadow_edge_angles, table_viewer
+    from .kerr import chart_direction, point_coords, project, shadow_edge_angles, table_viewer
 
     rng = np.random.default_rng(seed)
     V, centre, up, right = table_viewer(kt.r_v, kt.theta_v)
@@ -62,7 +62,7 @@ def forward(chi, kt, n_rays=FORWARD_RAYS, seed=0, refine=True) -> dict:
     cap = np.arccos(1.0 - rng.uniform(0.0, 1.0, n_rays) * (1.0 - np.cos(FORWARD_CAP * pc[:n_rays])))
     band = pc[n_rays:] * (1.0 + rng.uniform(-FORWARD_BAND, FORWARD_BAND, n_rays))
     psi = np.concatenate([cap, band])
-    dirs = np.cos(psi)[:, None] * centre + np.sin(psi)[:, None] * (np.cos(vt)[:, None] * up + np.sin(vt)[:, None] * right)
+    dirs = chart_direction(kt.r_v, kt.theta_v, psi, vt)
     out = np.zeros((len(dirs), len(FORWARD_RADII), 2, KB.CROSS_CHANNELS))
     KB.shoot(chi, V, np.ascontiguousarray(dirs), FORWARD_RADII, 0.005, 2.0 * math.pi, out)
     c = out.reshape(-1, KB.CROSS_CHANNELS)

@@ -41,7 +41,7 @@ def _x_profile(grid, pc):
 
 def sky_direction(tables, fi, fl) -> np.ndarray:
     """World directions (table frame, φ_V = 0) at continuous sky-grid coordinates (fi, fl) (N,)."""
-    from .kerr import shadow_edge_angles, table_viewer
+    from .kerr import chart_direction, shadow_edge_angles
 
     g = tables.sky
     th = np.asarray(fi) * (2.0 * math.pi / g["n_theta"]) - math.pi
@@ -52,21 +52,16 @@ def sky_direction(tables, fi, fl) -> np.ndarray:
     t = np.clip(np.asarray(fl) - l0, 0.0, 1.0)
     rows = np.arange(len(pc))
     x = prof[rows, l0] * (1.0 - t) + prof[rows, l0 + 1] * t
-    psi = np.minimum(pc * x, 0.999 * math.pi)
-    _, centre, up, right = table_viewer(tables.r_v, tables.theta_v)
-    return (np.cos(psi)[:, None] * centre
-            + np.sin(psi)[:, None] * (np.cos(th)[:, None] * up + np.sin(th)[:, None] * right))
+    return chart_direction(tables.r_v, tables.theta_v, np.minimum(pc * x, 0.999 * math.pi), th)
 
 
 def sky_index(tables, d) -> tuple[np.ndarray, np.ndarray]:
     """Continuous sky-grid coordinates (fi, fl) of world directions d (N, 3) (table frame): sky_direction's
     inverse."""
-    from .kerr import shadow_edge_angles, table_viewer
+    from .kerr import chart_angles, shadow_edge_angles
 
     g = tables.sky
-    _, centre, up, right = table_viewer(tables.r_v, tables.theta_v)
-    psi = np.arccos(np.clip(d @ centre, -1.0, 1.0))
-    th = np.arctan2(d @ right, d @ up)
+    psi, th = chart_angles(tables.r_v, tables.theta_v, d)
     pc = shadow_edge_angles(tables.chi, tables.r_v, tables.theta_v, th)
     x = psi / pc
     # the profile's first part is the same on every row; its far part, 1 + near·(x_max/near)^t, is inverted
