@@ -82,15 +82,16 @@ def test_forward_check_against_rays_shot_from_the_viewer(tables):
     """bench kerr-tables' forward check: every crossing of a ray shot from the viewer is a point whose
     image of that ray's order is the ray's direction; the tables agree at the median to a few hundredths
     of a pixel, the rest next to the caustics of the spinning hole (by the axis O–V for order 0)."""
-    from bhraster.tables.kerr_bench import forward
+    from bhraster.tables.kerr_bench import forward, forward_rays
 
-    f = forward(CHI, tables, n_rays=1500)
+    rays = forward_rays(CHI, tables, n_rays=1500)
+    f = forward(CHI, tables, rays=rays)
     assert f[0]["crossings"] > 5000 and f[1]["crossings"] > 1000
     assert f[0]["px_median"] < 0.02 and f[1]["px_median"] < 0.3
     assert f[0]["missing_share"] < 0.02 and f[0]["over_1px_share"] < 0.04
     assert f[0]["over_1px_outside_share"] < 0.015  # (this coarse grid; 0.4–0.5 % at the default size)
     # refined on the forward table where the tables' image is off: half as many order-0 points off by a pixel
-    t = forward(CHI, tables, n_rays=1500, refine=False)
+    t = forward(CHI, tables, refine=False, rays=rays)
     assert 0.01 < f[0]["refined_share"] < 0.2 and t[0]["refined_share"] == 0.0
     assert f[0]["over_1px_share"] < 0.6 * t[0]["over_1px_share"]
     assert f[1]["over_1px_share"] < 0.8 * t[1]["over_1px_share"]

@@ -148,8 +148,7 @@ def measure(spin, inclination_deg, width, height, h_fine_factor=4.0) -> dict:
 
 
 def run(args):
-    width = args.width or 1280
-    height = args.height or 720
+    width, height = args.width, args.height  # (cli/bench.py fills in the default frame)
     t_all = time.perf_counter()
     rows = [measure(chi, incl, width, height) for chi in SPINS for incl in INCLINATIONS_DEG]
     res = {"viewer_radius": VIEWER_R, "fov_deg": FOV_DEG, "edge_angles": EDGE_ANGLES,

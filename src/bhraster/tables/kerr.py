@@ -287,7 +287,8 @@ def build_kerr_tables(chi, r_v, theta_v, orders=(0, 1), n_r=48, n_phi=128, n_chi
         _fill_gaps(out[k])
     forward = None
     if keep_forward:
-        forward = np.where(cross[..., 10:11] > 0.5, cross[..., 0:9], np.nan).astype(np.float32)
+        forward = cross[..., 0:9].astype(np.float32)  # (cast first: no float64 copy of the whole)
+        forward[cross[..., 10] <= 0.5] = np.nan
         forward = forward.reshape(n_theta, n_psi, n_r, 2, 9)
     return KerrViewerTables(chi, float(r_v), float(theta_v), radii, out, time.perf_counter() - t0, len(dirs),
                             forward, {"n_theta": n_theta, "n_in": n_in, "n_out": n_out, "edge": SKY_EDGE,

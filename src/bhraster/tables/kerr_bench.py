@@ -48,25 +48,33 @@ FORWARD_RADII = np.geomspace(1.5, 40.0, 8)
 AXIS_CONE_DEG = 20.0
 
 
-def forward(chi, kt, n_rays=FORWARD_RAYS, seed=0, refine=True) -> dict:
-    """The forward check of tables kt (module docstring): order -> its figures, of the lookup refined on
-    the forward table (tables.kerr.project's default) or of the tables alone (refine False)."""
+def forward_rays(chi, kt, n_rays=FORWARD_RAYS, seed=0):
+    """The forward check's rays (module docstring) for tables kt, shot with spin chi: (crossing records
+    (M, CROSS_CHANNELS), each crossing's ray direction (M, 3))."""
     from . import kerr_build as KB
-    from .kerr import chart_direction, point_coords, project, shadow_edge_angles, table_viewer
+    from .kerr import chart_direction, shadow_edge_angles, table_viewer
 
     rng = np.random.default_rng(seed)
-    V, centre, up, right = table_viewer(kt.r_v, kt.theta_v)
+    V = table_viewer(kt.r_v, kt.theta_v)[0]
     vt = rng.uniform(-math.pi, math.pi, 2 * n_rays)
     pc = shadow_edge_angles(chi, kt.r_v, kt.theta_v, vt)
     # the cap uniform in solid angle (1 − cos ψ uniform), then the band uniform in ψ
     cap = np.arccos(1.0 - rng.uniform(0.0, 1.0, n_rays) * (1.0 - np.cos(FORWARD_CAP * pc[:n_rays])))
     band = pc[n_rays:] * (1.0 + rng.uniform(-FORWARD_BAND, FORWARD_BAND, n_rays))
-    psi = np.concatenate([cap, band])
-    dirs = chart_direction(kt.r_v, kt.theta_v, psi, vt)
+    dirs = chart_direction(kt.r_v, kt.theta_v, np.concatenate([cap, band]), vt)
     out = np.zeros((len(dirs), len(FORWARD_RADII), 2, KB.CROSS_CHANNELS))
     KB.shoot(chi, V, np.ascontiguousarray(dirs), FORWARD_RADII, 0.005, 2.0 * math.pi, out)
-    c = out.reshape(-1, KB.CROSS_CHANNELS)
-    d = np.repeat(dirs, len(FORWARD_RADII) * 2, axis=0)
+    return out.reshape(-1, KB.CROSS_CHANNELS), np.repeat(dirs, len(FORWARD_RADII) * 2, axis=0)
+
+
+def forward(chi, kt, n_rays=FORWARD_RAYS, seed=0, refine=True, rays=None) -> dict:
+    """The forward check of tables kt (module docstring): order -> its figures, of the lookup refined on
+    the forward table (tables.kerr.project's default) or of the tables alone (refine False). rays: the
+    output of forward_rays to look up (else shot here from chi, n_rays, seed)."""
+    from .kerr import point_coords, project, table_viewer
+
+    c, d = forward_rays(chi, kt, n_rays, seed) if rays is None else rays
+    V, _, up, right = table_viewer(kt.r_v, kt.theta_v)
     res = {}
     for k in (0, 1):
         sel = (c[:, 10] > 0.5) & (np.floor(c[:, 3] / math.pi) == k)
@@ -150,7 +158,8 @@ def run(args):
                 th = math.radians(incl)
                 V = R_VIEWER * np.array([math.sin(th), 0.0, math.cos(th)])
                 kt = build_kerr_tables(chi, R_VIEWER, th, orders=(0, 1))
-                fwd, fwd_tables = forward(chi, kt), forward(chi, kt, refine=False)
+                rays = forward_rays(chi, kt)  # shot once for both lookups
+                fwd, fwd_tables = forward(chi, kt, rays=rays), forward(chi, kt, refine=False, rays=rays)
                 r = np.exp(rng.uniform(math.log(1.5), math.log(40.0), n))
                 u = rng.normal(size=(n, 3))
                 P = r[:, None] * u / np.linalg.norm(u, axis=1, keepdims=True)

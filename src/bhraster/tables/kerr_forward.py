@@ -32,21 +32,14 @@ ITERATIONS = 12
 TOLERANCE = 1e-2
 
 
-def _x_profile(grid, pc):
-    """The sky grid's ψ/ψ_c at integer fl for edge angles pc (M,): (M, n_psi) (tables.kerr.sky_profile)."""
-    from .kerr import sky_profile
-
-    return sky_profile(pc, grid["n_in"], grid["n_out"], grid["edge"], grid["near"])
-
-
 def sky_direction(tables, fi, fl) -> np.ndarray:
     """World directions (table frame, φ_V = 0) at continuous sky-grid coordinates (fi, fl) (N,)."""
-    from .kerr import chart_direction, shadow_edge_angles
+    from .kerr import chart_direction, shadow_edge_angles, sky_profile
 
     g = tables.sky
     th = np.asarray(fi) * (2.0 * math.pi / g["n_theta"]) - math.pi
     pc = shadow_edge_angles(tables.chi, tables.r_v, tables.theta_v, th)
-    prof = _x_profile(g, pc)
+    prof = sky_profile(pc, g["n_in"], g["n_out"], g["edge"], g["near"])
     n_psi = prof.shape[1]
     l0 = np.clip(np.floor(fl).astype(np.int64), 0, n_psi - 2)
     t = np.clip(np.asarray(fl) - l0, 0.0, 1.0)
@@ -58,7 +51,7 @@ def sky_direction(tables, fi, fl) -> np.ndarray:
 def sky_index(tables, d) -> tuple[np.ndarray, np.ndarray]:
     """Continuous sky-grid coordinates (fi, fl) of world directions d (N, 3) (table frame): sky_direction's
     inverse."""
-    from .kerr import chart_angles, shadow_edge_angles
+    from .kerr import chart_angles, shadow_edge_angles, sky_profile
 
     g = tables.sky
     psi, th = chart_angles(tables.r_v, tables.theta_v, d)
@@ -66,7 +59,7 @@ def sky_index(tables, d) -> tuple[np.ndarray, np.ndarray]:
     x = psi / pc
     # the profile's first part is the same on every row; its far part, 1 + near·(x_max/near)^t, is inverted
     n_fixed = g["n_in"] + g["n_out"] // 4
-    fixed = _x_profile(g, pc[:1])[0, : n_fixed + 1]
+    fixed = sky_profile(pc[:1], g["n_in"], g["n_out"], g["edge"], g["near"])[0, : n_fixed + 1]
     near, n_far = g["near"], g["n_out"] - g["n_out"] // 4
     with np.errstate(invalid="ignore", divide="ignore"):
         t = np.log((x - 1.0) / near) / np.log((0.999 * math.pi / pc - 1.0) / near)
