@@ -71,8 +71,9 @@ __all__ = [
 # spin and radii
 
 
-def check_spin(chi) -> float:
-    """The dimensionless spin χ = J/M² as a float, or bhraster.errors.InputError (one line).
+def check_spin(chi, what: str = "spin chi") -> float:
+    """The dimensionless spin χ = J/M² as a float, or bhraster.errors.InputError (one line naming it
+    `what`).
 
     Valid: finite and 0 ≤ χ ≤ 0.998 (Thorne 1974's limit; χ = 1, the extremal hole, is excluded, where
     the prograde photon orbit and ISCO meet the horizon).  Negative spins are not accepted: a hole
@@ -81,9 +82,9 @@ def check_spin(chi) -> float:
     try:
         c = float(chi)
     except (TypeError, ValueError):
-        raise InputError(f"spin chi must be a number, got {chi!r}") from None
+        raise InputError(f"{what} must be a number, got {chi!r}") from None
     if not (math.isfinite(c) and 0.0 <= c <= CHI_MAX):
-        raise InputError(f"spin chi = {chi!r} is outside 0 <= chi <= {CHI_MAX}")
+        raise InputError(f"{what} must be in [0, {CHI_MAX}] (dimensionless J/M²), got {chi!r}")
     return c
 
 

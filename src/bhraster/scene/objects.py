@@ -291,16 +291,9 @@ class Scene:
     spin: float = 0.0
 
     def __post_init__(self):
-        from ..physics.kerr import CHI_MAX, check_spin
+        from ..physics.kerr import check_spin
 
-        try:
-            self.spin = check_spin(self.spin)  # the physics' own range of spins
-        except InputError:
-            try:
-                spin = float(self.spin)
-            except (TypeError, ValueError):
-                raise InputError(f"spacetime spin must be a number, got {self.spin!r}") from None
-            raise InputError(f"spacetime spin must be in [0, {CHI_MAX}] (dimensionless J/M²), got {spin}") from None
+        self.spin = check_spin(self.spin, "spacetime spin")  # the physics' own range of spins
         try:
             self.orders = tuple(sorted(set(int(k) for k in self.orders)))
         except (TypeError, ValueError):

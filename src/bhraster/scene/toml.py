@@ -89,9 +89,11 @@ def _scene_from_dict(doc: dict, base: Path, name: str) -> tuple[Scene, Camera]:
     camera = _make(Camera, cam_t, f"{name} [camera]")
     rend = doc.get("render", {})
     _check_keys("render", rend, f"{name} [render]")
+    from ..physics.kerr import check_spin  # (here: the physics package is not imported with the scene)
+
     space = doc.get("spacetime", {})
     _check_keys("spacetime", space, f"{name} [spacetime]")
-    spin = _make(Scene, dict(space), f"{name} [spacetime]").spin
+    spin = _make(check_spin, {"chi": space.get("spin", 0.0), "what": "spacetime spin"}, f"{name} [spacetime]")
     scene = _make(Scene, dict(rend, spin=spin), f"{name} [render]")
     for section in ("points", "lines", "mesh", "lights"):
         items = doc.get(section, [])
